@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.16)
+project(sba VERSION 2.0.0 LANGUAGES C)
+
+include(GNUInstallDirs)
+
+option(SBA_BUILD_TESTS "Build the test suite" ON)
+option(SBA_BUILD_DEMO "Build the eucsbademo program" ON)
+option(SBA_WERROR "Treat compiler warnings as errors" OFF)
+option(SBA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+
+find_package(LAPACK REQUIRED)   # brings BLAS too; choose with -DBLA_VENDOR=...
+
+set(SBA_WARNINGS -Wall -Wextra -pedantic)
+if(SBA_WERROR)
+  list(APPEND SBA_WARNINGS -Werror)
+endif()
+add_compile_options(${SBA_WARNINGS})
+if(SBA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(SBA_SOURCES
+  src/crsm.c
+  src/index.c
+  src/weights.c
+  src/linsolve.c
+  src/normal_eqs.c
+  src/schur.c
+  src/fdjac.c
+  src/lm.c
+  src/drivers.c
+  src/chkjac.c
+)
+
+add_library(sba_objects OBJECT ${SBA_SOURCES})
+set_target_properties(sba_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  C_VISIBILITY_PRESET hidden)
+target_include_directories(sba_objects PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+add_library(sba SHARED $<TARGET_OBJECTS:sba_objects>)
+target_include_directories(sba PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sba PRIVATE ${LAPACK_LIBRARIES} m)
+set_target_properties(sba PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/libsba.map)
+target_link_options(sba PRIVATE
+  "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/libsba.map")
+
+add_library(sba_static STATIC $<TARGET_OBJECTS:sba_objects>)
+set_target_properties(sba_static PROPERTIES OUTPUT_NAME sba)
+target_include_directories(sba_static PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sba_static PUBLIC ${LAPACK_LIBRARIES} m)
+
+if(SBA_BUILD_DEMO)
+  add_subdirectory(demo)
+endif()
+
+if(SBA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+install(FILES include/sba.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS sba sba_static
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

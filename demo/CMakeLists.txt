@@ -1,0 +1,1 @@
+# The Euclidean demo: camera models, file readers and writers, eucsbademo.

@@ -1,0 +1,2 @@
+/* chkjac.c: placeholder until written */
+typedef int sbai_placeholder_chkjac;

@@ -1,0 +1,2 @@
+/* crsm.c: placeholder until written */
+typedef int sbai_placeholder_crsm;

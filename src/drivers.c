@@ -1,0 +1,2 @@
+/* drivers.c: placeholder until written */
+typedef int sbai_placeholder_drivers;

@@ -1,0 +1,2 @@
+/* fdjac.c: placeholder until written */
+typedef int sbai_placeholder_fdjac;

@@ -1,0 +1,2 @@
+/* index.c: placeholder until written */
+typedef int sbai_placeholder_index;

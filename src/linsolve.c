@@ -1,0 +1,2 @@
+/* linsolve.c: placeholder until written */
+typedef int sbai_placeholder_linsolve;

@@ -1,0 +1,2 @@
+/* lm.c: placeholder until written */
+typedef int sbai_placeholder_lm;

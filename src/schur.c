@@ -1,0 +1,2 @@
+/* schur.c: placeholder until written */
+typedef int sbai_placeholder_schur;

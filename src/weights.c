@@ -1,0 +1,2 @@
+/* weights.c: placeholder until written */
+typedef int sbai_placeholder_weights;
