@@ -89,7 +89,9 @@ void eucio_free_cameras(struct eucio_cameras *cams);
 void eucio_free_points(struct eucio_points *pts);
 
 /* Writers.  prec is the number of significant digits written (%.*g); 0 or
- * less means 17, enough for every double to read back bit-exactly.  Files
+ * less means as many as needed (15 to 17) for every number to read back
+ * bit-exactly, so 851.57945 stays 851.57945.  Non-finite input is refused
+ * before the file is opened (the readers would reject it).  Files
  * are written whole or the call fails (with err filled); a partly written
  * file may be left behind on a write error. */
 
