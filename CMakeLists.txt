@@ -34,6 +34,7 @@ set(SBA_SOURCES
   src/index.c
   src/weights.c
   src/linsolve.c
+  src/smallmat.c
   src/normal_eqs.c
   src/schur.c
   src/fdjac.c

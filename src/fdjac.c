@@ -1,2 +1,70 @@
-/* fdjac.c: placeholder until written */
-typedef int sbai_placeholder_fdjac;
+/*
+ * fdjac.c: the Jacobian blocks A_ij, B_ij by forward differences.
+ *
+ * x_ij depends on camera j and point i only (paper eq. 9), so shifting
+ * parameter c of every free camera at once changes each x_ij through its
+ * own camera alone: one evaluation of func gives column c of every A_ij.
+ * The same holds for the points, so cnp + pnp evaluations give the whole
+ * Jacobian instead of m*cnp + n*pnp.  The step for parameter p_k is
+ * max(SBA_DELTA_SCALE*|p_k|, SBA_MIN_DELTA).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_internal.h"
+
+/* Shifts parameter c of each free block (nblk blocks of size bsz starting
+   at p0, the first nfix fixed), evaluates func, restores, and writes column
+   c of the matching Jacobian blocks.  blk_of(k) is the block of
+   measurement k (camera or point), jofs the offset of the block type
+   (0 for A, mnp*cnp for B) and ncol its width. */
+static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
+                      int nblk, int nfix, int bsz, int c, const int *blk_of,
+                      size_t jofs, int ncol, const double *hx, double *hxx,
+                      double *jac, double *delta)
+{
+  const int mnp = pb->mnp;
+  const size_t jstride = (size_t)mnp * (pb->cnp + pb->pnp);
+  int b, k, r;
+
+  for (b = nfix; b < nblk; ++b) {
+    double *v = p0 + (size_t)b * bsz + c, old = *v, d;
+    d = SBA_DELTA_SCALE * fabs(old);
+    if (d < SBA_MIN_DELTA) d = SBA_MIN_DELTA;
+    *v = old + d;
+    delta[b] = *v - old; /* the step actually taken, after rounding */
+  }
+  pb->func(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, hxx,
+           pb->adata);
+  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] -= delta[b];
+
+  for (k = 0; k < pb->nvis; ++k) {
+    double *J = jac + (size_t)k * jstride + jofs;
+    b = blk_of[k];
+    for (r = 0; r < mnp; ++r)
+      J[r * ncol + c] = b < nfix ? 0.0
+                                 : (hxx[(size_t)k * mnp + r] -
+                                    hx[(size_t)k * mnp + r]) / delta[b];
+  }
+}
+
+int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
+               double *hxx, double *jac)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const int nmax = pb->n > pb->m ? pb->n : pb->m;
+  double *delta = malloc((size_t)nmax * sizeof(double));
+  double *pts = p + (size_t)pb->m * cnp;
+  int c, calls = 0;
+
+  if (!delta) return SBA_ERROR;
+  for (c = 0; c < cnp; ++c, ++calls)
+    fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, pb->meas_cam, 0, cnp, hx,
+              hxx, jac, delta);
+  for (c = 0; c < pnp; ++c, ++calls)
+    fd_column(pb, p, pts, pb->n, pb->ncon, pnp, c, pb->meas_pt,
+              (size_t)mnp * cnp, pnp, hx, hxx, jac, delta);
+  free(delta);
+  return calls;
+}

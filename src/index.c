@@ -1,2 +1,106 @@
-/* index.c: placeholder until written */
-typedef int sbai_placeholder_index;
+/*
+ * index.c: the sparsity structure of the measurements.
+ *
+ * The compatible interface describes which point is seen by which camera
+ * with a dense n x m mask.  It is scanned exactly once, into the
+ * point-major compressed-row structure idxij that sba hands its callbacks
+ * (row i: the cameras seeing point i, val: the running measurement index),
+ * and a camera-major view of the same measurements, used to accumulate the
+ * U_j and the Schur complement (paper eqs. 11, 21).  Everything allocated
+ * here is linear in n + m + nvis.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_internal.h"
+
+void sbai_index_free(struct sbai_problem *pb)
+{
+  free(pb->idx.val);
+  free(pb->idx.colidx);
+  free(pb->idx.rowptr);
+  free(pb->cam_ptr);
+  free(pb->cam_meas);
+  free(pb->cam_pt);
+  free(pb->meas_cam);
+  free(pb->meas_pt);
+  free(pb->rcidxs);
+  free(pb->rcsubs);
+  pb->idx.val = pb->idx.colidx = pb->idx.rowptr = NULL;
+  pb->cam_ptr = pb->cam_meas = pb->cam_pt = NULL;
+  pb->meas_cam = pb->meas_pt = NULL;
+  pb->rcidxs = pb->rcsubs = NULL;
+}
+
+int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask)
+{
+  const int n = pb->n, m = pb->m, nrc = n > m ? n : m;
+  size_t cap = (size_t)n * 4 + 16, nvis = 0;
+  int *colidx, *tmp, i, j, k;
+  const char *row;
+
+  memset(&pb->idx, 0, sizeof pb->idx);
+  pb->idx.nr = n;
+  pb->idx.nc = m;
+  pb->idx.rowptr = malloc(((size_t)n + 1) * sizeof(int));
+  pb->cam_ptr = calloc((size_t)m + 1, sizeof(int));
+  pb->rcidxs = malloc((size_t)nrc * sizeof(int));
+  pb->rcsubs = malloc((size_t)nrc * sizeof(int));
+  colidx = malloc(cap * sizeof(int));
+  pb->idx.colidx = colidx;
+  if (!pb->idx.rowptr || !pb->cam_ptr || !pb->rcidxs || !pb->rcsubs ||
+      !colidx)
+    goto fail;
+
+  /* the one scan of the mask: row i's set columns, in increasing order */
+  for (i = 0, row = vmask; i < n; ++i, row += m) {
+    pb->idx.rowptr[i] = (int)nvis;
+    for (j = 0; j < m; ++j) {
+      if (!row[j]) continue;
+      if (nvis == cap) {
+        if (cap > (size_t)0x3fffffff) goto fail; /* nvis must fit an int */
+        cap *= 2;
+        tmp = realloc(colidx, cap * sizeof(int));
+        if (!tmp) goto fail;
+        pb->idx.colidx = colidx = tmp;
+      }
+      colidx[nvis++] = j;
+      ++pb->cam_ptr[j + 1];
+    }
+  }
+  pb->idx.rowptr[n] = (int)nvis;
+  pb->idx.nnz = pb->nvis = (int)nvis;
+
+  /* shrink to fit; a failure here keeps the larger block */
+  if (nvis > 0 && (tmp = realloc(colidx, nvis * sizeof(int))) != NULL)
+    pb->idx.colidx = colidx = tmp;
+
+  k = nvis > 0 ? (int)nvis : 1;
+  pb->idx.val = malloc((size_t)k * sizeof(int));
+  pb->cam_meas = malloc((size_t)k * sizeof(int));
+  pb->cam_pt = malloc((size_t)k * sizeof(int));
+  pb->meas_cam = malloc((size_t)k * sizeof(int));
+  pb->meas_pt = malloc((size_t)k * sizeof(int));
+  if (!pb->idx.val || !pb->cam_meas || !pb->cam_pt || !pb->meas_cam ||
+      !pb->meas_pt)
+    goto fail;
+
+  for (j = 0; j < m; ++j) pb->cam_ptr[j + 1] += pb->cam_ptr[j];
+  /* camera-major fill, points increasing within a camera; rcidxs is the
+     per-camera cursor (reused as scratch by the callbacks later) */
+  for (j = 0; j < m; ++j) pb->rcidxs[j] = pb->cam_ptr[j];
+  for (i = 0; i < n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      j = colidx[k];
+      pb->idx.val[k] = k; /* x is point-major: measurement k is entry k */
+      pb->meas_cam[k] = j;
+      pb->meas_pt[k] = i;
+      pb->cam_meas[pb->rcidxs[j]] = k;
+      pb->cam_pt[pb->rcidxs[j]++] = i;
+    }
+  return 0;
+
+fail:
+  sbai_index_free(pb);
+  return SBA_ERROR;
+}

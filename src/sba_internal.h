@@ -45,8 +45,9 @@ struct sbai_problem {
   int *meas_cam, *meas_pt; /* camera and point of each measurement */
 
   const double *x;  /* nvis*mnp measurements */
-  double *wfac;     /* NULL, or nvis upper-triangular mnp x mnp factors R_ij
-                       with R^T R = Sigma_ij^-1 (row-major) */
+  double *wfac;     /* NULL, or nvis lower-triangular mnp x mnp factors
+                       R_ij = L_ij^-1 with Sigma_ij = L L^T, so that
+                       R^T R = Sigma_ij^-1 (row-major, zeros stored) */
 
   sbai_func_t func;
   sbai_fjac_t fjac; /* NULL: finite differences */
@@ -70,7 +71,8 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx);
 /* Approximates every Jacobian block at p by forward differences of func,
    perturbing one parameter of every free camera (or point) at once.
    hx holds func(p); hxx is nvis*mnp scratch.  The blocks of fixed cameras
-   and points are set to zero.  Returns the number of func calls. */
+   and points are set to zero.  Returns the number of func calls, or
+   SBA_ERROR when out of memory. */
 int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
                double *hxx, double *jac);
 
@@ -81,12 +83,47 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
 int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
                 const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ]);
 
-/* small dense helpers (normal_eqs.c) */
+/* ---- the normal equations (normal_eqs.c: paper eqs. 11-14) ---- */
+/* The blocks of J^T W J and J^T W e from the whitened Jacobian blocks and
+   residuals.  Blocks of fixed cameras and points are not formed. */
+struct sbai_normal {
+  double *U;  /* m blocks cnp x cnp (row-major, full), free cameras */
+  double *V;  /* n blocks pnp x pnp, free points */
+  double *W;  /* nvis blocks cnp x pnp; set where camera and point are free */
+  double *g;  /* nparams: (eps_a, eps_b) = J^T W e, zero at fixed params */
+  double diagmax; /* max diagonal element of U and V (free blocks) */
+};
+int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne);
+void sbai_normal_free(struct sbai_normal *ne);
+/* jac, e: whitened blocks and residuals.  Fills ne. */
+void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
+                       const double *e, struct sbai_normal *ne);
+
+/* ---- the reduced camera system (schur.c: paper eqs. 18-23) ---- */
+struct sbai_schur {
+  double *Vinv; /* n blocks pnp x pnp: (V_i + mu I)^-1 */
+  double *Y;    /* nvis blocks cnp x pnp: W_ij (V_i + mu I)^-1 */
+  double *S;    /* (nfc*cnp)^2, column-major, upper triangle used */
+  double *rhs;  /* nfc*cnp */
+  double *tmp;  /* max(cnp, pnp) * 2 scratch */
+  int nfc;      /* free cameras */
+};
+int sbai_schur_alloc(const struct sbai_problem *pb, struct sbai_schur *sc);
+void sbai_schur_free(struct sbai_schur *sc);
+/* Solves (J^T W J + mu I) dp = g over the free parameters; dp is zero at
+   the fixed ones.  Returns 0, or 1 when the augmented system is not
+   numerically positive definite (a rejected step to the caller). */
+int sbai_schur_solve(const struct sbai_problem *pb,
+                     const struct sbai_normal *ne, double mu,
+                     struct sbai_schur *sc, double *dp);
+
+/* ---- small dense kernels (smallmat.c) ---- */
 /* In-place inverse of the symmetric positive definite k x k matrix a
-   (row-major, k <= 16 fast path).  Returns 0, or -1 if not positive
-   definite. */
+   (row-major, both triangles read and written).  0, or -1 if a is not
+   numerically positive definite. */
 int sbai_spd_inverse(double *a, int k);
-/* Upper-triangular R with R^T R = a^-1, for k x k SPD a; 0 or -1. */
-int sbai_spd_inv_factor(const double *a, double *r, int k);
+/* In-place lower Cholesky factor L of the SPD k x k matrix a (a = L L^T;
+   the strict upper triangle is left as it was).  0 or -1. */
+int sbai_chol_lower(double *a, int k);
 
 #endif /* SBA_INTERNAL_H */
