@@ -15,5 +15,21 @@ set(SBA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared real data sets")
 
 # ---- library tests ----
+# The public header compiles as C++ and declares every function with the
+# sba 1.6 types (the test takes the address of each through a typed pointer).
+include(CheckLanguage)
+check_language(CXX)
+if(CMAKE_CXX_COMPILER)
+  enable_language(CXX)
+  add_executable(test_header_cxx test_header_cxx.cpp)
+  target_link_libraries(test_header_cxx PRIVATE sba m)
+  add_test(NAME test_header_cxx COMMAND test_header_cxx)
+endif()
+# libsba.so exports the public sba_* functions and nothing else.
+add_test(NAME test_exports
+  COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:sba>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 
 # ---- demo tests ----
+sba_add_test(test_euc_jacobians test_euc_jacobians.c)
+target_link_libraries(test_euc_jacobians PRIVATE eucdemo)

@@ -1,0 +1,46 @@
+# Checks that the shared library exports exactly the public interface:
+# every function of include/sba.h, and no other symbol.
+# Usage: cmake -DLIB=path/to/libsba.so -P check_exports.cmake
+find_program(NM nm REQUIRED)
+execute_process(COMMAND ${NM} -D --defined-only ${LIB}
+                OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm failed on ${LIB}")
+endif()
+set(expected
+  sba_motstr_levmar_x sba_mot_levmar_x sba_str_levmar_x
+  sba_motstr_levmar sba_mot_levmar sba_str_levmar
+  sba_Axb_QR sba_Axb_QRnoQ sba_Axb_Chol sba_Axb_LDLt sba_Axb_LU sba_Axb_SVD
+  sba_Axb_BK sba_Axb_CG sba_symat_invert_LU sba_symat_invert_Chol
+  sba_symat_invert_BK sba_mat_cholinv
+  sba_crsm_alloc sba_crsm_free sba_crsm_elmidx sba_crsm_elmidxp
+  sba_crsm_row_elmidxs sba_crsm_col_elmidxs
+  sba_motstr_chkjac_x sba_mot_chkjac_x sba_str_chkjac_x)
+string(REPLACE "\n" ";" lines "${out}")
+set(found "")
+foreach(line IN LISTS lines)
+  if(line MATCHES "^[0-9a-fA-F]+ ([A-Za-z]) ([^ @]+)")
+    set(kind ${CMAKE_MATCH_1})
+    set(sym ${CMAKE_MATCH_2})
+    if(kind STREQUAL "A")   # version nodes
+      continue()
+    endif()
+    # sanitizer runtimes interpose these in instrumented builds
+    if(sym MATCHES "^(_init|_fini|__asan|__ubsan|__sanitizer|__lsan)")
+      continue()
+    endif()
+    list(FIND expected ${sym} idx)
+    if(idx EQUAL -1)
+      message(SEND_ERROR "unexpected exported symbol: ${sym}")
+    endif()
+    list(APPEND found ${sym})
+  endif()
+endforeach()
+foreach(sym IN LISTS expected)
+  list(FIND found ${sym} idx)
+  if(idx EQUAL -1)
+    message(SEND_ERROR "public function not exported: ${sym}")
+  endif()
+endforeach()
+list(LENGTH found nfound)
+message(STATUS "test_exports: ${nfound} public symbols exported, no others")
