@@ -11,3 +11,7 @@ endif()
 add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
 target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eucdemo PUBLIC sba_static m)
+
+# vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
+add_executable(vgg2sba vgg2sba.c euc_io.c)
+target_link_libraries(vgg2sba PRIVATE m)
