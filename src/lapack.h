@@ -73,5 +73,8 @@ void dtrsm_(const char *side, const char *uplo, const char *transa,
 void dgemv_(const char *trans, const int *m, const int *n, const double *alpha,
             const double *a, const int *lda, const double *x, const int *incx,
             const double *beta, double *y, const int *incy, sbai_flen);
+void dtrsv_(const char *uplo, const char *trans, const char *diag,
+            const int *n, const double *a, const int *lda, double *x,
+            const int *incx, sbai_flen, sbai_flen, sbai_flen);
 
 #endif /* SBA_LAPACK_H */

@@ -29,6 +29,8 @@ endif()
 add_test(NAME test_exports
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:sba>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+sba_add_test(test_linsolve test_linsolve.c)
+sba_add_test(test_crsm test_crsm.c)
 
 # ---- demo tests ----
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
