@@ -13,6 +13,7 @@
  * (3), relative reduction of ||e|| below eps4 (4), ||e|| <= eps3 (5), the
  * damping cannot grow further (6), a non-finite prediction or Jacobian (7).
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -160,6 +161,8 @@ int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
   struct lm_work w;
   double e2, e2init, enew2 = 0.0, p2, dp2 = 0.0, ginf = 0.0, mu = 0.0;
   double nu = 2.0, dL, rho, t;
+  /* relative rounding noise of a sum of nx squared residuals */
+  const double noise = 10.0 * DBL_EPSILON * sqrt((double)nx + 1.0);
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail;
   size_t q;
 
@@ -216,12 +219,16 @@ int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
         for (dL = 0.0, q = 0; q < np; ++q)
           dL += w.dp[q] * (mu * w.dp[q] + w.ne.g[q]);
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
-        accepted = rho > 0.0 && enew2 < e2;
+        /* a gain predicted below the rounding noise of ||e||^2 itself
+           cannot be verified: such a step counts as rejected */
+        accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
       }
       if (verbose > 1)
-        printf("sba:   try mu %.6g: %s\n", mu,
+        printf("sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)\n",
+               mu,
                fail ? "augmented system not positive definite"
-                    : accepted ? "accepted" : "rejected");
+                    : accepted ? "accepted" : "rejected",
+               fail ? 0.0 : e2 - enew2, fail ? 0.0 : dL);
       if (accepted) {
         double *sw;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2)) stop = 4;
