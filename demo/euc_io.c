@@ -195,49 +195,70 @@ static long count_tokens(const char *s)
   }
 }
 
-/* Reads a finite number at *s, advancing *s.  what names it for messages. */
-static int get_double(struct reader *r, char **s, double *v, const char *what)
+/* Number scanning.  scan_double and scan_int convert the token at *s and
+ * advance *s past it; on failure they leave *s at the token and return a
+ * code for scan_fail, which builds the message (only then, so that the
+ * description of each number costs nothing on the good path). */
+enum { SCAN_OK = 0, SCAN_END, SCAN_BAD, SCAN_NONFINITE, SCAN_RANGE };
+
+static int scan_double(char **s, double *v)
 {
   char *p = skip_sp(*s), *e;
-  char tok[48];
 
+  *s = p;
   if (*p == '\0')
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s, found the end of the line", what);
+    return SCAN_END;
   *v = strtod(p, &e);
   if (e == p || (*e != '\0' && !is_sp(*e)))
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s, found '%s'", what,
-                token_text(p, tok, sizeof tok));
+    return SCAN_BAD;
   if (!isfinite(*v))
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s (a finite number), found '%s'", what,
-                token_text(p, tok, sizeof tok));
+    return SCAN_NONFINITE;
   *s = e;
-  return 0;
+  return SCAN_OK;
 }
 
-/* Reads a decimal integer at *s, advancing *s. */
-static int get_int(struct reader *r, char **s, long *v, const char *what)
+static int scan_int(char **s, long *v)
 {
   char *p = skip_sp(*s), *e;
-  char tok[48];
 
+  *s = p;
   if (*p == '\0')
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s, found the end of the line", what);
+    return SCAN_END;
   errno = 0;
   *v = strtol(p, &e, 10);
   if (e == p || (*e != '\0' && !is_sp(*e)))
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s (an integer), found '%s'", what,
-                token_text(p, tok, sizeof tok));
+    return SCAN_BAD;
   if (errno == ERANGE || *v > INT_MAX || *v < INT_MIN)
-    return fail(r->err, r->errsz, r->path, r->line,
-                "expected %s, found '%s', which is out of range", what,
-                token_text(p, tok, sizeof tok));
+    return SCAN_RANGE;
   *s = e;
-  return 0;
+  return SCAN_OK;
+}
+
+/* Reports a failed scan of the token at tok; the rest describes the number
+ * wanted (printf-style), e.g. "X of point 12". */
+static int scan_fail(struct reader *r, int code, const char *tok, int isint,
+                     const char *fmt, ...)
+{
+  char desc[128], t[48];
+  const char *kind = isint ? "an integer" : "a number";
+  va_list ap;
+
+  va_start(ap, fmt);
+  vsnprintf(desc, sizeof desc, fmt, ap);
+  va_end(ap);
+  if (code == SCAN_END)
+    return fail(r->err, r->errsz, r->path, r->line,
+                "expected %s (%s), found the end of the line", kind, desc);
+  token_text(tok, t, sizeof t);
+  if (code == SCAN_NONFINITE)
+    return fail(r->err, r->errsz, r->path, r->line,
+                "expected a finite number (%s), found '%s'", desc, t);
+  if (code == SCAN_RANGE)
+    return fail(r->err, r->errsz, r->path, r->line,
+                "expected %s (%s), found '%s', which is out of range", kind,
+                desc, t);
+  return fail(r->err, r->errsz, r->path, r->line,
+              "expected %s (%s), found '%s'", kind, desc, t);
 }
 
 /* Growable array of bytes holding elements of a fixed size. */
@@ -320,11 +341,14 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
       reader_close(&r);
       return -1;
     }
-    for (j = 0; j < 3; ++j)
-      if (get_double(&r, &s, &k[3 * i + j], names[3 * i + j]) != 0) {
+    for (j = 0; j < 3; ++j) {
+      int sc = scan_double(&s, &k[3 * i + j]);
+      if (sc != SCAN_OK) {
+        scan_fail(&r, sc, s, 0, "%s", names[3 * i + j]);
         reader_close(&r);
         return -1;
       }
+    }
   }
   if (next_line(&r) != NULL) {
     fail(err, errsz, path, r.line,
@@ -390,7 +414,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
 {
   struct reader r;
   struct gvec v = { NULL, 0, 0, sizeof(double) };
-  char *s, what[64];
+  char *s;
   int np = expect_nparams, i, m = 0, firstline = 0;
   long nt;
 
@@ -445,10 +469,11 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     }
     c = (double *)v.a + v.n;
     for (i = 0; i < np; ++i) {
-      snprintf(what, sizeof what, "a number (%s of camera %d)",
-               cam_field(np, i), m);
-      if (get_double(&r, &s, &c[i], what) != 0)
+      int sc = scan_double(&s, &c[i]);
+      if (sc != SCAN_OK) {
+        scan_fail(&r, sc, s, 0, "%s of camera %d", cam_field(np, i), m);
         goto bad;
+      }
     }
     c += np - 7; /* the quaternion */
     qn = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
@@ -525,8 +550,8 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
   struct gvec fr = { NULL, 0, 0, sizeof(int) };
   struct gvec cnt = { NULL, 0, 0, sizeof(int) };
   struct gvec tmp = { NULL, 0, 0, sizeof(struct meas) };
-  char *s, what[96];
-  int covform = -1, covline = 0, n = 0, maxj = -1, m, i, k;
+  char *s;
+  int covform = -1, covline = 0, n = 0, maxj = -1, m, i, k, sc;
   long nf, rest;
   size_t nm, q;
   char *vmask = NULL;
@@ -554,18 +579,15 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       goto bad;
     }
     P = (double *)X.a + X.n;
-    snprintf(what, sizeof what, "a number (X of point %d)", n);
-    if (get_double(&r, &s, &P[0], what) != 0)
+    for (i = 0; i < 3; ++i)
+      if ((sc = scan_double(&s, &P[i])) != SCAN_OK) {
+        scan_fail(&r, sc, s, 0, "%c of point %d", "XYZ"[i], n);
+        goto bad;
+      }
+    if ((sc = scan_int(&s, &nf)) != SCAN_OK) {
+      scan_fail(&r, sc, s, 1, "NFRAMES of point %d", n);
       goto bad;
-    snprintf(what, sizeof what, "a number (Y of point %d)", n);
-    if (get_double(&r, &s, &P[1], what) != 0)
-      goto bad;
-    snprintf(what, sizeof what, "a number (Z of point %d)", n);
-    if (get_double(&r, &s, &P[2], what) != 0)
-      goto bad;
-    snprintf(what, sizeof what, "NFRAMES of point %d", n);
-    if (get_int(&r, &s, &nf, what) != 0)
-      goto bad;
+    }
     if (nf <= 0) {
       fail(err, errsz, path, r.line,
            "expected NFRAMES >= 1 for point %d, found %ld (a point seen "
@@ -633,10 +655,11 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       struct meas *me = &ms[k];
       long j;
 
-      snprintf(what, sizeof what, "a camera index (measurement %d of "
-               "point %d)", k, n);
-      if (get_int(&r, &s, &j, what) != 0)
+      if ((sc = scan_int(&s, &j)) != SCAN_OK) {
+        scan_fail(&r, sc, s, 1, "the camera of measurement %d of point %d",
+                  k, n);
         goto bad;
+      }
       if (j < 0 || (ncams > 0 && j >= ncams)) {
         if (ncams > 0)
           fail(err, errsz, path, r.line,
@@ -653,22 +676,20 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
         maxj = me->j;
       if (k > 0 && me->j <= ms[k - 1].j)
         sorted = 0;
-      snprintf(what, sizeof what, "a number (x of measurement %d of "
-               "point %d)", k, n);
-      if (get_double(&r, &s, &me->x[0], what) != 0)
-        goto bad;
-      snprintf(what, sizeof what, "a number (y of measurement %d of "
-               "point %d)", k, n);
-      if (get_double(&r, &s, &me->x[1], what) != 0)
-        goto bad;
+      for (i = 0; i < 2; ++i)
+        if ((sc = scan_double(&s, &me->x[i])) != SCAN_OK) {
+          scan_fail(&r, sc, s, 0, "%c of measurement %d of point %d",
+                    "xy"[i], k, n);
+          goto bad;
+        }
       if (form > 0) {
         double c[4];
-        for (i = 0; i < form; ++i) {
-          snprintf(what, sizeof what, "a number (covariance entry %d of "
-                   "measurement %d of point %d)", i, k, n);
-          if (get_double(&r, &s, &c[i], what) != 0)
+        for (i = 0; i < form; ++i)
+          if ((sc = scan_double(&s, &c[i])) != SCAN_OK) {
+            scan_fail(&r, sc, s, 0, "covariance entry %d of measurement %d "
+                      "of point %d", i, k, n);
             goto bad;
-        }
+          }
         if (form == 3) {
           me->c[0] = c[0];
           me->c[1] = me->c[2] = c[1];

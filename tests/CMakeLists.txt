@@ -33,5 +33,11 @@ sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
 
 # ---- demo tests ----
+# File readers/writers: hand-made and malformed files, round trips; and the
+# sba demo files from SBA_SHARED_DATA (skipped, code 77, when absent).
+sba_add_test(test_euc_io test_euc_io.c)
+target_link_libraries(test_euc_io PRIVATE eucdemo)
+add_test(NAME test_euc_io_real COMMAND test_euc_io --real ${SBA_SHARED_DATA})
+set_tests_properties(test_euc_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
 target_link_libraries(test_euc_jacobians PRIVATE eucdemo)
