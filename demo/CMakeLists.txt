@@ -2,16 +2,46 @@
 
 # eucdemo: the demo's camera models and file I/O, shared by the program and
 # by the tests of tests/.
-set(EUCDEMO_SOURCES euc_camera.c)
-# ---- euc_io.c (file readers/writers, written by a teammate) goes here ----
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/euc_io.c)
-  list(APPEND EUCDEMO_SOURCES euc_io.c)
-endif()
+set(EUCDEMO_SOURCES euc_camera.c euc_io.c)
 
 add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
 target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eucdemo PUBLIC sba_static m)
 
+# eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
+add_executable(eucsbademo eucsbademo.c)
+target_link_libraries(eucsbademo PRIVATE eucdemo)
+
 # vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
 add_executable(vgg2sba vgg2sba.c euc_io.c)
 target_link_libraries(vgg2sba PRIVATE m)
+
+# Regression runs of eucsbademo on sba 1.6's demo sequences (when the shared
+# data is beside the checkout): the final and initial mean squared errors
+# must be those of sba 1.6's table (../shared/data/README.md).
+if(SBA_BUILD_TESTS)
+  enable_testing()
+  set(EUCDEMO_DATA "${PROJECT_SOURCE_DIR}/../shared/data/sba-demo")
+  function(eucdemo_run name final initial)
+    add_test(NAME ${name} COMMAND eucsbademo ${ARGN}
+             WORKING_DIRECTORY ${EUCDEMO_DATA})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300
+      PASS_REGULAR_EXPRESSION "reason 2, error ${final} \\[initial ${initial}\\]")
+  endfunction()
+  if(EXISTS "${EUCDEMO_DATA}/54camsvarKD.txt")
+    eucdemo_run(eucsbademo_7cams "0\\.675396" "19\\.0947"
+                7cams.txt 7pts.txt calib.txt)
+    eucdemo_run(eucsbademo_9cams "0\\.619559" "8\\.17604"
+                9cams.txt 9pts.txt calib.txt)
+    eucdemo_run(eucsbademo_54cams "0\\.176473" "2\\.14707"
+                54cams.txt 54pts.txt calib.txt)
+    eucdemo_run(eucsbademo_54camsvarK "0\\.134928" "2\\.14707"
+                54camsvarK.txt 54pts.txt)
+    eucdemo_run(eucsbademo_54camsvarKD "0\\.128779" "2\\.14707"
+                54camsvarKD.txt 54pts.txt)
+    eucdemo_run(eucsbademo_7cams_simple "0\\.675396" "19\\.0947"
+                --simple 7cams.txt 7pts.txt calib.txt)
+  endif()
+  add_test(NAME eucsbademo_bad_usage COMMAND eucsbademo --no-such-option a b)
+  set_tests_properties(eucsbademo_bad_usage PROPERTIES WILL_FAIL TRUE)
+endif()

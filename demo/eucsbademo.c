@@ -1,0 +1,455 @@
+/*
+ * eucsbademo: Euclidean bundle adjustment of the reconstructions in sba
+ * 1.6's demo files (formats and output: ../shared/docs/demo-spec.md).
+ *
+ *   eucsbademo [options] CAMS PTS [CALIB]
+ *
+ * reads the cameras, the points with their image measurements and, for
+ * cameras of fixed intrinsics, the shared calibration; refines them with
+ * the sba library (by default motion and structure, analytic Jacobians,
+ * expert driver) and prints the summary line of sba 1.6's demo.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#define _POSIX_C_SOURCE 200112L /* clock_gettime */
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "sba.h"
+#include "euc_camera.h"
+#include "euc_io.h"
+
+enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
+
+struct options {
+  int mode;
+  int mcon;      /* --fix-cameras */
+  int nccalib, ncdist;
+  int simple;    /* simple driver instead of the expert one */
+  int fd;        /* finite-difference Jacobians */
+  int itmax;     /* -1: the mode's default */
+  double opts[SBA_OPTSSZ];
+  int verbose;
+  const char *outcams, *outpts;
+  const char *files[3];
+  int nfiles;
+};
+
+static const char *progname = "eucsbademo";
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+      "Usage: %s [options] CAMS PTS [CALIB]\n"
+      "Bundle adjustment of the cameras in CAMS and the points in PTS (with\n"
+      "their image measurements). Camera lines of 7 numbers (quaternion,\n"
+      "translation) need the calibration file CALIB; 12 numbers add the\n"
+      "intrinsics fu u0 v0 ar s, 17 also the distortion kc0..kc4.\n"
+      "\n"
+      "Options:\n"
+      "  -m, --mode MODE      motstr (cameras and points, the default), mot\n"
+      "                       (cameras only) or str (points only)\n"
+      "      --fix-cameras N  hold the first N cameras fixed (default 0)\n"
+      "      --nccalib N      hold the last N of fu u0 v0 ar s fixed\n"
+      "                       (varying intrinsics; default 2)\n"
+      "      --ncdist N       hold the last N of kc0..kc4 fixed (default 3)\n"
+      "      --simple         use the simple drivers (one measurement per\n"
+      "                       callback) instead of the expert ones\n"
+      "      --fd             approximate the Jacobians by finite differences\n"
+      "      --itmax N        at most N iterations (default 150 for motstr,\n"
+      "                       100 for mot and str; 0 checks the Jacobian)\n"
+      "      --opts T,E1,E2,E3,E4\n"
+      "                       tau and the stopping thresholds eps1..eps4\n"
+      "                       (default 1e-3,1e-12,1e-12,1e-12,0)\n"
+      "  -v, --verbose        print the progress of the iterations (repeat\n"
+      "                       for more)\n"
+      "      --out-cams FILE  write the refined cameras to FILE\n"
+      "      --out-pts FILE   write the refined points to FILE\n"
+      "  -h, --help           print this help and exit\n",
+      progname);
+}
+
+static void bad_usage(const char *fmt, const char *arg)
+{
+  fprintf(stderr, "%s: ", progname);
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\nTry '%s --help'.\n", progname);
+  exit(1);
+}
+
+static int parse_int(const char *s, const char *opt, int lo, int hi)
+{
+  char *end;
+  long v;
+  errno = 0;
+  v = strtol(s, &end, 10);
+  if (errno || end == s || *end != '\0' || v < lo || v > hi) {
+    fprintf(stderr, "%s: %s: bad value '%s' (an integer from %d to %d)\n",
+            progname, opt, s, lo, hi);
+    fprintf(stderr, "Try '%s --help'.\n", progname);
+    exit(1);
+  }
+  return (int)v;
+}
+
+static void parse_opts(const char *s, double opts[SBA_OPTSSZ])
+{
+  const char *q = s;
+  int k = 0;
+  while (k < SBA_OPTSSZ) {
+    char *end;
+    errno = 0;
+    opts[k] = strtod(q, &end);
+    if (errno || end == q || (*end != ',' && *end != '\0') || opts[k] < 0.0)
+      bad_usage("--opts: bad list '%s' (up to 5 non-negative numbers "
+                "separated by commas)", s);
+    ++k;
+    if (*end == '\0')
+      return;
+    q = end + 1;
+  }
+  bad_usage("--opts: more than 5 numbers in '%s'", s);
+}
+
+static void parse_args(int argc, char **argv, struct options *o)
+{
+  int a, only_files = 0;
+
+  o->mode = MODE_MOTSTR;
+  o->mcon = 0;
+  o->nccalib = 2;
+  o->ncdist = 3;
+  o->simple = o->fd = 0;
+  o->itmax = -1;
+  o->opts[0] = SBA_INIT_MU;
+  o->opts[1] = o->opts[2] = o->opts[3] = SBA_STOP_THRESH;
+  o->opts[4] = 0.0;
+  o->verbose = 0;
+  o->outcams = o->outpts = NULL;
+  o->nfiles = 0;
+
+  for (a = 1; a < argc; ++a) {
+    const char *arg = argv[a];
+    const char *val = NULL;
+    char name[32];
+    const char *eq;
+
+    if (only_files || arg[0] != '-' || arg[1] == '\0') {
+      if (o->nfiles == 3)
+        bad_usage("too many file arguments ('%s')", arg);
+      o->files[o->nfiles++] = arg;
+      continue;
+    }
+    if (strcmp(arg, "--") == 0) {
+      only_files = 1;
+      continue;
+    }
+    /* --name=value */
+    eq = strncmp(arg, "--", 2) == 0 ? strchr(arg, '=') : NULL;
+    if (eq) {
+      size_t len = (size_t)(eq - arg);
+      if (len >= sizeof name)
+        bad_usage("unknown option '%s'", arg);
+      memcpy(name, arg, len);
+      name[len] = '\0';
+      val = eq + 1;
+    } else {
+      if (strlen(arg) >= sizeof name)
+        bad_usage("unknown option '%s'", arg);
+      strcpy(name, arg);
+    }
+
+    if (!strcmp(name, "-h") || !strcmp(name, "--help")) {
+      usage(stdout);
+      exit(0);
+    }
+    if (!strcmp(name, "-v") || !strcmp(name, "--verbose")) {
+      if (val)
+        bad_usage("option '%s' takes no value", name);
+      ++o->verbose;
+      continue;
+    }
+    if (!strcmp(name, "--simple") || !strcmp(name, "--fd")) {
+      if (val)
+        bad_usage("option '%s' takes no value", name);
+      if (name[2] == 's')
+        o->simple = 1;
+      else
+        o->fd = 1;
+      continue;
+    }
+    /* the rest take a value */
+    if (!strcmp(name, "-m") || !strcmp(name, "--mode") ||
+        !strcmp(name, "--fix-cameras") || !strcmp(name, "--nccalib") ||
+        !strcmp(name, "--ncdist") || !strcmp(name, "--itmax") ||
+        !strcmp(name, "--opts") || !strcmp(name, "--out-cams") ||
+        !strcmp(name, "--out-pts")) {
+      if (!val) {
+        if (a + 1 >= argc)
+          bad_usage("option '%s' needs a value", name);
+        val = argv[++a];
+      }
+    } else {
+      bad_usage("unknown option '%s'", arg);
+    }
+
+    if (!strcmp(name, "-m") || !strcmp(name, "--mode")) {
+      if (!strcmp(val, "motstr"))
+        o->mode = MODE_MOTSTR;
+      else if (!strcmp(val, "mot"))
+        o->mode = MODE_MOT;
+      else if (!strcmp(val, "str"))
+        o->mode = MODE_STR;
+      else
+        bad_usage("--mode: '%s' is none of motstr, mot, str", val);
+    } else if (!strcmp(name, "--fix-cameras")) {
+      o->mcon = parse_int(val, name, 0, 1000000000);
+    } else if (!strcmp(name, "--nccalib")) {
+      o->nccalib = parse_int(val, name, 0, 5);
+    } else if (!strcmp(name, "--ncdist")) {
+      o->ncdist = parse_int(val, name, 0, 5);
+    } else if (!strcmp(name, "--itmax")) {
+      o->itmax = parse_int(val, name, 0, 1000000000);
+    } else if (!strcmp(name, "--opts")) {
+      parse_opts(val, o->opts);
+    } else if (!strcmp(name, "--out-cams")) {
+      o->outcams = val;
+    } else {
+      o->outpts = val;
+    }
+  }
+  if (o->nfiles < 2) {
+    fprintf(stderr, "%s: missing file arguments\n", progname);
+    usage(stderr);
+    exit(1);
+  }
+  if (o->itmax < 0)
+    o->itmax = o->mode == MODE_MOTSTR ? 150 : 100;
+}
+
+static double now_seconds(void)
+{
+  struct timespec ts;
+  if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0)
+    return (double)clock() / CLOCKS_PER_SEC;
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const char *kind_text(int kind)
+{
+  switch (kind) {
+  case EUC_FIXED_K: return "fixed intrinsics";
+  case EUC_VAR_K: return "varying intrinsics";
+  default: return "varying intrinsics and distortion";
+  }
+}
+
+int main(int argc, char **argv)
+{
+  struct options o;
+  struct eucio_cameras cams;
+  struct eucio_points pts;
+  struct euc_globs g;
+  double Kmat[9], K[5], info[SBA_INFOSZ];
+  double *p = NULL, *cam0 = NULL, *filecams = NULL;
+  char err[512];
+  int kind, cnp, m, n, nvis, nvars, j, ret, status = 0;
+  double t0, t1;
+
+  memset(&cams, 0, sizeof cams);
+  memset(&pts, 0, sizeof pts);
+  memset(&g, 0, sizeof g);
+  parse_args(argc, argv, &o);
+
+  /* ---- read ---- */
+  if (o.nfiles == 3) {
+    if (eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0) {
+      fprintf(stderr, "%s: %s\n", progname, err);
+      return 1;
+    }
+    K[0] = Kmat[0];
+    K[1] = Kmat[2];
+    K[2] = Kmat[5];
+    K[3] = Kmat[4] / Kmat[0];
+    K[4] = Kmat[1];
+  }
+  if (eucio_read_cameras(o.files[0], o.nfiles == 3 ? EUCIO_CAM_FIXED : 0,
+                         &cams, err, sizeof err) != 0) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    return 1;
+  }
+  switch (cams.nparams) {
+  case EUCIO_CAM_FIXED: kind = EUC_FIXED_K; break;
+  case EUCIO_CAM_VARK: kind = EUC_VAR_K; break;
+  case EUCIO_CAM_VARKD: kind = EUC_VAR_KD; break;
+  default:
+    fprintf(stderr, "%s: %s: %d numbers per camera\n", progname, o.files[0],
+            cams.nparams);
+    eucio_free_cameras(&cams);
+    return 1;
+  }
+  if (kind == EUC_FIXED_K && o.nfiles != 3) {
+    fprintf(stderr,
+            "%s: %s: cameras of fixed intrinsics (7 numbers a line) need a "
+            "calibration file\n",
+            progname, o.files[0]);
+    eucio_free_cameras(&cams);
+    return 1;
+  }
+  if (eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    eucio_free_cameras(&cams);
+    return 1;
+  }
+  m = cams.m;
+  n = pts.n;
+  nvis = pts.nvis;
+  cnp = euc_cnp(kind);
+  if (nvis <= 0) {
+    fprintf(stderr, "%s: %s: no image projections\n", progname, o.files[1]);
+    status = 1;
+    goto done;
+  }
+  if (o.mcon > m) {
+    fprintf(stderr, "%s: --fix-cameras %d: there are only %d cameras\n",
+            progname, o.mcon, m);
+    status = 1;
+    goto done;
+  }
+
+  /* ---- the optimizer's parameters ---- */
+  if (euc_globs_init(&g, kind, m, n, o.nccalib, o.ncdist,
+                     kind == EUC_FIXED_K ? K : NULL) != 0) {
+    fprintf(stderr, "%s: out of memory\n", progname);
+    status = 1;
+    goto done;
+  }
+  p = malloc(sizeof(double) * ((size_t)m * cnp + (size_t)n * 3));
+  cam0 = malloc(sizeof(double) * (size_t)m * cnp);
+  filecams = malloc(sizeof(double) * (size_t)m * cams.nparams);
+  if (!p || !cam0 || !filecams) {
+    fprintf(stderr, "%s: out of memory\n", progname);
+    status = 1;
+    goto done;
+  }
+  for (j = 0; j < m; ++j)
+    if (euc_cam_from_file(kind, cams.params + (size_t)j * cams.nparams,
+                          p + (size_t)j * cnp, g.q0 + 4 * (size_t)j) != 0) {
+      fprintf(stderr, "%s: %s: camera %d has a zero quaternion\n", progname,
+              o.files[0], j);
+      status = 1;
+      goto done;
+    }
+  memcpy(p + (size_t)m * cnp, pts.X, sizeof(double) * 3 * (size_t)n);
+  memcpy(cam0, p, sizeof(double) * (size_t)m * cnp);
+  g.cam0 = cam0;
+  g.p = p;
+
+  switch (o.mode) {
+  case MODE_MOT: nvars = m * cnp; break;
+  case MODE_STR: nvars = n * 3; break;
+  default: nvars = m * cnp + n * 3; break;
+  }
+  printf("SBA using %d 3D pts, %d frames and %d image projections, %d "
+         "variables\n",
+         n, m, nvis, nvars);
+  printf("%s bundle adjustment, %s, %s Jacobians, %s driver%s\n",
+         o.mode == MODE_MOTSTR ? "Motion and structure"
+                               : (o.mode == MODE_MOT ? "Motion only"
+                                                     : "Structure only"),
+         kind_text(kind), o.fd ? "finite-difference" : "analytic",
+         o.simple ? "simple" : "expert",
+         pts.covx ? ", with measurement covariances" : "");
+  fflush(stdout);
+
+  /* ---- adjust ---- */
+  memset(info, 0, sizeof info);
+  t0 = now_seconds();
+  switch (o.mode) {
+  case MODE_MOT:
+    if (o.simple)
+      ret = sba_mot_levmar(n, m, o.mcon, pts.vmask, p, cnp, pts.x, pts.covx,
+                           2, euc_proj_mot, o.fd ? NULL : euc_projac_mot, &g,
+                           o.itmax, o.verbose, o.opts, info);
+    else
+      ret = sba_mot_levmar_x(n, m, o.mcon, pts.vmask, p, cnp, pts.x,
+                             pts.covx, 2, euc_func_mot,
+                             o.fd ? NULL : euc_fjac_mot, &g, o.itmax,
+                             o.verbose, o.opts, info);
+    break;
+  case MODE_STR:
+    if (o.simple)
+      ret = sba_str_levmar(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3, pts.x,
+                           pts.covx, 2, euc_proj_str,
+                           o.fd ? NULL : euc_projac_str, &g, o.itmax,
+                           o.verbose, o.opts, info);
+    else
+      ret = sba_str_levmar_x(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3,
+                             pts.x, pts.covx, 2, euc_func_str,
+                             o.fd ? NULL : euc_fjac_str, &g, o.itmax,
+                             o.verbose, o.opts, info);
+    break;
+  default:
+    if (o.simple)
+      ret = sba_motstr_levmar(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
+                              pts.covx, 2, euc_proj_motstr,
+                              o.fd ? NULL : euc_projac_motstr, &g, o.itmax,
+                              o.verbose, o.opts, info);
+    else
+      ret = sba_motstr_levmar_x(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
+                                pts.covx, 2, euc_func_motstr,
+                                o.fd ? NULL : euc_fjac_motstr, &g, o.itmax,
+                                o.verbose, o.opts, info);
+    break;
+  }
+  t1 = now_seconds();
+
+  if (ret == SBA_ERROR) {
+    printf("SBA returned %d\n", ret);
+    fprintf(stderr, "%s: the adjustment failed\n", progname);
+    status = 1;
+    goto done;
+  }
+  if (o.itmax == 0) {
+    /* the library compared the Jacobian with finite differences */
+    printf("Jacobian checked (--itmax 0): nothing adjusted\n");
+    goto done;
+  }
+  printf("SBA returned %d in %g iter, reason %g, error %g [initial %g], "
+         "%d/%d func/fjac evals, %d lin. systems\n",
+         ret, info[5], info[6], info[1] / nvis, info[0] / nvis, (int)info[7],
+         (int)info[8], (int)info[9]);
+  printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
+         (t1 - t0) * 1000.0);
+
+  /* ---- write ---- */
+  if (o.outcams) {
+    for (j = 0; j < m; ++j)
+      euc_cam_to_file(kind, p + (size_t)j * cnp, g.q0 + 4 * (size_t)j,
+                      filecams + (size_t)j * cams.nparams);
+    if (eucio_write_cameras(o.outcams, filecams, m, cams.nparams, 0, err,
+                            sizeof err) != 0) {
+      fprintf(stderr, "%s: %s\n", progname, err);
+      status = 1;
+    }
+  }
+  if (o.outpts && eucio_write_points(o.outpts, n, m, p + (size_t)m * cnp,
+                                     pts.vmask, pts.x, pts.covx, 0, err,
+                                     sizeof err) != 0) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    status = 1;
+  }
+
+done:
+  free(p);
+  free(cam0);
+  free(filecams);
+  euc_globs_free(&g);
+  eucio_free_cameras(&cams);
+  eucio_free_points(&pts);
+  return status;
+}
