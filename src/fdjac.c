@@ -1,12 +1,14 @@
 /*
- * fdjac.c: the Jacobian blocks A_ij, B_ij by forward differences.
+ * fdjac.c: the Jacobian blocks A_ij, B_ij by central differences,
+ *   dx_ij/dp_k ~ (f(p + d e_k) - f(p - d e_k)) / 2d,
+ * accurate to O(d^2) where forward differences are only O(d).
  *
  * x_ij depends on camera j and point i only (paper eq. 9), so shifting
  * parameter c of every free camera at once changes each x_ij through its
- * own camera alone: one evaluation of func gives column c of every A_ij.
- * The same holds for the points, so cnp + pnp evaluations give the whole
- * Jacobian instead of m*cnp + n*pnp.  The step for parameter p_k is
- * max(SBA_DELTA_SCALE*|p_k|, SBA_MIN_DELTA).
+ * own camera alone: the two evaluations at p +- d give column c of every
+ * A_ij.  The same holds for the points, so 2 (cnp + pnp) evaluations give
+ * the whole Jacobian instead of 2 (m*cnp + n*pnp).  The step for parameter
+ * p_k is d = max(SBA_DELTA_SCALE*|p_k|, SBA_MIN_DELTA).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -21,36 +23,39 @@
    (0 for A, mnp*cnp for B) and ncol its width. */
 static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
                       int nblk, int nfix, int bsz, int c, const int *blk_of,
-                      size_t jofs, int ncol, const double *hx, double *hxx,
+                      size_t jofs, int ncol, double *hp, double *hm,
                       double *jac, double *delta)
 {
   const int mnp = pb->mnp;
   const size_t jstride = (size_t)mnp * (pb->cnp + pb->pnp);
+  struct sba_crsm *idx = (struct sba_crsm *)&pb->idx;
   int b, k, r;
 
   for (b = nfix; b < nblk; ++b) {
-    double *v = p0 + (size_t)b * bsz + c, old = *v, d;
-    d = SBA_DELTA_SCALE * fabs(old);
+    double *v = p0 + (size_t)b * bsz + c, d;
+    d = SBA_DELTA_SCALE * fabs(*v);
     if (d < SBA_MIN_DELTA) d = SBA_MIN_DELTA;
-    *v = old + d;
-    delta[b] = *v - old; /* the step actually taken, after rounding */
+    delta[b] = d;
+    *v += d;
   }
-  pb->func(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, hxx,
-           pb->adata);
-  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] -= delta[b];
+  pb->func(p, idx, pb->rcidxs, pb->rcsubs, hp, pb->adata);
+  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] -= 2.0 * delta[b];
+  pb->func(p, idx, pb->rcidxs, pb->rcsubs, hm, pb->adata);
+  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] += delta[b];
 
   for (k = 0; k < pb->nvis; ++k) {
     double *J = jac + (size_t)k * jstride + jofs;
     b = blk_of[k];
     for (r = 0; r < mnp; ++r)
       J[r * ncol + c] = b < nfix ? 0.0
-                                 : (hxx[(size_t)k * mnp + r] -
-                                    hx[(size_t)k * mnp + r]) / delta[b];
+                                 : (hp[(size_t)k * mnp + r] -
+                                    hm[(size_t)k * mnp + r]) /
+                                       (2.0 * delta[b]);
   }
 }
 
-int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
-               double *hxx, double *jac)
+int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
+               double *hm, double *jac)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
   const int nmax = pb->n > pb->m ? pb->n : pb->m;
@@ -59,12 +64,12 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
   int c, calls = 0;
 
   if (!delta) return SBA_ERROR;
-  for (c = 0; c < cnp; ++c, ++calls)
-    fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, pb->meas_cam, 0, cnp, hx,
-              hxx, jac, delta);
-  for (c = 0; c < pnp; ++c, ++calls)
+  for (c = 0; c < cnp; ++c, calls += 2)
+    fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, pb->meas_cam, 0, cnp, hp,
+              hm, jac, delta);
+  for (c = 0; c < pnp; ++c, calls += 2)
     fd_column(pb, p, pts, pb->n, pb->ncon, pnp, c, pb->meas_pt,
-              (size_t)mnp * cnp, pnp, hx, hxx, jac, delta);
+              (size_t)mnp * cnp, pnp, hp, hm, jac, delta);
   free(delta);
   return calls;
 }

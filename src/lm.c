@@ -122,7 +122,7 @@ static int jacobian(const struct sbai_problem *pb, double *p,
   if (pb->fjac)
     pb->fjac(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, w->jac,
              pb->adata);
-  else if (sbai_fdjac(pb, p, w->hx, w->hxx, w->jac) < 0)
+  else if (sbai_fdjac(pb, p, w->hxx, w->hxnew, w->jac) < 0)
     return SBA_ERROR;
   if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
   if (pb->wfac)

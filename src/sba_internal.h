@@ -68,13 +68,13 @@ void sbai_index_free(struct sbai_problem *pb);
 int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx);
 
 /* ---- finite differences (fdjac.c) ---- */
-/* Approximates every Jacobian block at p by forward differences of func,
+/* Approximates every Jacobian block at p by central differences of func,
    perturbing one parameter of every free camera (or point) at once.
-   hx holds func(p); hxx is nvis*mnp scratch.  The blocks of fixed cameras
+   hp and hm are nvis*mnp scratch.  The blocks of fixed cameras
    and points are set to zero.  Returns the number of func calls, or
    SBA_ERROR when out of memory. */
-int sbai_fdjac(const struct sbai_problem *pb, double *p, const double *hx,
-               double *hxx, double *jac);
+int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
+               double *hm, double *jac);
 
 /* ---- the Levenberg-Marquardt loop (lm.c) ---- */
 /* Runs the LM iterations of the paper's Fig. 1 on pb from p.  opts and info

@@ -184,8 +184,9 @@ int sbai_schur_solve(const struct sbai_problem *pb,
     }
   }
 
-  /* S da = rhs by dense Cholesky */
-  {
+  /* S da = rhs by dense Cholesky (nothing to solve when every camera is
+     fixed) */
+  if (nc > 0) {
     const int ncn = (int)nc, one = 1;
     int info = 0;
     dpotrf_("U", &ncn, sc->S, &ncn, &info, 1);
