@@ -17,6 +17,14 @@ set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
 find_package(LAPACK REQUIRED)   # brings BLAS too; choose with -DBLA_VENDOR=...
+# Link the imported target where CMake has it (>= 3.18): the installed
+# package then names LAPACK::LAPACK, resolved on the consumer's machine,
+# instead of this machine's absolute library paths.
+if(TARGET LAPACK::LAPACK)
+  set(SBA_LAPACK LAPACK::LAPACK)
+else()
+  set(SBA_LAPACK ${LAPACK_LIBRARIES})
+endif()
 
 set(SBA_WARNINGS -Wall -Wextra -pedantic)
 if(SBA_WERROR)
@@ -55,7 +63,7 @@ add_library(sba SHARED $<TARGET_OBJECTS:sba_objects>)
 target_include_directories(sba PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sba PRIVATE ${LAPACK_LIBRARIES} m)
+target_link_libraries(sba PRIVATE ${SBA_LAPACK} m)
 set_target_properties(sba PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/libsba.map)
@@ -67,7 +75,7 @@ set_target_properties(sba_static PROPERTIES OUTPUT_NAME sba)
 target_include_directories(sba_static PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sba_static PUBLIC ${LAPACK_LIBRARIES} m)
+target_link_libraries(sba_static PUBLIC ${SBA_LAPACK} m)
 
 if(SBA_BUILD_DEMO)
   add_subdirectory(demo)
@@ -78,7 +86,9 @@ if(SBA_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-install(FILES include/sba.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS sba sba_static
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# ---- install and export ----
+# cmake --install puts the header, libsba.so.X.Y.Z (SONAME libsba.so.X) with
+# its links, libsba.a, eucsbademo (demo/), the docs, a CMake package
+# (find_package(sba CONFIG): sba::sba, sba::sba_static) and sba.pc in the
+# GNUInstallDirs layout.  See docs/building.md.
+include(cmake/sbaInstall.cmake)

@@ -11,6 +11,7 @@ target_link_libraries(eucdemo PUBLIC sba_static m)
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
 add_executable(eucsbademo eucsbademo.c)
 target_link_libraries(eucsbademo PRIVATE eucdemo)
+install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
 add_executable(vgg2sba vgg2sba.c euc_io.c)
