@@ -3,7 +3,7 @@
 # sba_static and (with SBA_BUILD_DEMO) eucsbademo exist.
 #
 # Layout (GNUInstallDirs, prefix P):
-#   P/include/sba.h
+#   P/include/sba.h (and the other headers of include/)
 #   P/lib*/libsba.so.X.Y.Z, libsba.so.X (SONAME), libsba.so, libsba.a
 #   P/lib*/cmake/sba/{sbaConfig,sbaConfigVersion,sbaTargets*}.cmake
 #   P/lib*/pkgconfig/sba.pc
@@ -20,8 +20,10 @@ set(SBA_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/sba" CACHE STRING
     "Where the CMake package files of sba are installed (relative to the prefix)")
 mark_as_advanced(SBA_INSTALL_CMAKEDIR)
 
-install(FILES "${PROJECT_SOURCE_DIR}/include/sba.h"
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+# Every public header of include/ (sba.h, sba_ext.h, ...).
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
+        FILES_MATCHING PATTERN "*.h")
 install(TARGETS sba sba_static EXPORT sbaTargets
   RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}"
   LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"

@@ -29,6 +29,15 @@ endif()
 add_test(NAME test_exports
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:sba>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+# The installed package as outside programs meet it (tests/install/run.sh:
+# a fresh build, cmake --install into a temporary prefix, then a C program
+# with find_package(sba CONFIG) and a C++ one with pkg-config, shared and
+# static); skipped (77) without pkg-config.
+add_test(NAME install_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh
+          ${CMAKE_CURRENT_BINARY_DIR}/install-test)
+set_tests_properties(install_package PROPERTIES LABELS install
+  SKIP_RETURN_CODE 77 TIMEOUT 600)
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
 

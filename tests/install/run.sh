@@ -1,0 +1,137 @@
+#!/usr/bin/env bash
+# Test of the installed package, as an outside user would meet it:
+#   1. configures and builds sba (library + demo, no tests) and installs it
+#      with `cmake --install` into a temporary prefix;
+#   2. checks the layout (header, versioned libsba.so, libsba.a,
+#      eucsbademo, CMake package, sba.pc, docs);
+#   3. moves the prefix elsewhere (the package must be relocatable);
+#   4. builds c_find_package/ (C, find_package(sba CONFIG)) against
+#      sba::sba and sba::sba_static, and cxx_pkgconfig/main.cpp (C++, g++
+#      with `pkg-config --cflags --libs sba`, and the static variant with
+#      `pkg-config --static`), and runs the four programs.
+#
+# Usage: tests/install/run.sh [WORKDIR]
+#   WORKDIR (default: a fresh mktemp -d) is emptied first and removed at the
+#   end unless SBA_KEEP_WORKDIR=1.  CMAKE_GENERATOR, CC and CXX are honoured.
+# Exit: 0 passed, 1 failed, 77 skipped (no pkg-config or no C++ compiler).
+set -euo pipefail
+
+here="$(cd "$(dirname "$0")" && pwd)"
+src="$(cd "$here/../.." && pwd)"
+
+for tool in cmake pkg-config "${CXX:-g++}"; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "install test: SKIP, $tool not found"
+    exit 77
+  fi
+done
+
+if [ $# -ge 1 ]; then
+  work="$1"
+  rm -rf "$work"
+  mkdir -p "$work"
+else
+  work="$(mktemp -d "${TMPDIR:-/tmp}/sba-install-test.XXXXXX")"
+fi
+work="$(cd "$work" && pwd)"
+cleanup() { [ "${SBA_KEEP_WORKDIR:-0}" = 1 ] || rm -rf "$work"; }
+trap cleanup EXIT
+
+jobs=$(nproc 2>/dev/null || echo 2)
+fail() { echo "install test: FAIL: $*" >&2; exit 1; }
+step() { echo "install test: $*"; }
+# Runs a command quietly; shows its output if it fails.
+quiet() {
+  local log="$work/log.txt"
+  if ! "$@" >"$log" 2>&1; then
+    cat "$log" >&2
+    fail "command failed: $*"
+  fi
+}
+
+stage="$work/stage"        # the --prefix given at install time
+prefix="$work/relocated"   # where the tree is moved before use
+
+step "building and installing sba into $stage"
+quiet cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release \
+  -DSBA_BUILD_TESTS=OFF -DSBA_BUILD_DEMO=ON -DCMAKE_INSTALL_PREFIX="$stage" \
+  -DCMAKE_INSTALL_LIBDIR=lib
+quiet cmake --build "$work/build" -j "$jobs"
+quiet cmake --install "$work/build"
+
+step "checking the installed layout"
+ver=$(sed -n 's/^project(sba VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
+major=${ver%%.*}
+[ -n "$ver" ] || fail "cannot read the project version"
+for f in include/sba.h "lib/libsba.so.$ver" "lib/libsba.so.$major" \
+         lib/libsba.so lib/libsba.a bin/eucsbademo \
+         lib/cmake/sba/sbaConfig.cmake lib/cmake/sba/sbaConfigVersion.cmake \
+         lib/cmake/sba/sbaTargets.cmake lib/pkgconfig/sba.pc \
+         share/doc/sba/LICENSE; do
+  [ -e "$stage/$f" ] || fail "$f not installed"
+done
+[ -L "$stage/lib/libsba.so" ] && [ -L "$stage/lib/libsba.so.$major" ] ||
+  fail "libsba.so and libsba.so.$major should be symbolic links"
+if command -v readelf >/dev/null 2>&1; then
+  readelf -d "$stage/lib/libsba.so.$ver" | grep -q "SONAME.*\[libsba\.so\.$major\]" ||
+    fail "SONAME of libsba.so.$ver is not libsba.so.$major"
+fi
+for h in "$src"/include/*.h; do
+  [ -e "$stage/include/$(basename "$h")" ] ||
+    fail "include/$(basename "$h") not installed"
+done
+if [ -d "$src/docs" ]; then
+  for d in "$src"/docs/*; do
+    [ -e "$d" ] || continue
+    [ -e "$stage/share/doc/sba/$(basename "$d")" ] ||
+      fail "docs/$(basename "$d") not installed"
+  done
+fi
+if grep -rq "$stage" "$stage/lib/cmake/sba"; then
+  grep -rn "$stage" "$stage/lib/cmake/sba" >&2
+  fail "the CMake package names its install prefix (not relocatable)"
+fi
+"$stage/bin/eucsbademo" --help >/dev/null || fail "eucsbademo --help failed"
+
+step "moving the prefix to $prefix"
+mv "$stage" "$prefix"
+
+step "C program with find_package(sba CONFIG)"
+quiet cmake -S "$here/c_find_package" -B "$work/c" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix"
+grep -q "sba $ver from $prefix/lib/cmake/sba" "$work/log.txt" ||
+  fail "find_package(sba) did not find the relocated package"
+quiet cmake --build "$work/c" -j "$jobs"
+if command -v readelf >/dev/null 2>&1; then
+  readelf -d "$work/c/consumer_shared" | grep -q "NEEDED.*libsba\.so\.$major" ||
+    fail "consumer_shared does not link libsba.so.$major"
+  ! readelf -d "$work/c/consumer_static" | grep -q "NEEDED.*libsba" ||
+    fail "consumer_static links libsba.so, not libsba.a"
+fi
+"$work/c/consumer_shared" || fail "consumer_shared"
+"$work/c/consumer_static" || fail "consumer_static"
+
+step "C++ program with pkg-config"
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+pc() { pkg-config --define-variable=prefix="$prefix" "$@" sba; }
+[ "$(pc --modversion)" = "$ver" ] || fail "pkg-config --modversion sba is not $ver"
+cxx="${CXX:-g++}"
+# shellcheck disable=SC2046  # word splitting of pkg-config's flags wanted
+quiet "$cxx" -std=c++11 -Wall -Wextra -pedantic -o "$work/cxx_shared" \
+  "$here/cxx_pkgconfig/main.cpp" $(pc --cflags --libs)
+LD_LIBRARY_PATH="$prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+  "$work/cxx_shared" || fail "cxx_shared"
+# Static: libsba.a itself (-l:libsba.a, since -lsba finds the .so first),
+# with the Libs.private of `pkg-config --static` for LAPACK/BLAS/libm.
+static_libs=$(pc --static --libs | sed 's/\(^\| \)-lsba\( \|$\)/\1-l:libsba.a\2/')
+case "$static_libs" in *-l:libsba.a*) ;; *) fail "no -lsba in: $static_libs" ;; esac
+# shellcheck disable=SC2046,SC2086
+quiet "$cxx" -std=c++11 -Wall -Wextra -pedantic -o "$work/cxx_static" \
+  "$here/cxx_pkgconfig/main.cpp" $(pc --cflags) $static_libs
+if command -v readelf >/dev/null 2>&1; then
+  ! readelf -d "$work/cxx_static" | grep -q "NEEDED.*libsba" ||
+    fail "cxx_static links libsba.so, not libsba.a"
+fi
+env -u LD_LIBRARY_PATH "$work/cxx_static" || fail "cxx_static"
+
+echo "install test: 1 passed, 0 failed"
