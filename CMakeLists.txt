@@ -48,6 +48,7 @@ set(SBA_SOURCES
   src/fdjac.c
   src/lm.c
   src/drivers.c
+  src/ext.c
   src/chkjac.c
 )
 

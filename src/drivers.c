@@ -17,22 +17,21 @@
 
 enum { MOTSTR, MOT, STR };
 
-static int check_opts(const char *who, const double *opts, double *dst)
+/* opts[] (or its defaults) into the options of the LM loop */
+static int compat_options(const char *who, const double *opts, int itmax,
+                          int verbose, struct sba_options *o)
 {
-  int k;
-  dst[0] = SBA_INIT_MU;
-  dst[1] = dst[2] = dst[3] = SBA_STOP_THRESH;
-  dst[4] = 0.0;
-  if (!opts) return 0;
-  for (k = 0; k < SBA_OPTSSZ; ++k) {
-    if (!isfinite(opts[k]) || opts[k] < 0.0 || (k == 0 && opts[k] == 0.0)) {
-      fprintf(stderr, "%s: opts[%d] = %g is out of range (%s)\n", who, k,
-              opts[k], k == 0 ? "tau must be > 0" : "must be >= 0");
-      return SBA_ERROR;
-    }
-    dst[k] = opts[k];
+  sba_options_default(o);
+  if (opts) {
+    o->tau = opts[0];
+    o->eps1 = opts[1];
+    o->eps2 = opts[2];
+    o->eps3 = opts[3];
+    o->eps4 = opts[4];
   }
-  return 0;
+  o->itmax = itmax;
+  o->verbose = verbose;
+  return sbai_options_check(who, o);
 }
 
 /* Validates sizes and arrays common to all drivers; 0 or SBA_ERROR. */
@@ -77,11 +76,12 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
                const char *vmask, double *p, double *covx, int itmax,
                int verbose, const double *opts, double *info)
 {
-  double op[SBA_OPTSSZ];
+  struct sba_options o;
+  struct sba_result res;
   double nfree;
   int ret;
 
-  if (check_opts(who, opts, op)) return SBA_ERROR;
+  if (compat_options(who, opts, itmax, verbose, &o)) return SBA_ERROR;
   pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
   if (sbai_index_from_mask(pb, vmask)) {
     fprintf(stderr, "%s: out of memory\n", who);
@@ -121,8 +121,11 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
     }
     ret = 0;
   } else {
-    ret = sbai_levmar(pb, p, itmax, verbose, op, info);
-    if (ret == SBA_ERROR) fprintf(stderr, "%s: out of memory\n", who);
+    ret = sbai_levmar(pb, p, &o, &res);
+    if (ret == SBA_ERROR)
+      fprintf(stderr, "%s: out of memory\n", who);
+    else if (info)
+      memcpy(info, res.info, sizeof res.info);
   }
   free(pb->wfac);
   pb->wfac = NULL;

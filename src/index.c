@@ -6,9 +6,11 @@
  * point-major compressed-row structure idxij that sba hands its callbacks
  * (row i: the cameras seeing point i, val: the running measurement index),
  * and a camera-major view of the same measurements, used to accumulate the
- * U_j and the Schur complement (paper eqs. 11, 21).  Everything allocated
- * here is linear in n + m + nvis.
+ * U_j and the Schur complement (paper eqs. 11, 21).  The extended interface
+ * may give the point-major lists directly, with no mask at all.
+ * Everything allocated here is linear in n + m + nvis.
  */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -32,13 +34,44 @@ void sbai_index_free(struct sbai_problem *pb)
   pb->rcidxs = pb->rcsubs = NULL;
 }
 
-int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask)
+/* From idx.rowptr, idx.colidx and the per-camera counts in cam_ptr[j+1]:
+   the measurement indices and the camera-major view.  0 or SBA_ERROR (the
+   caller frees). */
+static int finish(struct sbai_problem *pb)
+{
+  const int n = pb->n, m = pb->m, nvis = pb->nvis;
+  const int *colidx = pb->idx.colidx;
+  int i, j, k = nvis > 0 ? nvis : 1;
+
+  pb->idx.val = malloc((size_t)k * sizeof(int));
+  pb->cam_meas = malloc((size_t)k * sizeof(int));
+  pb->cam_pt = malloc((size_t)k * sizeof(int));
+  pb->meas_cam = malloc((size_t)k * sizeof(int));
+  pb->meas_pt = malloc((size_t)k * sizeof(int));
+  if (!pb->idx.val || !pb->cam_meas || !pb->cam_pt || !pb->meas_cam ||
+      !pb->meas_pt)
+    return SBA_ERROR;
+
+  for (j = 0; j < m; ++j) pb->cam_ptr[j + 1] += pb->cam_ptr[j];
+  /* camera-major fill, points increasing within a camera; rcidxs is the
+     per-camera cursor (reused as scratch by the callbacks later) */
+  for (j = 0; j < m; ++j) pb->rcidxs[j] = pb->cam_ptr[j];
+  for (i = 0; i < n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      j = colidx[k];
+      pb->idx.val[k] = k; /* x is point-major: measurement k is entry k */
+      pb->meas_cam[k] = j;
+      pb->meas_pt[k] = i;
+      pb->cam_meas[pb->rcidxs[j]] = k;
+      pb->cam_pt[pb->rcidxs[j]++] = i;
+    }
+  return 0;
+}
+
+/* the arrays every index needs, whatever its source */
+static int alloc_common(struct sbai_problem *pb)
 {
   const int n = pb->n, m = pb->m, nrc = n > m ? n : m;
-  size_t cap = (size_t)n * 4 + 16, nvis = 0;
-  int *colidx, *tmp, i, j, k;
-  const char *row;
-
   memset(&pb->idx, 0, sizeof pb->idx);
   pb->idx.nr = n;
   pb->idx.nc = m;
@@ -46,11 +79,70 @@ int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask)
   pb->cam_ptr = calloc((size_t)m + 1, sizeof(int));
   pb->rcidxs = malloc((size_t)nrc * sizeof(int));
   pb->rcsubs = malloc((size_t)nrc * sizeof(int));
+  return pb->idx.rowptr && pb->cam_ptr && pb->rcidxs && pb->rcsubs
+             ? 0
+             : SBA_ERROR;
+}
+
+int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
+                          const int *obs_cam, const char *who)
+{
+  const int n = pb->n, m = pb->m;
+  int i, k, nvis;
+
+  if (obs_ptr[0] != 0) {
+    fprintf(stderr, "%s: obs_ptr[0] = %d, must be 0\n", who, obs_ptr[0]);
+    return SBA_ERROR;
+  }
+  for (i = 0; i < n; ++i)
+    if (obs_ptr[i + 1] < obs_ptr[i]) {
+      fprintf(stderr, "%s: obs_ptr decreases at point %d (%d < %d)\n", who,
+              i, obs_ptr[i + 1], obs_ptr[i]);
+      return SBA_ERROR;
+    }
+  nvis = obs_ptr[n];
+  for (i = 0; i < n; ++i)
+    for (k = obs_ptr[i]; k < obs_ptr[i + 1]; ++k) {
+      if (obs_cam[k] < 0 || obs_cam[k] >= m) {
+        fprintf(stderr,
+                "%s: observation %d of point %d names camera %d, outside "
+                "0..%d\n",
+                who, k, i, obs_cam[k], m - 1);
+        return SBA_ERROR;
+      }
+      if (k > obs_ptr[i] && obs_cam[k] <= obs_cam[k - 1]) {
+        fprintf(stderr,
+                "%s: the cameras of point %d are not strictly increasing "
+                "(%d after %d)\n",
+                who, i, obs_cam[k], obs_cam[k - 1]);
+        return SBA_ERROR;
+      }
+    }
+  if (alloc_common(pb)) goto fail;
+  pb->idx.colidx = malloc(((size_t)nvis + 1) * sizeof(int));
+  if (!pb->idx.colidx) goto fail;
+  memcpy(pb->idx.rowptr, obs_ptr, ((size_t)n + 1) * sizeof(int));
+  memcpy(pb->idx.colidx, obs_cam, (size_t)nvis * sizeof(int));
+  for (k = 0; k < nvis; ++k) ++pb->cam_ptr[obs_cam[k] + 1];
+  pb->idx.nnz = pb->nvis = nvis;
+  if (finish(pb) == 0) return 0;
+fail:
+  fprintf(stderr, "%s: out of memory\n", who);
+  sbai_index_free(pb);
+  return SBA_ERROR;
+}
+
+int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask)
+{
+  const int n = pb->n, m = pb->m;
+  size_t cap = (size_t)n * 4 + 16, nvis = 0;
+  int *colidx, *tmp, i, j;
+  const char *row;
+
+  if (alloc_common(pb)) goto fail;
   colidx = malloc(cap * sizeof(int));
   pb->idx.colidx = colidx;
-  if (!pb->idx.rowptr || !pb->cam_ptr || !pb->rcidxs || !pb->rcsubs ||
-      !colidx)
-    goto fail;
+  if (!colidx) goto fail;
 
   /* the one scan of the mask: row i's set columns, in increasing order */
   for (i = 0, row = vmask; i < n; ++i, row += m) {
@@ -73,32 +165,8 @@ int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask)
 
   /* shrink to fit; a failure here keeps the larger block */
   if (nvis > 0 && (tmp = realloc(colidx, nvis * sizeof(int))) != NULL)
-    pb->idx.colidx = colidx = tmp;
-
-  k = nvis > 0 ? (int)nvis : 1;
-  pb->idx.val = malloc((size_t)k * sizeof(int));
-  pb->cam_meas = malloc((size_t)k * sizeof(int));
-  pb->cam_pt = malloc((size_t)k * sizeof(int));
-  pb->meas_cam = malloc((size_t)k * sizeof(int));
-  pb->meas_pt = malloc((size_t)k * sizeof(int));
-  if (!pb->idx.val || !pb->cam_meas || !pb->cam_pt || !pb->meas_cam ||
-      !pb->meas_pt)
-    goto fail;
-
-  for (j = 0; j < m; ++j) pb->cam_ptr[j + 1] += pb->cam_ptr[j];
-  /* camera-major fill, points increasing within a camera; rcidxs is the
-     per-camera cursor (reused as scratch by the callbacks later) */
-  for (j = 0; j < m; ++j) pb->rcidxs[j] = pb->cam_ptr[j];
-  for (i = 0; i < n; ++i)
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      j = colidx[k];
-      pb->idx.val[k] = k; /* x is point-major: measurement k is entry k */
-      pb->meas_cam[k] = j;
-      pb->meas_pt[k] = i;
-      pb->cam_meas[pb->rcidxs[j]] = k;
-      pb->cam_pt[pb->rcidxs[j]++] = i;
-    }
-  return 0;
+    pb->idx.colidx = tmp;
+  if (finish(pb) == 0) return 0;
 
 fail:
   sbai_index_free(pb);

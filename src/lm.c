@@ -6,18 +6,36 @@
  * Each iteration solves the augmented normal equations
  * (J^T W J + mu I) dp = J^T W e (paper eq. 8) through the reduced camera
  * system (schur.c), and accepts the step when the gain ratio
- *   rho = (||e||^2 - ||e_new||^2) / (dp^T (mu dp + g))
+ *   rho = (F(p) - F(p + dp)) / (dp^T (mu dp + g))
  * is positive: then mu *= max(1/3, 1 - (2 rho - 1)^3), nu = 2; otherwise
  * (also when the augmented matrix is not positive definite) mu *= nu,
  * nu *= 2.  Stops: ||g||_inf <= eps1 (1), ||dp|| <= eps2 ||p|| (2), itmax
  * (3), relative reduction of ||e|| below eps4 (4), ||e|| <= eps3 (5), the
- * damping cannot grow further (6), a non-finite prediction or Jacobian (7).
+ * damping cannot grow further (6), a non-finite prediction or Jacobian (7),
+ * the iteration callback (8).
+ *
+ * Extensions (sba_ext.h), each reducing to a plain least-squares problem so
+ * that the step, the gain ratio and the reported cost stay consistent:
+ * - Robust costs F = sum rho(s_ij), s_ij the squared whitened error
+ *   (Triggs et al. section 3.3 / 4.3): the residual and Jacobian blocks of
+ *   each measurement are scaled by sqrt(rho'(s_ij)) at the linearization
+ *   point (iteratively reweighted least squares).  Then J^T e is exactly
+ *   -1/2 dF/dp, and J^T J drops only the rho'' term, which is <= 0 for
+ *   Huber and Cauchy (a positive definite, conservative model); the gain
+ *   ratio compares the actual change of F with this model's prediction.
+ * - Marquardt damping J^T J + mu D, D = diag(J^T J): the same as sba's
+ *   additive damping on the Jacobian with unit-norm columns, J' = J D^-1/2,
+ *   dp = D^-1/2 dp'; so it is done by scaling the columns.
+ * - Fixed cameras and points by mask: their Jacobian blocks are zeroed,
+ *   which decouples them exactly (their dp is 0).
  */
+#define _POSIX_C_SOURCE 199309L
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "sba_internal.h"
 
@@ -25,6 +43,8 @@
 
 struct lm_work {
   double *hx, *hxnew, *e, *enew, *jac, *pnew, *dp, *hxx;
+  double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
+  double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
   struct sbai_normal ne;
   struct sbai_schur sc;
 };
@@ -39,11 +59,15 @@ static void work_free(struct lm_work *w)
   free(w->pnew);
   free(w->dp);
   free(w->hxx);
+  free(w->sw);
+  free(w->swnew);
+  free(w->dscale);
   sbai_normal_free(&w->ne);
   sbai_schur_free(&w->sc);
 }
 
-static int work_alloc(const struct sbai_problem *pb, struct lm_work *w)
+static int work_alloc(const struct sbai_problem *pb,
+                      const struct sba_options *o, struct lm_work *w)
 {
   const size_t nx = (size_t)pb->nvis * pb->mnp + 1;
   const size_t nj = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) + 1;
@@ -56,9 +80,17 @@ static int work_alloc(const struct sbai_problem *pb, struct lm_work *w)
   w->pnew = malloc((pb->nparams + 1) * sizeof(double));
   w->dp = malloc((pb->nparams + 1) * sizeof(double));
   if (!pb->fjac) w->hxx = malloc(nx * sizeof(double));
+  if (o->robust != SBA_ROBUST_NONE) {
+    w->sw = malloc(((size_t)pb->nvis + 1) * sizeof(double));
+    w->swnew = malloc(((size_t)pb->nvis + 1) * sizeof(double));
+  }
+  if (o->damping == SBA_DAMP_MARQUARDT)
+    w->dscale = malloc((pb->nparams + 1) * sizeof(double));
   if (!w->hx || !w->hxnew || !w->e || !w->enew || !w->jac || !w->pnew ||
-      !w->dp || (!pb->fjac && !w->hxx) || sbai_normal_alloc(pb, &w->ne) ||
-      sbai_schur_alloc(pb, &w->sc)) {
+      !w->dp || (!pb->fjac && !w->hxx) ||
+      (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
+      (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
+      sbai_normal_alloc(pb, &w->ne) || sbai_schur_alloc(pb, &w->sc)) {
     work_free(w);
     return SBA_ERROR;
   }
@@ -73,29 +105,61 @@ static int all_finite(const double *v, size_t len)
   return 1;
 }
 
-/* e = R (x - hx) for every measurement; returns ||e||^2 */
-static double residuals(const struct sbai_problem *pb, const double *hx,
-                        double *e)
+/* rho(s) and sqrt(rho'(s)) of the robust cost with scale c */
+static double robust_rho(int kind, double s, double c, double *sqrtw)
+{
+  const double c2 = c * c;
+  if (kind == SBA_ROBUST_HUBER) {
+    if (s <= c2) {
+      *sqrtw = 1.0;
+      return s;
+    }
+    *sqrtw = sqrt(c / sqrt(s));
+    return 2.0 * c * sqrt(s) - c2;
+  }
+  if (kind == SBA_ROBUST_CAUCHY) {
+    *sqrtw = 1.0 / sqrt(1.0 + s / c2);
+    return c2 * log1p(s / c2);
+  }
+  *sqrtw = 1.0;
+  return s;
+}
+
+/* e = R (x - hx) for every measurement, then, with a robust cost, scaled
+   by sqrt(rho'(s)) (sqrt weights into sw).  Returns the cost F = sum rho(s)
+   and puts the plain sum of s into *sq. */
+static double residuals(const struct sbai_problem *pb,
+                        const struct sba_options *o, const double *hx,
+                        double *e, double *sw, double *sq)
 {
   const int mnp = pb->mnp;
   const size_t len = (size_t)pb->nvis * mnp;
-  double s = 0.0;
+  double cost = 0.0, plain = 0.0;
   size_t q;
   int k, r, t;
 
   for (q = 0; q < len; ++q) e[q] = pb->x[q] - hx[q];
-  if (pb->wfac)
-    for (k = 0; k < pb->nvis; ++k) {
+  for (k = 0; k < pb->nvis; ++k) {
+    double *ek = e + (size_t)k * mnp, s2 = 0.0;
+    if (pb->wfac) {
       const double *R = pb->wfac + (size_t)k * mnp * mnp;
-      double *ek = e + (size_t)k * mnp;
       for (r = mnp - 1; r >= 0; --r) { /* R lower: row r needs ek[0..r] */
         double v = 0.0;
         for (t = 0; t <= r; ++t) v += R[r * mnp + t] * ek[t];
         ek[r] = v;
       }
     }
-  for (q = 0; q < len; ++q) s += e[q] * e[q];
-  return s;
+    for (r = 0; r < mnp; ++r) s2 += ek[r] * ek[r];
+    plain += s2;
+    if (sw) {
+      const double c =
+          o->robust_scales ? o->robust_scales[k] : o->robust_scale;
+      cost += robust_rho(o->robust, s2, c, &sw[k]);
+      for (r = 0; r < mnp; ++r) ek[r] *= sw[k];
+    }
+  }
+  *sq = plain;
+  return sw ? cost : plain;
 }
 
 /* a (mnp x ncol) := R a, column by column */
@@ -110,14 +174,17 @@ static void whiten_block(const double *R, double *a, int mnp, int ncol)
     }
 }
 
-/* Jacobian at p (analytic or finite differences), whitened.  Returns 0,
+/* Jacobian at p (analytic or finite differences), whitened, robustly
+   weighted, masked and column-scaled as the options ask.  Returns 0,
    SBA_ERROR (out of memory), or 7 for a non-finite entry. */
-static int jacobian(const struct sbai_problem *pb, double *p,
-                    struct lm_work *w)
+static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
+                    double *p, struct lm_work *w)
 {
   const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
-  int k;
+  const size_t acnt = (size_t)mnp * cnp, bcnt = (size_t)mnp * pnp;
+  int k, r, c;
+  size_t q;
 
   if (pb->fjac)
     pb->fjac(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, w->jac,
@@ -132,16 +199,40 @@ static int jacobian(const struct sbai_problem *pb, double *p,
       whiten_block(R, A, mnp, cnp);
       whiten_block(R, A + (size_t)mnp * cnp, mnp, pnp);
     }
+  for (k = 0; k < pb->nvis; ++k) {
+    double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+    if (o->cam_fixed && o->cam_fixed[pb->meas_cam[k]])
+      memset(A, 0, acnt * sizeof(double));
+    if (o->pt_fixed && o->pt_fixed[pb->meas_pt[k]])
+      memset(B, 0, bcnt * sizeof(double));
+    if (w->sw)
+      for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
+  }
+  if (w->dscale) { /* Marquardt: unit-norm columns, D^-1/2 in dscale */
+    double *ds = w->dscale, *dsb = ds + (size_t)pb->m * cnp;
+    memset(ds, 0, pb->nparams * sizeof(double));
+    for (k = 0; k < pb->nvis; ++k) {
+      const double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+      double *da = ds + (size_t)pb->meas_cam[k] * cnp;
+      double *db = dsb + (size_t)pb->meas_pt[k] * pnp;
+      for (r = 0; r < mnp; ++r) {
+        for (c = 0; c < cnp; ++c) da[c] += A[r * cnp + c] * A[r * cnp + c];
+        for (c = 0; c < pnp; ++c) db[c] += B[r * pnp + c] * B[r * pnp + c];
+      }
+    }
+    for (q = 0; q < pb->nparams; ++q)
+      ds[q] = ds[q] > 0.0 ? 1.0 / sqrt(ds[q]) : 1.0;
+    for (k = 0; k < pb->nvis; ++k) {
+      double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+      const double *da = ds + (size_t)pb->meas_cam[k] * cnp;
+      const double *db = dsb + (size_t)pb->meas_pt[k] * pnp;
+      for (r = 0; r < mnp; ++r) {
+        for (c = 0; c < cnp; ++c) A[r * cnp + c] *= da[c];
+        for (c = 0; c < pnp; ++c) B[r * pnp + c] *= db[c];
+      }
+    }
+  }
   return 0;
-}
-
-static double inf_norm(const double *v, size_t len)
-{
-  double s = 0.0;
-  size_t q;
-  for (q = 0; q < len; ++q)
-    if (fabs(v[q]) > s) s = fabs(v[q]);
-  return s;
 }
 
 static double sq_norm(const double *v, size_t len)
@@ -152,104 +243,133 @@ static double sq_norm(const double *v, size_t len)
   return s;
 }
 
-int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
-                const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
+static double now(void)
 {
-  const double tau = opts[0], eps1 = opts[1], eps2 = opts[2];
-  const double eps3 = opts[3], eps4 = opts[4];
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ||J^T e||_inf of the unscaled problem (g is J'^T e' with Marquardt) */
+static double grad_inf(const struct lm_work *w, size_t np)
+{
+  double s = 0.0, v;
+  size_t q;
+  for (q = 0; q < np; ++q) {
+    v = fabs(w->dscale ? w->ne.g[q] / w->dscale[q] : w->ne.g[q]);
+    if (v > s) s = v;
+  }
+  return s;
+}
+
+int sbai_levmar(struct sbai_problem *pb, double *p,
+                const struct sba_options *o, struct sba_result *res)
+{
+  const double eps1 = o->eps1, eps2 = o->eps2, eps3 = o->eps3;
+  const double eps4 = o->eps4;
   const size_t np = pb->nparams, nx = (size_t)pb->nvis * pb->mnp;
-  struct lm_work w;
-  double e2, e2init, enew2 = 0.0, p2, dp2 = 0.0, ginf = 0.0, mu = 0.0;
-  double nu = 2.0, dL, rho, t;
   /* relative rounding noise of a sum of nx squared residuals */
   const double noise = 10.0 * DBL_EPSILON * sqrt((double)nx + 1.0);
+  struct lm_work w;
+  double e2, e2init, sq, sqinit, enew2 = 0.0, sqnew = 0.0, p2, dp2 = 0.0;
+  double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
+  double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail;
   size_t q;
 
-  if (work_alloc(pb, &w)) return SBA_ERROR;
+#define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
+  if (work_alloc(pb, o, &w)) return SBA_ERROR;
 
-  pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.hx, pb->adata);
+  TIMED(tf, pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.hx, pb->adata));
   ++nfev;
-  e2init = e2 = residuals(pb, w.hx, w.e);
+  e2init = e2 = residuals(pb, o, w.hx, w.e, w.sw, &sq);
+  sqinit = sq;
   if (!all_finite(w.hx, nx)) {
     stop = 7;
     goto done;
   }
-  if ((rc = jacobian(pb, p, &w)) == SBA_ERROR) goto nomem;
+  TIMED(tj, rc = jacobian(pb, o, p, &w));
+  if (rc == SBA_ERROR) goto nomem;
   ++njev;
   if (rc) {
     stop = rc;
     goto done;
   }
-  sbai_normal_build(pb, w.jac, w.e, &w.ne);
-  ginf = inf_norm(w.ne.g, np);
-  mu = tau * w.ne.diagmax;
+  TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+  ginf = grad_inf(&w, np);
+  mu = o->tau * w.ne.diagmax;
   p2 = sq_norm(p, np);
-  if (verbose > 0)
+  if (o->verbose > 0)
     printf("sba: initial error %.6g, ||J^T e||_inf %.6g, mu %.6g\n", e2, ginf,
            mu);
   if (ginf <= eps1) stop = 1;
   else if (e2 <= eps3 * eps3) stop = 5;
 
   while (!stop) {
-    if (k >= itmax) {
+    int accepted = 0;
+    if (k >= o->itmax) {
       stop = 3;
       break;
     }
     ++k;
     for (;;) { /* until a step is accepted or a stop test holds */
-      int accepted = 0;
       ++nlss;
-      fail = sbai_schur_solve(pb, &w.ne, mu, &w.sc, w.dp);
+      TIMED(ts, fail = sbai_schur_solve(pb, &w.ne, mu, &w.sc, w.dp));
       if (!fail) {
+        /* dp' of the scaled problem: rho's denominator; dp = D^-1/2 dp' */
+        for (dL = 0.0, q = 0; q < np; ++q)
+          dL += w.dp[q] * (mu * w.dp[q] + w.ne.g[q]);
+        if (w.dscale)
+          for (q = 0; q < np; ++q) w.dp[q] *= w.dscale[q];
         dp2 = sq_norm(w.dp, np);
         if (dp2 <= eps2 * eps2 * p2) {
           stop = 2;
           break;
         }
         for (q = 0; q < np; ++q) w.pnew[q] = p[q] + w.dp[q];
-        pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.hxnew,
-                 pb->adata);
+        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.hxnew,
+                           pb->adata));
         ++nfev;
         if (!all_finite(w.hxnew, nx)) {
           stop = 7;
           break;
         }
-        enew2 = residuals(pb, w.hxnew, w.enew);
-        for (dL = 0.0, q = 0; q < np; ++q)
-          dL += w.dp[q] * (mu * w.dp[q] + w.ne.g[q]);
+        enew2 = residuals(pb, o, w.hxnew, w.enew, w.swnew, &sqnew);
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
-        /* a gain predicted below the rounding noise of ||e||^2 itself
+        /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
         accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
       }
-      if (verbose > 1)
+      if (o->verbose > 1)
         printf("sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)\n",
                mu,
                fail ? "augmented system not positive definite"
                     : accepted ? "accepted" : "rejected",
                fail ? 0.0 : e2 - enew2, fail ? 0.0 : dL);
       if (accepted) {
-        double *sw;
+        double *tmp;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2)) stop = 4;
         memcpy(p, w.pnew, np * sizeof(double));
-        sw = w.hx, w.hx = w.hxnew, w.hxnew = sw;
-        sw = w.e, w.e = w.enew, w.enew = sw;
+        tmp = w.hx, w.hx = w.hxnew, w.hxnew = tmp;
+        tmp = w.e, w.e = w.enew, w.enew = tmp;
+        tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
+        sq = sqnew;
         p2 = sq_norm(p, np);
         t = 2.0 * rho - 1.0;
         t = 1.0 - t * t * t;
         mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
         nu = 2.0;
         if (!stop) {
-          if ((rc = jacobian(pb, p, &w)) == SBA_ERROR) goto nomem;
+          TIMED(tj, rc = jacobian(pb, o, p, &w));
+          if (rc == SBA_ERROR) goto nomem;
           ++njev;
           if (rc) {
             stop = rc;
             break;
           }
-          sbai_normal_build(pb, w.jac, w.e, &w.ne);
-          ginf = inf_norm(w.ne.g, np);
+          TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+          ginf = grad_inf(&w, np);
           if (ginf <= eps1) stop = 1;
         }
         break;
@@ -261,31 +381,43 @@ int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
         break;
       }
     }
-    if (verbose > 0)
+    if (o->verbose > 0)
       printf("sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g\n", k, e2,
              mu, dp2);
     if (!stop && e2 <= eps3 * eps3) stop = 5;
+    if (!stop && o->callback) {
+      struct sba_iteration it;
+      it.iteration = k, it.error = e2, it.mu = mu, it.dp_norm2 = dp2;
+      it.accepted = accepted, it.p = p;
+      if (o->callback(&it, o->cbdata)) stop = SBA_STOP_CALLBACK;
+    }
   }
 
 done:
-  if (info) {
-    info[0] = e2init;
-    info[1] = e2;
-    info[2] = ginf;
-    info[3] = dp2;
-    info[4] = w.ne.diagmax > 0.0 ? mu / w.ne.diagmax : mu;
-    info[5] = k;
-    info[6] = stop;
-    info[7] = nfev;
-    info[8] = njev;
-    info[9] = nlss;
-  }
-  if (verbose > 0)
+  res->info[0] = res->initial_error = e2init;
+  res->info[1] = res->final_error = e2;
+  res->info[2] = ginf;
+  res->info[3] = dp2;
+  res->info[4] = w.ne.diagmax > 0.0 ? mu / w.ne.diagmax : mu;
+  res->info[5] = res->iterations = k;
+  res->info[6] = res->stop_reason = stop;
+  res->info[7] = nfev;
+  res->info[8] = njev;
+  res->info[9] = nlss;
+  res->initial_sqerror = sqinit;
+  res->final_sqerror = sq;
+  res->time_func = tf;
+  res->time_jac = tj;
+  res->time_normal = tn;
+  res->time_solve = ts;
+  res->time_total = now() - tstart;
+  if (o->verbose > 0)
     printf("sba: stopped after %d iterations, reason %d, error %.6g "
            "(initial %.6g)\n",
            k, stop, e2, e2init);
   work_free(&w);
   return k;
+#undef TIMED
 
 nomem:
   work_free(&w);

@@ -16,6 +16,7 @@
 
 #include <stddef.h>
 #include "sba.h"
+#include "sba_ext.h"
 
 #if defined(__GNUC__)
 #define SBA_PUBLIC __attribute__((visibility("default")))
@@ -59,6 +60,11 @@ struct sbai_problem {
 /* Fills idx, cam_ptr, cam_meas, cam_pt, meas_cam, meas_pt, rcidxs, rcsubs.
    Returns 0, or SBA_ERROR when out of memory (nothing left allocated). */
 int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask);
+/* The same from point-major lists (sba_ext.h's obs_ptr, obs_cam), checked:
+   SBA_ERROR with a line on stderr for an index out of range or cameras not
+   strictly increasing within a point, or when out of memory. */
+int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
+                          const int *obs_cam, const char *who);
 void sbai_index_free(struct sbai_problem *pb);
 
 /* ---- measurement weights (weights.c) ---- */
@@ -77,11 +83,16 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
                double *hm, double *jac);
 
 /* ---- the Levenberg-Marquardt loop (lm.c) ---- */
-/* Runs the LM iterations of the paper's Fig. 1 on pb from p.  opts and info
-   as in sba.h (opts never NULL here).  Returns the iteration count or
-   SBA_ERROR (out of memory). */
-int sbai_levmar(struct sbai_problem *pb, double *p, int itmax, int verbose,
-                const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ]);
+/* Options of the loop: the public struct sba_options, already validated
+   (ext.c, drivers.c).  The compatible drivers use tau..eps4, itmax and
+   verbose only. */
+/* Runs the LM iterations of the paper's Fig. 1 on pb from p, filling res
+   (never NULL here).  Returns the iteration count or SBA_ERROR (out of
+   memory). */
+int sbai_levmar(struct sbai_problem *pb, double *p,
+                const struct sba_options *o, struct sba_result *res);
+/* Checks o; 0, or SBA_ERROR with a line on stderr naming the option. */
+int sbai_options_check(const char *who, const struct sba_options *o);
 
 /* ---- the normal equations (normal_eqs.c: paper eqs. 11-14) ---- */
 /* The blocks of J^T W J and J^T W e from the whitened Jacobian blocks and

@@ -1,5 +1,5 @@
 # Checks that the shared library exports exactly the public interface:
-# every function of include/sba.h, and no other symbol.
+# every function of include/sba.h and include/sba_ext.h, and no other symbol.
 # Usage: cmake -DLIB=path/to/libsba.so -P check_exports.cmake
 find_program(NM nm REQUIRED)
 execute_process(COMMAND ${NM} -D --defined-only ${LIB}
@@ -15,7 +15,8 @@ set(expected
   sba_symat_invert_BK sba_mat_cholinv
   sba_crsm_alloc sba_crsm_free sba_crsm_elmidx sba_crsm_elmidxp
   sba_crsm_row_elmidxs sba_crsm_col_elmidxs
-  sba_motstr_chkjac_x sba_mot_chkjac_x sba_str_chkjac_x)
+  sba_motstr_chkjac_x sba_mot_chkjac_x sba_str_chkjac_x
+  sba_options_default sba_ext_levmar)
 string(REPLACE "\n" ";" lines "${out}")
 set(found "")
 foreach(line IN LISTS lines)

@@ -1,0 +1,118 @@
+/*
+ * sba_ext.h: the extended interface, past sba 1.6.
+ *
+ * One driver, sba_ext_levmar(), adjusts motion and structure, motion only
+ * or structure only, with options in a struct whose defaults come from
+ * sba_options_default() (so that new options never break callers), a
+ * result struct with everything sba's info[] holds plus per-phase timings,
+ * a per-iteration callback that may stop the adjustment, any set of fixed
+ * cameras and points, a choice of damping, robust cost functions (Triggs et
+ * al., "Bundle Adjustment - A Modern Synthesis", section 3.3 and 4.3), and
+ * observations given either by sba's dense mask or as sparse point-major
+ * lists, so that nothing of size n*m is needed.
+ *
+ * The callbacks are those of sba's expert drivers (sba.h).  The compatible
+ * drivers of sba.h keep sba 1.6's behaviour exactly; this interface is where
+ * the improvements that change iterates live.  See docs/api.md.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#ifndef SBA_EXT_H
+#define SBA_EXT_H
+
+#include "sba.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* damping of the augmented normal equations */
+#define SBA_DAMP_ADDITIVE 0  /* sba's: J^T J + mu I */
+#define SBA_DAMP_MARQUARDT 1 /* J^T J + mu diag(J^T J): scale invariant */
+
+/* robust cost rho(s) of a measurement's squared (Mahalanobis) error s */
+#define SBA_ROBUST_NONE 0   /* rho(s) = s */
+#define SBA_ROBUST_HUBER 1  /* s <= c^2: s; else 2 c sqrt(s) - c^2 */
+#define SBA_ROBUST_CAUCHY 2 /* c^2 log(1 + s / c^2) */
+
+/* stop reason beyond sba's 1..7 */
+#define SBA_STOP_CALLBACK 8 /* the iteration callback asked to stop */
+
+/* What the iteration callback sees after each iteration. */
+struct sba_iteration {
+  int iteration;     /* 1, 2, ... */
+  double error;      /* cost at the current estimate (robust if chosen) */
+  double mu;         /* damping after the iteration */
+  double dp_norm2;   /* ||dp||^2 of the last step tried */
+  int accepted;      /* the iteration ended with an accepted step */
+  const double *p;   /* the current estimate (read only) */
+};
+
+struct sba_options {
+  double tau;  /* initial damping mu = tau * max diag(J^T J); default 1e-3 */
+  double eps1; /* stop when ||J^T e||_inf <= eps1; default 1e-12 */
+  double eps2; /* stop when ||dp|| <= eps2 ||p||; default 1e-12 */
+  double eps3; /* stop when ||e|| <= eps3; default 1e-12 */
+  double eps4; /* stop when (||e|| - ||e_new||) < eps4 ||e||; default 0 */
+  int itmax;   /* at most this many iterations; default 100 */
+  int verbose; /* 0 silent (default), 1 a line per iteration on stdout */
+  int damping; /* SBA_DAMP_*; default SBA_DAMP_ADDITIVE */
+  int robust;  /* SBA_ROBUST_*; default SBA_ROBUST_NONE */
+  double robust_scale;          /* c, in the units of x (pixels); default 1 */
+  const double *robust_scales;  /* NULL, or one c per measurement */
+  const char *cam_fixed;  /* NULL, or m flags: nonzero holds camera j fixed */
+  const char *pt_fixed;   /* NULL, or n flags: nonzero holds point i fixed */
+  /* called after every iteration; a nonzero return stops with
+     SBA_STOP_CALLBACK.  NULL: none. */
+  int (*callback)(const struct sba_iteration *it, void *cbdata);
+  void *cbdata;
+};
+
+struct sba_result {
+  double info[SBA_INFOSZ]; /* exactly as sba's info[] (sba.h) */
+  double initial_error;    /* cost at the initial p (= info[0]) */
+  double final_error;      /* cost at the final p (= info[1]) */
+  double initial_sqerror;  /* plain sum of squared (Mahalanobis) errors */
+  double final_sqerror;
+  int iterations, stop_reason;
+  /* wall-clock seconds */
+  double time_total, time_func, time_jac, time_normal, time_solve;
+};
+
+/* The observations and the model. */
+struct sba_problem {
+  int n, m;          /* points, cameras */
+  int cnp, pnp, mnp; /* pnp == 0: motion only (p holds the cameras);
+                        cnp == 0: structure only (p holds the points) */
+  /* which camera sees which point: either the dense mask of sba (n*m,
+     vmask[i*m+j]), or point-major lists: the cameras of point i are
+     obs_cam[obs_ptr[i] .. obs_ptr[i+1]-1], strictly increasing.  Exactly
+     one of the two must be given. */
+  const char *vmask;
+  const int *obs_ptr; /* n+1 offsets, obs_ptr[0] == 0 */
+  const int *obs_cam;
+  const double *x;    /* measurements, point-major, cameras increasing */
+  const double *covx; /* NULL, or an mnp x mnp covariance per measurement */
+  void (*func)(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+               double *hx, void *adata);
+  void (*fjac)(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+               double *jac, void *adata); /* NULL: finite differences */
+  void *adata;
+};
+
+/* Fills o with the defaults listed above. */
+extern void sba_options_default(struct sba_options *o);
+
+/* Adjusts p (m*cnp camera then n*pnp point parameters).  opt NULL: the
+   defaults; res may be NULL.  Returns the number of iterations, or
+   SBA_ERROR (with a line on stderr) for invalid arguments or options, or
+   when out of memory. */
+extern int sba_ext_levmar(const struct sba_problem *prob, double *p,
+                          const struct sba_options *opt,
+                          struct sba_result *res);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SBA_EXT_H */

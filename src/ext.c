@@ -1,0 +1,159 @@
+/*
+ * ext.c: the extended interface of sba_ext.h: options with defaults,
+ * their validation, and sba_ext_levmar(), the one driver for motion and
+ * structure, motion only (pnp = 0) and structure only (cnp = 0), from a
+ * dense mask or from sparse point-major observation lists.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_internal.h"
+
+SBA_PUBLIC void sba_options_default(struct sba_options *o)
+{
+  if (!o) return;
+  memset(o, 0, sizeof *o);
+  o->tau = SBA_INIT_MU;
+  o->eps1 = o->eps2 = o->eps3 = SBA_STOP_THRESH;
+  o->eps4 = 0.0;
+  o->itmax = 100;
+  o->verbose = 0;
+  o->damping = SBA_DAMP_ADDITIVE;
+  o->robust = SBA_ROBUST_NONE;
+  o->robust_scale = 1.0;
+}
+
+int sbai_options_check(const char *who, const struct sba_options *o)
+{
+  const double e[4] = {o->eps1, o->eps2, o->eps3, o->eps4};
+  int k;
+  if (!(o->tau > 0.0) || !isfinite(o->tau)) {
+    fprintf(stderr, "%s: tau = %g is out of range: must be > 0 (opts[0])\n",
+            who, o->tau);
+    return SBA_ERROR;
+  }
+  for (k = 0; k < 4; ++k)
+    if (!(e[k] >= 0.0) || !isfinite(e[k])) {
+      fprintf(stderr,
+              "%s: eps%d = %g is out of range: must be >= 0 (opts[%d])\n",
+              who, k + 1, e[k], k + 1);
+      return SBA_ERROR;
+    }
+  if (o->itmax < 0) {
+    fprintf(stderr, "%s: itmax = %d is negative\n", who, o->itmax);
+    return SBA_ERROR;
+  }
+  if (o->damping != SBA_DAMP_ADDITIVE && o->damping != SBA_DAMP_MARQUARDT) {
+    fprintf(stderr, "%s: damping = %d is not one of SBA_DAMP_*\n", who,
+            o->damping);
+    return SBA_ERROR;
+  }
+  if (o->robust != SBA_ROBUST_NONE && o->robust != SBA_ROBUST_HUBER &&
+      o->robust != SBA_ROBUST_CAUCHY) {
+    fprintf(stderr, "%s: robust = %d is not one of SBA_ROBUST_*\n", who,
+            o->robust);
+    return SBA_ERROR;
+  }
+  if (o->robust != SBA_ROBUST_NONE && !o->robust_scales &&
+      (!(o->robust_scale > 0.0) || !isfinite(o->robust_scale))) {
+    fprintf(stderr, "%s: robust_scale = %g is out of range: must be > 0\n",
+            who, o->robust_scale);
+    return SBA_ERROR;
+  }
+  return 0;
+}
+
+SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
+                              const struct sba_options *opt,
+                              struct sba_result *res)
+{
+  static const char who[] = "sba_ext_levmar";
+  struct sbai_problem pb;
+  struct sba_options o;
+  struct sba_result r;
+  double nfree;
+  int i, j, k, ret, nfc, nfp;
+
+  if (!prob || !p) {
+    fprintf(stderr, "%s: %s is NULL\n", who, prob ? "p" : "prob");
+    return SBA_ERROR;
+  }
+  if (opt)
+    o = *opt;
+  else
+    sba_options_default(&o);
+  if (sbai_options_check(who, &o)) return SBA_ERROR;
+#define BAD(...)                                                              \
+  do {                                                                        \
+    fprintf(stderr, "%s: ", who);                                             \
+    fprintf(stderr, __VA_ARGS__);                                             \
+    fputc('\n', stderr);                                                      \
+    return SBA_ERROR;                                                         \
+  } while (0)
+  if (prob->n < 1) BAD("n = %d: need at least one point", prob->n);
+  if (prob->m < 1) BAD("m = %d: need at least one camera", prob->m);
+  if (prob->cnp < 0 || prob->pnp < 0 || prob->cnp + prob->pnp < 1)
+    BAD("cnp = %d, pnp = %d: need cnp, pnp >= 0, not both 0", prob->cnp,
+        prob->pnp);
+  if (prob->mnp < 1) BAD("mnp = %d: must be >= 1", prob->mnp);
+  if (!prob->x) BAD("x is NULL");
+  if (!prob->func) BAD("the projection callback func is NULL");
+  if (!prob->vmask == !(prob->obs_ptr && prob->obs_cam))
+    BAD("give either vmask or obs_ptr and obs_cam, not %s",
+        prob->vmask ? "both" : "neither");
+  if ((double)prob->m * prob->cnp + (double)prob->n * prob->pnp >
+      2147483647.0)
+    BAD("too many parameters for an int index");
+#undef BAD
+
+  memset(&pb, 0, sizeof pb);
+  pb.n = prob->n, pb.m = prob->m;
+  pb.cnp = prob->cnp, pb.pnp = prob->pnp, pb.mnp = prob->mnp;
+  pb.x = prob->x;
+  pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
+  pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
+  if (prob->vmask) {
+    if (sbai_index_from_mask(&pb, prob->vmask)) {
+      fprintf(stderr, "%s: out of memory\n", who);
+      return SBA_ERROR;
+    }
+  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam, who)) {
+    return SBA_ERROR;
+  }
+
+  for (j = 0, nfc = 0; j < pb.m; ++j) nfc += !(o.cam_fixed && o.cam_fixed[j]);
+  for (i = 0, nfp = 0; i < pb.n; ++i) nfp += !(o.pt_fixed && o.pt_fixed[i]);
+  nfree = (double)nfc * pb.cnp + (double)nfp * pb.pnp;
+  ret = SBA_ERROR;
+  if (nfree < 1)
+    fprintf(stderr, "%s: every camera and point is fixed: nothing to adjust\n",
+            who);
+  else if ((double)pb.nvis * pb.mnp < nfree)
+    fprintf(stderr,
+            "%s: %d measurements of %d numbers are fewer than the %.0f free "
+            "parameters\n",
+            who, pb.nvis, pb.mnp, nfree);
+  else if (o.robust_scales) { /* every per-measurement scale must be > 0 */
+    for (k = 0; k < pb.nvis; ++k)
+      if (!(o.robust_scales[k] > 0.0) || !isfinite(o.robust_scales[k])) break;
+    if (k < pb.nvis)
+      fprintf(stderr, "%s: robust_scales[%d] = %g is out of range: must be > 0\n",
+              who, k, o.robust_scales[k]);
+    else
+      ret = 0;
+  } else
+    ret = 0;
+  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx)) ret = SBA_ERROR;
+  if (ret == 0) {
+    ret = sbai_levmar(&pb, p, &o, &r);
+    if (ret == SBA_ERROR)
+      fprintf(stderr, "%s: out of memory\n", who);
+    else if (res)
+      *res = r;
+  }
+  free(pb.wfac);
+  sbai_index_free(&pb);
+  return ret;
+}
