@@ -41,6 +41,23 @@ set_tests_properties(install_package PROPERTIES LABELS install
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
 
+# Library tests on synthetic scenes (shared helpers in synth_scene.c, an own
+# camera model with analytic Jacobians checked by finite differences).
+sba_add_test(test_drivers_converge test_drivers_converge.c synth_scene.c)
+sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
+sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
+sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)
+find_package(Threads REQUIRED)
+sba_add_test(test_threads test_threads.c synth_scene.c)
+target_link_libraries(test_threads PRIVATE Threads::Threads)
+# Allocation failures injected by wrapping malloc & co. in the static link
+# (not with the sanitizers, which intercept the allocator themselves).
+if(NOT SBA_SANITIZE)
+  sba_add_test(test_alloc_fail test_alloc_fail.c synth_scene.c)
+  target_link_options(test_alloc_fail PRIVATE
+    "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
+endif()
+
 # ---- demo tests ----
 # File readers/writers: hand-made and malformed files, round trips; and the
 # sba demo files from SBA_SHARED_DATA (skipped, code 77, when absent).

@@ -1,0 +1,263 @@
+/*
+ * test_alloc_fail.c: the library survives the failure of any of its
+ * allocations: it returns SBA_ERROR (or, if it can do without the memory,
+ * the normal result), never crashes, never calls exit(), and leaks nothing.
+ *
+ * The test is linked with -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,
+ * --wrap=free, which redirects the references from statically linked
+ * objects (libsba.a and this program) to the __wrap_ functions below;
+ * shared libraries (libc, LAPACK, BLAS) are not affected.  Allocations are
+ * counted and tracked only while `g_armed` is set, i.e. during a driver
+ * call.  For k = 1, 2, ... the k-th allocation of the call fails (and, in a
+ * second pass, every allocation from the k-th on), until a run completes
+ * without reaching the k-th allocation.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sba.h"
+#include "synth_scene.h"
+
+void *__real_malloc(size_t size);
+void *__real_calloc(size_t nmemb, size_t size);
+void *__real_realloc(void *ptr, size_t size);
+void __real_free(void *ptr);
+void *__wrap_malloc(size_t size);
+void *__wrap_calloc(size_t nmemb, size_t size);
+void *__wrap_realloc(void *ptr, size_t size);
+void __wrap_free(void *ptr);
+
+#define MAXLIVE 65536
+static void *g_live[MAXLIVE];
+static int g_nlive;       /* tracked live blocks */
+static int g_armed;       /* count / inject only while set */
+static long g_nalloc;     /* allocations while armed */
+static long g_failat;     /* 0: never fail; else fail allocation #g_failat */
+static int g_failafter;   /* also fail every later allocation */
+static int g_hit;         /* an injected failure happened */
+static int g_overflow;    /* the table overflowed */
+static int g_badfree;     /* free of an untracked pointer while armed */
+
+static void track(void *p)
+{
+  if (g_nlive < MAXLIVE) g_live[g_nlive++] = p;
+  else g_overflow = 1;
+}
+
+static int untrack(void *p)
+{
+  int k;
+  for (k = g_nlive - 1; k >= 0; k--)
+    if (g_live[k] == p) {
+      g_live[k] = g_live[--g_nlive];
+      return 1;
+    }
+  return 0;
+}
+
+static int inject(void)
+{
+  g_nalloc++;
+  if (g_failat > 0 && (g_nalloc == g_failat ||
+                       (g_failafter && g_nalloc > g_failat))) {
+    g_hit = 1;
+    return 1;
+  }
+  return 0;
+}
+
+void *__wrap_malloc(size_t size)
+{
+  void *p;
+  if (!g_armed) return __real_malloc(size);
+  if (inject()) return NULL;
+  p = __real_malloc(size);
+  if (p) track(p);
+  return p;
+}
+
+void *__wrap_calloc(size_t nmemb, size_t size)
+{
+  void *p;
+  if (!g_armed) return __real_calloc(nmemb, size);
+  if (inject()) return NULL;
+  p = __real_calloc(nmemb, size);
+  if (p) track(p);
+  return p;
+}
+
+void *__wrap_realloc(void *ptr, size_t size)
+{
+  void *p;
+  if (!g_armed) return __real_realloc(ptr, size);
+  if (inject()) return NULL;
+  p = __real_realloc(ptr, size);
+  if (p || size == 0) {
+    if (ptr && !untrack(ptr)) g_badfree = 1;
+    if (p) track(p);
+  }
+  return p;
+}
+
+void __wrap_free(void *ptr)
+{
+  if (ptr && !untrack(ptr) && g_armed) g_badfree = 1;
+  __real_free(ptr);
+}
+
+/* ------------------------------------------------------------------ */
+
+typedef struct {
+  const char *name;
+  int mode, expert, analytic, cov, mcon, ncon, itmax;
+} scenario;
+
+static const scenario scen[] = {
+    {"motstr expert analytic cov", SYNTH_MOTSTR, 1, 1, 1, 1, 2, 100},
+    {"motstr simple analytic cov", SYNTH_MOTSTR, 0, 1, 1, 1, 2, 100},
+    {"motstr expert fd cov", SYNTH_MOTSTR, 1, 0, 1, 1, 0, 100},
+    {"motstr simple fd", SYNTH_MOTSTR, 0, 0, 0, 2, 0, 100},
+    {"motstr expert analytic free gauge", SYNTH_MOTSTR, 1, 1, 0, 0, 0, 100},
+    {"mot expert analytic cov", SYNTH_MOT, 1, 1, 1, 1, 0, 100},
+    {"mot simple fd", SYNTH_MOT, 0, 0, 0, 0, 0, 100},
+    {"str expert analytic cov", SYNTH_STR, 1, 1, 1, 0, 1, 100},
+    {"str simple fd cov", SYNTH_STR, 0, 0, 1, 0, 0, 100},
+    {"motstr expert itmax=0 (Jacobian check)", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 0},
+    {"str simple itmax=0 (Jacobian check)", SYNTH_STR, 0, 1, 0, 0, 0, 0},
+};
+
+/* one armed call; stdout is sent to /dev/null for the Jacobian checks */
+static int armed_run(const synth_scene *sc, const scenario *s, double *p,
+                     double *info, long failat, int failafter)
+{
+  synth_adata ad;
+  int ret, saved = -1, devnull;
+  synth_adata_init(&ad, sc, s->mode);
+  if (s->itmax == 0) {
+    fflush(stdout);
+    saved = dup(1);
+    devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) {
+      dup2(devnull, 1);
+      close(devnull);
+    }
+  }
+  g_nalloc = 0;
+  g_failat = failat;
+  g_failafter = failafter;
+  g_hit = 0;
+  g_badfree = 0;
+  g_armed = 1;
+  ret = synth_run(s->mode, s->expert, s->analytic, sc, s->mcon, s->ncon, p,
+                  s->cov ? sc->covx : NULL, &ad, s->itmax, 0, NULL, info);
+  g_armed = 0;
+  if (saved >= 0) {
+    fflush(stdout);
+    dup2(saved, 1);
+    close(saved);
+  }
+  return ret;
+}
+
+static void run_scenario(const synth_scene *sc, const scenario *s)
+{
+  size_t plen = synth_plen(sc, s->mode);
+  double *p0 = malloc(plen * sizeof(double));
+  double *pref = malloc(plen * sizeof(double));
+  double *p = malloc(plen * sizeof(double));
+  double info[SBA_INFOSZ], iref[SBA_INFOSZ];
+  long k, nref;
+  int ret, ref, pass, nerr = 0, nok = 0;
+  if (!p0 || !pref || !p) {
+    CHECK(0, "out of memory in the test");
+    goto done;
+  }
+  synth_start(sc, s->mode, s->mcon, s->ncon, 1, p0);
+  memcpy(pref, p0, plen * sizeof(double));
+  ref = armed_run(sc, s, pref, iref, 0, 0);
+  nref = g_nalloc;
+  CHECK(ref >= 0, "%s: the reference run (no failure) returned %d", s->name,
+        ref);
+  CHECK(g_nlive == 0, "%s: the reference run leaked %d blocks", s->name,
+        g_nlive);
+  CHECK(!g_badfree, "%s: the reference run freed memory it did not "
+        "allocate", s->name);
+  if (ref < 0) goto done;
+  if (s->itmax > 0)
+    CHECK(iref[1] < 1e-12 * sc->nvis, "%s: reference run final error %g",
+          s->name, iref[1]);
+  for (pass = 0; pass < 2; pass++) {
+    for (k = 1;; k++) {
+      memcpy(p, p0, plen * sizeof(double));
+      g_nlive = 0;
+      ret = armed_run(sc, s, p, info, k, pass);
+      CHECK(g_nlive == 0, "%s: failing allocation %ld%s: %d blocks leaked "
+            "(returned %d)", s->name, k, pass ? " and later" : "", g_nlive,
+            ret);
+      CHECK(!g_badfree, "%s: failing allocation %ld: freed memory it did not "
+            "allocate", s->name, k);
+      CHECK(!g_overflow, "%s: allocation table overflow", s->name);
+      g_nlive = 0;
+      if (!g_hit) {
+        /* the run went past its last allocation: a normal, identical run */
+        CHECK(ret == ref && memcmp(p, pref, plen * sizeof(double)) == 0,
+              "%s: run without any failure differs from the reference",
+              s->name);
+        CHECK(k == nref + 1, "%s: %ld allocations in the reference run, but "
+              "the failure at %ld was not reached", s->name, nref, k);
+        break;
+      }
+      if (ret == SBA_ERROR) {
+        nerr++;
+      } else {
+        /* the library did without the memory: the result must be right */
+        nok++;
+        CHECK(ret >= 0 &&
+                  synth_dist(p, pref, plen) <= 1e-6 * synth_norm(pref, plen),
+              "%s: failing allocation %ld%s: returned %d with a result "
+              "%g away from the reference", s->name, k,
+              pass ? " and later" : "", ret,
+              synth_dist(p, pref, plen) / synth_norm(pref, plen));
+      }
+      if (k > 100000) {
+        CHECK(0, "%s: runaway allocation count", s->name);
+        break;
+      }
+    }
+  }
+  printf("%s: %ld allocations per run; failures gave %d SBA_ERROR, %d "
+         "normal results\n", s->name, nref, nerr, nok);
+  CHECK(nref > 0, "%s: no allocation observed: is --wrap in effect?",
+        s->name);
+done:
+  free(p0);
+  free(pref);
+  free(p);
+}
+
+int main(void)
+{
+  synth_params sp;
+  synth_scene sc;
+  size_t s;
+  synth_begin("test_alloc_fail");
+  CHECK(synth_selftest() == 0, "camera model self-test failed");
+  synth_default_params(&sp, 12, 4, 1717ULL);
+  sp.with_cov = 1;
+  sp.min_pts = 6;
+  if (synth_make_scene(&sc, &sp) != 0) {
+    printf("test_alloc_fail: cannot make the scene\n");
+    return 1;
+  }
+  for (s = 0; s < sizeof scen / sizeof scen[0]; s++)
+    run_scenario(&sc, &scen[s]);
+  synth_free_scene(&sc);
+  return synth_finish("test_alloc_fail");
+}
