@@ -24,7 +24,7 @@
 static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
                       int nblk, int nfix, int bsz, int c, const int *blk_of,
                       size_t jofs, int ncol, double *hp, double *hm,
-                      double *jac, double *delta)
+                      double *jac, double *delta, double *orig)
 {
   const int mnp = pb->mnp;
   const size_t jstride = (size_t)mnp * (pb->cnp + pb->pnp);
@@ -33,15 +33,17 @@ static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
 
   for (b = nfix; b < nblk; ++b) {
     double *v = p0 + (size_t)b * bsz + c, d;
+    orig[b] = *v;
     d = SBA_DELTA_SCALE * fabs(*v);
     if (d < SBA_MIN_DELTA) d = SBA_MIN_DELTA;
     delta[b] = d;
-    *v += d;
+    *v = orig[b] + d;
   }
   pb->func(p, idx, pb->rcidxs, pb->rcsubs, hp, pb->adata);
-  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] -= 2.0 * delta[b];
+  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] = orig[b] - delta[b];
   pb->func(p, idx, pb->rcidxs, pb->rcsubs, hm, pb->adata);
-  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] += delta[b];
+  /* restore the saved values: (v + d) - 2d + d need not be v */
+  for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] = orig[b];
 
   for (k = 0; k < pb->nvis; ++k) {
     double *J = jac + (size_t)k * jstride + jofs;
@@ -59,17 +61,18 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
   const int nmax = pb->n > pb->m ? pb->n : pb->m;
-  double *delta = malloc((size_t)nmax * sizeof(double));
+  double *delta = malloc(2 * (size_t)nmax * sizeof(double));
+  double *orig = delta + nmax;
   double *pts = p + (size_t)pb->m * cnp;
   int c, calls = 0;
 
   if (!delta) return SBA_ERROR;
   for (c = 0; c < cnp; ++c, calls += 2)
     fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, pb->meas_cam, 0, cnp, hp,
-              hm, jac, delta);
+              hm, jac, delta, orig);
   for (c = 0; c < pnp; ++c, calls += 2)
     fd_column(pb, p, pts, pb->n, pb->ncon, pnp, c, pb->meas_pt,
-              (size_t)mnp * cnp, pnp, hp, hm, jac, delta);
+              (size_t)mnp * cnp, pnp, hp, hm, jac, delta, orig);
   free(delta);
   return calls;
 }
