@@ -81,6 +81,7 @@ target_link_libraries(sba_static PUBLIC ${SBA_LAPACK} m)
 if(SBA_BUILD_DEMO)
   add_subdirectory(demo)
 endif()
+add_subdirectory(data)   # gen_city: synthetic city-scale BAL problems
 
 if(SBA_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,23 @@
+# gen_city: seeded generator of city-scale synthetic BA problems in the BAL
+# format (see README.md in this folder).
+add_executable(gen_city ${PROJECT_SOURCE_DIR}/data/gen_city.c)
+target_link_libraries(gen_city m)
+
+# gen_city_small: a toy problem, then a check that the body matches the
+# header "ncams npoints nobs": nobs lines "cam point x y" with indices in
+# range, then exactly 9 ncams + 3 npoints single numbers, and nobs >= 2
+# npoints (every point seen at least twice).
+if(SBA_BUILD_TESTS)
+  enable_testing()
+  add_test(NAME gen_city_small
+    COMMAND sh -c [=[
+"$1" 20 2000 --out "$2" || exit 1
+awk 'NR == 1 { c = $1; p = $2; o = $3; if (NF != 3) bad++; next }
+     NR <= o + 1 { if (NF != 4 || $1 < 0 || $1 >= c || $2 < 0 || $2 >= p) bad++; next }
+     { if (NF != 1) bad++; n++ }
+     END { if (bad || NR < o + 1 || n != 9 * c + 3 * p || o < 2 * p) {
+             printf "BAL counts mismatch: header %d %d %d, %d bad lines, %d parameters\n", c, p, o, bad, n
+             exit 1 }
+           printf "ok: %d cameras, %d points, %d observations\n", c, p, o }' "$2"
+]=] sh $<TARGET_FILE:gen_city> ${CMAKE_CURRENT_BINARY_DIR}/city-20.txt)
+endif()
