@@ -425,7 +425,7 @@ int main(int argc, char **argv)
   if (argc < 3) usage();
   ncams = (int)parse_long(argv[1], 2, 100000000L);
   npoints = (int)parse_long(argv[2], 1, 1000000000L);
-  for (i = 3; i < argc; i++) {
+  for (i = 3; i < argc; i += 2) {
     if (i + 1 >= argc) usage();
     if (!strcmp(argv[i], "--seed")) {
       char *e;
@@ -444,7 +444,6 @@ int main(int argc, char **argv)
     } else {
       usage();
     }
-    i++;
   }
 
   memset(&sc, 0, sizeof sc);
