@@ -36,6 +36,7 @@ if(SBA_SANITIZE)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+include(cmake/sbaHardening.cmake)   # options SBA_FUZZ, SBA_TSAN
 
 set(SBA_SOURCES
   src/crsm.c
@@ -94,3 +95,5 @@ endif()
 # (find_package(sba CONFIG): sba::sba, sba::sba_static) and sba.pc in the
 # GNUInstallDirs layout.  See docs/building.md.
 include(cmake/sbaInstall.cmake)
+# Fuzz harnesses (SBA_FUZZ) and the valgrind run of the demo.
+include(cmake/sbaHardeningTests.cmake)

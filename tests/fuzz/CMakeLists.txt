@@ -1,0 +1,45 @@
+# libFuzzer harnesses (configure with -DSBA_FUZZ=ON -DCMAKE_C_COMPILER=clang;
+# the whole build then has ASan + UBSan and coverage instrumentation, see
+# cmake/sbaHardening.cmake).  Run them with tests/fuzz/run.sh.
+#
+#   fuzz_drivers      the six drivers of sba.h and sba_ext_levmar on small
+#                     random problems with garbage-spitting callbacks
+#   fuzz_euc_calib    demo/euc_io.h readers: calibration,
+#   fuzz_euc_cameras  cameras
+#   fuzz_euc_points   and points files
+#   fuzz_bal          demo/bal_io.h, the BAL reader (when it is there)
+
+function(sba_add_fuzzer name)
+  add_executable(${name} ${ARGN})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/demo
+                                             ${CMAKE_CURRENT_SOURCE_DIR})
+  # POSIX and Linux calls of fuzz_common.h (memfd_create, pwrite)
+  set_target_properties(${name} PROPERTIES C_EXTENSIONS ON)
+  list(APPEND SBA_FUZZERS ${name})
+  set(SBA_FUZZERS ${SBA_FUZZERS} PARENT_SCOPE)
+endfunction()
+
+set(SBA_FUZZERS "")
+sba_add_fuzzer(fuzz_drivers fuzz_drivers.c)
+target_link_libraries(fuzz_drivers PRIVATE sba_static m)
+
+set(_euc_io ${PROJECT_SOURCE_DIR}/demo/euc_io.c)
+sba_add_fuzzer(fuzz_euc_calib fuzz_euc_io.c ${_euc_io})
+target_compile_definitions(fuzz_euc_calib PRIVATE FUZZ_READER=1)
+sba_add_fuzzer(fuzz_euc_cameras fuzz_euc_io.c ${_euc_io})
+target_compile_definitions(fuzz_euc_cameras PRIVATE FUZZ_READER=2)
+sba_add_fuzzer(fuzz_euc_points fuzz_euc_io.c ${_euc_io})
+target_compile_definitions(fuzz_euc_points PRIVATE FUZZ_READER=3)
+foreach(_f fuzz_euc_calib fuzz_euc_cameras fuzz_euc_points)
+  target_link_libraries(${_f} PRIVATE m)
+endforeach()
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
+  sba_add_fuzzer(fuzz_bal fuzz_bal.c ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
+  target_link_libraries(fuzz_bal PRIVATE m)
+endif()
+
+# The list of harnesses built, for tests/fuzz/run.sh.
+string(REPLACE ";" "\n" _list "${SBA_FUZZERS}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fuzzers.txt "${_list}\n")
