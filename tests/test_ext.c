@@ -228,7 +228,7 @@ int main(void)
   {
     char *out = calloc((size_t)sc.nvis, 1);
     double *xo = malloc((size_t)sc.nvis * 2 * sizeof(double));
-    double med_plain, med_huber, med_cauchy, cost;
+    double med_plain, med_huber = 0.0, med_cauchy = 0.0, cost;
     synth_rng rng;
     int kind;
     synth_rng_seed(&rng, 99);
