@@ -2,7 +2,7 @@
 
 # eucdemo: the demo's camera models and file I/O, shared by the program and
 # by the tests of tests/.
-set(EUCDEMO_SOURCES euc_camera.c euc_io.c)
+set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c)
 
 add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
 target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -70,3 +70,19 @@ add_test(NAME test_euc_io_real COMMAND test_euc_io --real ${SBA_SHARED_DATA})
 set_tests_properties(test_euc_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
 target_link_libraries(test_euc_jacobians PRIVATE eucdemo)
+# BAL problems: reader/writer (malformed files, round trips), the BAL camera
+# model (Jacobians vs finite differences), the Ladybug adjustment with the
+# compatible and the extended driver (skipped, code 77, without the file).
+sba_add_test(test_bal_io test_bal_io.c)
+target_link_libraries(test_bal_io PRIVATE eucdemo)
+add_test(NAME test_bal_io_real COMMAND test_bal_io --real
+         ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
+set_tests_properties(test_bal_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+sba_add_test(test_bal test_bal.c)
+target_link_libraries(test_bal PRIVATE eucdemo)
+foreach(mode ladybug ladybug-ext)
+  string(REPLACE "-" "_" tname "test_bal_${mode}")
+  add_test(NAME ${tname} COMMAND test_bal --${mode}
+           ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
+  set_tests_properties(${tname} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
