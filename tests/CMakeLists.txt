@@ -86,3 +86,6 @@ foreach(mode ladybug ladybug-ext)
            ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
   set_tests_properties(${tname} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+
+# ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
+add_subdirectory(bench)
