@@ -10,3 +10,23 @@ add_test(NAME bench_quick
           --only 7cams --data ${SBA_SHARED_DATA} ${PROJECT_BINARY_DIR})
 set_tests_properties(bench_quick PROPERTIES LABELS bench
   SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# ceres_compare: needs Debian's libceres-dev.  CAUTION: that package pulls
+# ATLAS, which takes over libblas.so.3 and liblapack.so.3 through
+# update-alternatives; docs/performance.md says how to keep the reference
+# BLAS/LAPACK for every measurement.
+option(SBA_BENCH_CERES "Build tests/bench/ceres_compare against Ceres Solver"
+       OFF)
+if(SBA_BENCH_CERES)
+  enable_language(CXX)
+  find_package(Ceres REQUIRED)
+  add_executable(ceres_compare ceres_compare.cc)
+  target_compile_features(ceres_compare PRIVATE cxx_std_17)
+  # Both programs on the same BLAS: libceres (through SuiteSparse) also
+  # needs ATLAS's libf77blas; the BLAS of our build comes first in the
+  # needed libraries (--no-as-needed keeps it there), so every BLAS symbol
+  # of the process resolves to it, not to ATLAS.
+  target_link_libraries(ceres_compare PRIVATE eucdemo ${SBA_LAPACK}
+                        ${BLAS_LIBRARIES} Ceres::ceres)
+  target_link_options(ceres_compare PRIVATE "LINKER:--no-as-needed")
+endif()

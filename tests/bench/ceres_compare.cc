@@ -1,0 +1,488 @@
+// ceres_compare: the adjustments of eucsbademo solved with Ceres Solver,
+// for the benchmark of tests/bench/run.sh (docs/performance.md).
+//
+//   ceres_compare [options] CAMS PTS CALIB   sba demo files, fixed intrinsics
+//   ceres_compare [options] --bal FILE       a "Bundle Adjustment in the
+//                                            Large" problem
+//
+// It uses only Ceres' public API.  Demo files are read with the project's
+// own readers (demo/euc_io.h), so both programs see the same numbers.
+//
+// Demo model (../shared/docs/demo-spec.md): Xc = R X + t, x' = Xc.x/Xc.z,
+// y' = Xc.y/Xc.z, u = fu x' + s y' + u0, v = fu ar y' + v0, K fixed.  By
+// default the rotation is refined locally as eucsbademo does: the camera
+// block is (qx qy qz tx ty tz), the vector part of a correcting unit
+// quaternion qs = (sqrt(1 - |v|^2), v) applied as qs * q0 to the file's
+// quaternion q0; --manifold uses a 7-number block (qw qx qy qz tx ty tz)
+// with Ceres' QuaternionManifold x EuclideanManifold<3> instead.
+//
+// BAL model (../shared/data/README.md): P = R(aa) X + t, p = -P.xy / P.z,
+// r = 1 + k1 |p|^2 + k2 |p|^4, pixel = f r p; 9 numbers per camera.
+//
+// Solver: Levenberg-Marquardt trust region, DENSE_SCHUR (points eliminated
+// first), one thread, automatic differentiation.  The summary line has the
+// shape of eucsbademo's, with the same error measure: the sum of squared
+// pixel residuals over the number of observations (2 cost / nobs, Ceres'
+// cost being half the sum of squares).
+//
+// Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <ceres/version.h>
+
+#include "euc_io.h"
+
+namespace {
+
+const char *progname = "ceres_compare";
+
+// ---- demo model ----
+
+// Pinhole with shared K; the rotation of the 6-number camera block is
+// qs * q0 with qs = (sqrt(max(0, 1 - |v|^2)), v).
+struct DemoLocalResidual {
+  DemoLocalResidual(const double K[5], const double q0[4], double u, double v)
+      : u_(u), v_(v) {
+    std::memcpy(K_, K, sizeof K_);
+    std::memcpy(q0_, q0, sizeof q0_);
+  }
+
+  template <typename T>
+  bool operator()(const T *cam, const T *X, T *r) const {
+    const T nv = cam[0] * cam[0] + cam[1] * cam[1] + cam[2] * cam[2];
+    const T w = nv < T(1.0) ? sqrt(T(1.0) - nv) : T(0.0);
+    // Hamilton product qs * q0, scalar first.
+    T q[4];
+    q[0] = w * q0_[0] - cam[0] * q0_[1] - cam[1] * q0_[2] - cam[2] * q0_[3];
+    q[1] = w * q0_[1] + cam[0] * q0_[0] + cam[1] * q0_[3] - cam[2] * q0_[2];
+    q[2] = w * q0_[2] - cam[0] * q0_[3] + cam[1] * q0_[0] + cam[2] * q0_[1];
+    q[3] = w * q0_[3] + cam[0] * q0_[2] - cam[1] * q0_[1] + cam[2] * q0_[0];
+    T P[3];
+    ceres::QuaternionRotatePoint(q, X, P);  // normalizes q
+    return Project(P, cam + 3, r);
+  }
+
+  template <typename T>
+  bool Project(T P[3], const T *t, T *r) const {
+    P[0] += t[0];
+    P[1] += t[1];
+    P[2] += t[2];
+    const T x = P[0] / P[2], y = P[1] / P[2];
+    r[0] = K_[0] * x + K_[4] * y + K_[1] - u_;
+    r[1] = K_[0] * K_[3] * y + K_[2] - v_;
+    return true;
+  }
+
+  double K_[5];  // fu u0 v0 ar s
+  double q0_[4];
+  double u_, v_;
+};
+
+// The same with a 7-number block (quaternion, translation) on Ceres'
+// quaternion manifold.
+struct DemoQuatResidual {
+  DemoQuatResidual(const double K[5], double u, double v) : u_(u), v_(v) {
+    std::memcpy(K_, K, sizeof K_);
+  }
+
+  template <typename T>
+  bool operator()(const T *cam, const T *X, T *r) const {
+    T P[3];
+    ceres::UnitQuaternionRotatePoint(cam, X, P);
+    P[0] += cam[4];
+    P[1] += cam[5];
+    P[2] += cam[6];
+    const T x = P[0] / P[2], y = P[1] / P[2];
+    r[0] = K_[0] * x + K_[4] * y + K_[1] - u_;
+    r[1] = K_[0] * K_[3] * y + K_[2] - v_;
+    return true;
+  }
+
+  double K_[5];
+  double u_, v_;
+};
+
+// ---- BAL model ----
+
+struct BalResidual {
+  BalResidual(double u, double v) : u_(u), v_(v) {}
+
+  template <typename T>
+  bool operator()(const T *cam, const T *X, T *r) const {
+    T P[3];
+    ceres::AngleAxisRotatePoint(cam, X, P);
+    P[0] += cam[3];
+    P[1] += cam[4];
+    P[2] += cam[5];
+    const T px = -P[0] / P[2], py = -P[1] / P[2];
+    const T r2 = px * px + py * py;
+    const T d = T(1.0) + r2 * (cam[7] + cam[8] * r2);
+    r[0] = cam[6] * d * px - u_;
+    r[1] = cam[6] * d * py - v_;
+    return true;
+  }
+
+  double u_, v_;
+};
+
+// ---- BAL reader ----
+
+struct BalProblem {
+  int m = 0, n = 0, nobs = 0;
+  std::vector<int> cam, pt;
+  std::vector<double> obs;     // 2*nobs
+  std::vector<double> params;  // 9*m cameras then 3*n points
+};
+
+bool read_bal(const char *path, BalProblem *b) {
+  FILE *f = std::fopen(path, "r");
+  if (!f) {
+    std::fprintf(stderr, "%s: %s: %s\n", progname, path, std::strerror(errno));
+    return false;
+  }
+  bool ok = std::fscanf(f, "%d %d %d", &b->m, &b->n, &b->nobs) == 3 &&
+            b->m > 0 && b->n > 0 && b->nobs > 0;
+  if (ok) {
+    b->cam.resize(b->nobs);
+    b->pt.resize(b->nobs);
+    b->obs.resize(2 * static_cast<size_t>(b->nobs));
+    for (int k = 0; ok && k < b->nobs; ++k) {
+      ok = std::fscanf(f, "%d %d %lf %lf", &b->cam[k], &b->pt[k],
+                       &b->obs[2 * k], &b->obs[2 * k + 1]) == 4 &&
+           b->cam[k] >= 0 && b->cam[k] < b->m && b->pt[k] >= 0 &&
+           b->pt[k] < b->n;
+    }
+  }
+  if (ok) {
+    const size_t np = 9 * static_cast<size_t>(b->m) + 3 * b->n;
+    b->params.resize(np);
+    for (size_t k = 0; ok && k < np; ++k)
+      ok = std::fscanf(f, "%lf", &b->params[k]) == 1;
+  }
+  std::fclose(f);
+  if (!ok)
+    std::fprintf(stderr, "%s: %s: not a BAL problem file\n", progname, path);
+  return ok;
+}
+
+// ---- options ----
+
+struct Options {
+  const char *files[3] = {nullptr, nullptr, nullptr};
+  int nfiles = 0;
+  const char *bal = nullptr;
+  double ftol = 1e-6, gtol = 1e-10, ptol = 1e-8;
+  int itmax = 150;
+  int threads = 1;
+  bool manifold = false;
+  bool lapack = false;
+  bool verbose = false;
+};
+
+void usage(FILE *f) {
+  std::fprintf(
+      f,
+      "Usage: %s [options] CAMS PTS CALIB\n"
+      "       %s [options] --bal FILE\n"
+      "Solves eucsbademo's problem (sba demo files with fixed intrinsics) or\n"
+      "a BAL problem with Ceres Solver: Levenberg-Marquardt, DENSE_SCHUR,\n"
+      "automatic differentiation; prints a summary line like eucsbademo's.\n"
+      "\n"
+      "Options:\n"
+      "      --bal FILE       solve the BAL problem in FILE\n"
+      "      --ftol X         function_tolerance (default 1e-6)\n"
+      "      --gtol X         gradient_tolerance (default 1e-10)\n"
+      "      --ptol X         parameter_tolerance (default 1e-8)\n"
+      "      --itmax N        max_num_iterations (default 150)\n"
+      "      --threads N      num_threads (default 1)\n"
+      "      --manifold       demo files: quaternion blocks on Ceres'\n"
+      "                       QuaternionManifold instead of eucsbademo's\n"
+      "                       local rotation\n"
+      "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
+      "  -v, --verbose        print Ceres' progress and full report\n"
+      "  -h, --help           print this help and exit\n",
+      progname, progname);
+}
+
+[[noreturn]] void bad_usage(const std::string &msg) {
+  std::fprintf(stderr, "%s: %s\nTry '%s --help'.\n", progname, msg.c_str(),
+               progname);
+  std::exit(1);
+}
+
+double parse_double(const char *s, const char *opt) {
+  char *end;
+  errno = 0;
+  const double v = std::strtod(s, &end);
+  if (errno || end == s || *end != '\0' || !(v >= 0.0))
+    bad_usage(std::string(opt) + ": bad value '" + s + "'");
+  return v;
+}
+
+int parse_int(const char *s, const char *opt) {
+  char *end;
+  errno = 0;
+  const long v = std::strtol(s, &end, 10);
+  if (errno || end == s || *end != '\0' || v < 0 || v > 1000000000)
+    bad_usage(std::string(opt) + ": bad value '" + s + "'");
+  return static_cast<int>(v);
+}
+
+void parse_args(int argc, char **argv, Options *o) {
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "-h" || arg == "--help") {
+      usage(stdout);
+      std::exit(0);
+    } else if (arg == "-v" || arg == "--verbose") {
+      o->verbose = true;
+    } else if (arg == "--manifold") {
+      o->manifold = true;
+    } else if (arg == "--lapack") {
+      o->lapack = true;
+    } else if (arg == "--bal" || arg == "--ftol" || arg == "--gtol" ||
+               arg == "--ptol" || arg == "--itmax" || arg == "--threads") {
+      if (a + 1 >= argc) bad_usage("option '" + arg + "' needs a value");
+      const char *val = argv[++a];
+      if (arg == "--bal")
+        o->bal = val;
+      else if (arg == "--ftol")
+        o->ftol = parse_double(val, "--ftol");
+      else if (arg == "--gtol")
+        o->gtol = parse_double(val, "--gtol");
+      else if (arg == "--ptol")
+        o->ptol = parse_double(val, "--ptol");
+      else if (arg == "--itmax")
+        o->itmax = parse_int(val, "--itmax");
+      else
+        o->threads = parse_int(val, "--threads");
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      bad_usage("unknown option '" + arg + "'");
+    } else {
+      if (o->nfiles == 3) bad_usage("too many file arguments ('" + arg + "')");
+      o->files[o->nfiles++] = argv[a];
+    }
+  }
+  if (o->bal ? o->nfiles != 0 : o->nfiles != 3)
+    bad_usage(o->bal ? "--bal takes no other file"
+                     : "needs CAMS PTS CALIB (or --bal FILE)");
+  if (o->threads < 1) o->threads = 1;
+}
+
+// ---- problems ----
+
+// Builds the demo problem into *problem; the parameter storage lives in
+// *params and must outlive the problem.  Returns the number of
+// observations, or -1.
+int build_demo(const Options &o, ceres::Manifold *camera_manifold,
+               ceres::Problem *problem, std::vector<double> *params,
+               int *m_out, int *n_out, int *cnp_out) {
+  char err[512];
+  double Kmat[9], K[5];
+  eucio_cameras cams;
+  eucio_points pts;
+  std::memset(&cams, 0, sizeof cams);
+  std::memset(&pts, 0, sizeof pts);
+  if (eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0 ||
+      eucio_read_cameras(o.files[0], EUCIO_CAM_FIXED, &cams, err,
+                         sizeof err) != 0 ||
+      eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
+    std::fprintf(stderr, "%s: %s\n", progname, err);
+    eucio_free_cameras(&cams);
+    return -1;
+  }
+  if (pts.covx) {
+    std::fprintf(stderr, "%s: %s: measurement covariances are not supported\n",
+                 progname, o.files[1]);
+    eucio_free_cameras(&cams);
+    eucio_free_points(&pts);
+    return -1;
+  }
+  K[0] = Kmat[0];
+  K[1] = Kmat[2];
+  K[2] = Kmat[5];
+  K[3] = Kmat[4] / Kmat[0];
+  K[4] = Kmat[1];
+  const int m = cams.m, n = pts.n, cnp = o.manifold ? 7 : 6;
+  params->assign(static_cast<size_t>(m) * cnp + 3 * static_cast<size_t>(n),
+                 0.0);
+  double *camp = params->data(), *ptp = camp + static_cast<size_t>(m) * cnp;
+  for (int j = 0; j < m; ++j) {
+    const double *c = cams.params + 7 * static_cast<size_t>(j);
+    double *a = camp + static_cast<size_t>(j) * cnp;
+    if (o.manifold) {
+      std::memcpy(a, c, 7 * sizeof(double));
+    } else {  // local rotation starts at zero; q0 goes into the functors
+      std::memcpy(a + 3, c + 4, 3 * sizeof(double));
+    }
+  }
+  std::memcpy(ptp, pts.X, 3 * sizeof(double) * n);
+
+  size_t k = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < m; ++j) {
+      if (!pts.vmask[static_cast<size_t>(i) * m + j]) continue;
+      const double u = pts.x[2 * k], v = pts.x[2 * k + 1];
+      ceres::CostFunction *cf;
+      if (o.manifold)
+        cf = new ceres::AutoDiffCostFunction<DemoQuatResidual, 2, 7, 3>(
+            new DemoQuatResidual(K, u, v));
+      else
+        cf = new ceres::AutoDiffCostFunction<DemoLocalResidual, 2, 6, 3>(
+            new DemoLocalResidual(K, cams.params + 7 * static_cast<size_t>(j),
+                                  u, v));
+      problem->AddResidualBlock(cf, nullptr,
+                                camp + static_cast<size_t>(j) * cnp,
+                                ptp + 3 * static_cast<size_t>(i));
+      ++k;
+    }
+  }
+  if (o.manifold) {
+    for (int j = 0; j < m; ++j) {
+      double *a = camp + static_cast<size_t>(j) * cnp;
+      if (problem->HasParameterBlock(a))
+        problem->SetManifold(a, camera_manifold);
+    }
+  }
+  *m_out = m;
+  *n_out = n;
+  *cnp_out = cnp;
+  const int nvis = pts.nvis;
+  eucio_free_cameras(&cams);
+  eucio_free_points(&pts);
+  return static_cast<int>(k) == nvis ? nvis : -1;
+}
+
+int build_bal(const Options &o, ceres::Problem *problem,
+              std::vector<double> *params, int *m_out, int *n_out,
+              int *cnp_out) {
+  BalProblem b;
+  if (!read_bal(o.bal, &b)) return -1;
+  params->swap(b.params);
+  double *camp = params->data(), *ptp = camp + 9 * static_cast<size_t>(b.m);
+  for (int k = 0; k < b.nobs; ++k) {
+    ceres::CostFunction *cf =
+        new ceres::AutoDiffCostFunction<BalResidual, 2, 9, 3>(
+            new BalResidual(b.obs[2 * k], b.obs[2 * k + 1]));
+    problem->AddResidualBlock(cf, nullptr,
+                              camp + 9 * static_cast<size_t>(b.cam[k]),
+                              ptp + 3 * static_cast<size_t>(b.pt[k]));
+  }
+  *m_out = b.m;
+  *n_out = b.n;
+  *cnp_out = 9;
+  return b.nobs;
+}
+
+double now_seconds() {
+  return std::chrono::duration<double>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  Options o;
+  parse_args(argc, argv, &o);
+
+  ceres::Problem::Options popts;
+  // One manifold object is shared by all camera blocks of the demo problem:
+  // the problem must not delete it once per block.
+  popts.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>
+      camera_manifold;
+  ceres::Problem problem(popts);
+  std::vector<double> params;
+  int m = 0, n = 0, cnp = 0;
+  const int nobs = o.bal ? build_bal(o, &problem, &params, &m, &n, &cnp)
+                         : build_demo(o, &camera_manifold, &problem, &params,
+                                      &m, &n, &cnp);
+  if (nobs <= 0) return 1;
+
+  // Points first: the Schur complement eliminates them.
+  auto *ordering = new ceres::ParameterBlockOrdering;
+  for (int i = 0; i < n; ++i)
+    ordering->AddElementToGroup(
+        params.data() + static_cast<size_t>(m) * cnp + 3 * static_cast<size_t>(i),
+        0);
+  for (int j = 0; j < m; ++j) {
+    double *a = params.data() + static_cast<size_t>(j) * cnp;
+    if (problem.HasParameterBlock(a)) ordering->AddElementToGroup(a, 1);
+  }
+
+  ceres::Solver::Options sopts;
+  sopts.minimizer_type = ceres::TRUST_REGION;
+  sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  sopts.linear_solver_type = ceres::DENSE_SCHUR;
+  sopts.dense_linear_algebra_library_type =
+      o.lapack ? ceres::LAPACK : ceres::EIGEN;
+  sopts.linear_solver_ordering.reset(ordering);
+  sopts.num_threads = o.threads;
+  sopts.function_tolerance = o.ftol;
+  sopts.gradient_tolerance = o.gtol;
+  sopts.parameter_tolerance = o.ptol;
+  sopts.max_num_iterations = o.itmax;
+  sopts.minimizer_progress_to_stdout = o.verbose;
+  sopts.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+
+  // the optimizer's unknowns (tangent sizes), as eucsbademo counts them
+  std::vector<double *> blocks;
+  problem.GetParameterBlocks(&blocks);
+  int nvars = 0;
+  for (double *b : blocks) nvars += problem.ParameterBlockTangentSize(b);
+  std::printf("Ceres using %d 3D pts, %d frames and %d image projections, %d "
+              "variables\n",
+              n, m, nobs, nvars);
+  std::printf("Ceres Solver %s, %s, Levenberg-Marquardt, DENSE_SCHUR (%s), "
+              "%d thread%s, autodiff, function_tolerance %g, "
+              "gradient_tolerance %g, parameter_tolerance %g\n",
+              CERES_VERSION_STRING,
+              o.bal ? "BAL problem"
+                    : (o.manifold ? "fixed intrinsics, quaternion manifold"
+                                  : "fixed intrinsics, local rotation"),
+              o.lapack ? "LAPACK" : "Eigen", o.threads,
+              o.threads == 1 ? "" : "s", o.ftol, o.gtol, o.ptol);
+  std::fflush(stdout);
+
+  ceres::Solver::Summary summary;
+  const double t0 = now_seconds();
+  ceres::Solve(sopts, &problem, &summary);
+  const double t1 = now_seconds();
+  if (o.verbose) std::printf("%s\n", summary.FullReport().c_str());
+
+  if (summary.termination_type == ceres::FAILURE) {
+    std::fprintf(stderr, "%s: Ceres failed: %s\n", progname,
+                 summary.message.c_str());
+    return 1;
+  }
+  const int iters =
+      summary.num_successful_steps + summary.num_unsuccessful_steps;
+  std::printf("Ceres returned %d in %d iter, reason %s, error %g [initial %g], "
+              "%d/%d func/fjac evals, %d lin. systems\n",
+              summary.termination_type == ceres::CONVERGENCE ? 0 : 1, iters,
+              ceres::TerminationTypeToString(summary.termination_type),
+              2.0 * summary.final_cost / nobs,
+              2.0 * summary.initial_cost / nobs,
+              summary.num_residual_evaluations,
+              summary.num_jacobian_evaluations, summary.num_linear_solves);
+  std::printf("Elapsed time: %.2f seconds, %.2f msecs (Ceres: %.3f s, of "
+              "which linear solver %.3f s, Jacobians %.3f s, residuals "
+              "%.3f s)\n",
+              t1 - t0, (t1 - t0) * 1000.0, summary.total_time_in_seconds,
+              summary.linear_solver_time_in_seconds,
+              summary.jacobian_evaluation_time_in_seconds,
+              summary.residual_evaluation_time_in_seconds);
+  return 0;
+}
