@@ -3,11 +3,14 @@
  * 1.6's demo files (formats and output: ../shared/docs/demo-spec.md).
  *
  *   eucsbademo [options] CAMS PTS [CALIB]
+ *   eucsbademo [options] --bal FILE [--out-bal FILE]
  *
  * reads the cameras, the points with their image measurements and, for
  * cameras of fixed intrinsics, the shared calibration; refines them with
  * the sba library (by default motion and structure, analytic Jacobians,
- * expert driver) and prints the summary line of sba 1.6's demo.
+ * expert driver) and prints the summary line of sba 1.6's demo.  With
+ * --bal it does the same for a "Bundle Adjustment in the Large" problem
+ * (bal_io.h, bal_camera.h).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -22,6 +25,8 @@
 #include "sba.h"
 #include "euc_camera.h"
 #include "euc_io.h"
+#include "bal_camera.h"
+#include "bal_io.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 
@@ -35,6 +40,7 @@ struct options {
   double opts[SBA_OPTSSZ];
   int verbose;
   const char *outcams, *outpts;
+  const char *bal, *outbal; /* --bal, --out-bal */
   const char *files[3];
   int nfiles;
 };
@@ -45,6 +51,7 @@ static void usage(FILE *f)
 {
   fprintf(f,
       "Usage: %s [options] CAMS PTS [CALIB]\n"
+      "       %s [options] --bal FILE\n"
       "Bundle adjustment of the cameras in CAMS and the points in PTS (with\n"
       "their image measurements). Camera lines of 7 numbers (quaternion,\n"
       "translation) need the calibration file CALIB; 12 numbers add the\n"
@@ -69,8 +76,11 @@ static void usage(FILE *f)
       "                       for more)\n"
       "      --out-cams FILE  write the refined cameras to FILE\n"
       "      --out-pts FILE   write the refined points to FILE\n"
+      "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
+      "                       problem in FILE instead (motstr only)\n"
+      "      --out-bal FILE   write the refined BAL problem to FILE\n"
       "  -h, --help           print this help and exit\n",
-      progname);
+      progname, progname);
 }
 
 static void bad_usage(const char *fmt, const char *arg)
@@ -130,6 +140,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->opts[4] = 0.0;
   o->verbose = 0;
   o->outcams = o->outpts = NULL;
+  o->bal = o->outbal = NULL;
   o->nfiles = 0;
 
   for (a = 1; a < argc; ++a) {
@@ -187,7 +198,8 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--fix-cameras") || !strcmp(name, "--nccalib") ||
         !strcmp(name, "--ncdist") || !strcmp(name, "--itmax") ||
         !strcmp(name, "--opts") || !strcmp(name, "--out-cams") ||
-        !strcmp(name, "--out-pts")) {
+        !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
+        !strcmp(name, "--out-bal")) {
       if (!val) {
         if (a + 1 >= argc)
           bad_usage("option '%s' needs a value", name);
@@ -218,11 +230,19 @@ static void parse_args(int argc, char **argv, struct options *o)
       parse_opts(val, o->opts);
     } else if (!strcmp(name, "--out-cams")) {
       o->outcams = val;
+    } else if (!strcmp(name, "--bal")) {
+      o->bal = val;
+    } else if (!strcmp(name, "--out-bal")) {
+      o->outbal = val;
     } else {
       o->outpts = val;
     }
   }
-  if (o->nfiles < 2) {
+  if (o->bal && (o->nfiles > 0 || o->mode != MODE_MOTSTR))
+    bad_usage("--bal '%s': no other files, and motstr only", o->bal);
+  if (o->outbal && !o->bal)
+    bad_usage("--out-bal '%s' needs --bal", o->outbal);
+  if (o->nfiles < 2 && !o->bal) {
     fprintf(stderr, "%s: missing file arguments\n", progname);
     usage(stderr);
     exit(1);
@@ -248,6 +268,78 @@ static const char *kind_text(int kind)
   }
 }
 
+/* --bal: read, adjust motion and structure with the BAL camera model,
+ * print the summary, write --out-bal.  Returns the exit status. */
+static int run_bal(const struct options *o)
+{
+  struct bal_problem bp;
+  struct bal_globs g;
+  double info[SBA_INFOSZ], t0, t1;
+  char err[512];
+  int ret, status = 0;
+
+  if (bal_read(o->bal, 0, &bp, err, sizeof err) != 0) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    return 1;
+  }
+  if (o->mcon > bp.m) {
+    fprintf(stderr, "%s: --fix-cameras %d: there are only %d cameras\n",
+            progname, o->mcon, bp.m);
+    bal_free(&bp);
+    return 1;
+  }
+  if (bal_globs_init(&g, bp.m) != 0) {
+    fprintf(stderr, "%s: out of memory\n", progname);
+    bal_free(&bp);
+    return 1;
+  }
+  printf("SBA using %d 3D pts, %d frames and %d image projections, %d "
+         "variables\n",
+         bp.n, bp.m, bp.nvis, bp.m * BAL_CNP + bp.n * BAL_PNP);
+  printf("Motion and structure bundle adjustment, BAL cameras (angle-axis, "
+         "f, k1, k2), %s Jacobians, %s driver\n",
+         o->fd ? "finite-difference" : "analytic",
+         o->simple ? "simple" : "expert");
+  fflush(stdout);
+
+  memset(info, 0, sizeof info);
+  t0 = now_seconds();
+  if (o->simple)
+    ret = sba_motstr_levmar(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p, BAL_CNP,
+                            BAL_PNP, bp.x, NULL, BAL_MNP, bal_proj,
+                            o->fd ? NULL : bal_projac, &g, o->itmax,
+                            o->verbose, o->opts, info);
+  else
+    ret = sba_motstr_levmar_x(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p,
+                              BAL_CNP, BAL_PNP, bp.x, NULL, BAL_MNP, bal_func,
+                              o->fd ? NULL : bal_fjac, &g, o->itmax,
+                              o->verbose, o->opts, info);
+  t1 = now_seconds();
+
+  if (ret == SBA_ERROR) {
+    printf("SBA returned %d\n", ret);
+    fprintf(stderr, "%s: the adjustment failed\n", progname);
+    status = 1;
+  } else if (o->itmax == 0) {
+    printf("Jacobian checked (--itmax 0): nothing adjusted\n");
+  } else {
+    printf("SBA returned %d in %g iter, reason %g, error %g [initial %g], "
+           "%d/%d func/fjac evals, %d lin. systems\n",
+           ret, info[5], info[6], info[1] / bp.nvis, info[0] / bp.nvis,
+           (int)info[7], (int)info[8], (int)info[9]);
+    printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
+           (t1 - t0) * 1000.0);
+    if (o->outbal &&
+        bal_write(o->outbal, &bp, NULL, 0, err, sizeof err) != 0) {
+      fprintf(stderr, "%s: %s\n", progname, err);
+      status = 1;
+    }
+  }
+  bal_globs_free(&g);
+  bal_free(&bp);
+  return status;
+}
+
 int main(int argc, char **argv)
 {
   struct options o;
@@ -264,6 +356,8 @@ int main(int argc, char **argv)
   memset(&pts, 0, sizeof pts);
   memset(&g, 0, sizeof g);
   parse_args(argc, argv, &o);
+  if (o.bal)
+    return run_bal(&o);
 
   /* ---- read ---- */
   if (o.nfiles == 3) {
