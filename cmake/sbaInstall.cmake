@@ -101,8 +101,15 @@ list(REMOVE_DUPLICATES _pc_libs)
 list(JOIN _pc_dirs " " _pc_dirs)
 list(JOIN _pc_libs " " _pc_libs)
 string(STRIP "${_pc_dirs} ${_pc_libs}" SBA_PC_LIBS_PRIVATE)
+# prefix= is the prefix of the installation, which `cmake --install --prefix`
+# may change after configuring: it is filled in at install time.
+set(SBA_PC_PREFIX "@SBA_PC_PREFIX@")
 configure_file("${CMAKE_CURRENT_LIST_DIR}/sba.pc.in"
-               "${PROJECT_BINARY_DIR}/sba.pc" @ONLY)
+               "${PROJECT_BINARY_DIR}/sba.pc.in" @ONLY)
+install(CODE "
+  set(SBA_PC_PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+  configure_file(\"${PROJECT_BINARY_DIR}/sba.pc.in\"
+                 \"${PROJECT_BINARY_DIR}/sba.pc\" @ONLY)")
 install(FILES "${PROJECT_BINARY_DIR}/sba.pc"
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 

@@ -53,11 +53,14 @@ stage="$work/stage"        # the --prefix given at install time
 prefix="$work/relocated"   # where the tree is moved before use
 
 step "building and installing sba into $stage"
+# The prefix given when configuring is not the one installed to: the
+# files must follow `cmake --install --prefix`.
 quiet cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release \
-  -DSBA_BUILD_TESTS=OFF -DSBA_BUILD_DEMO=ON -DCMAKE_INSTALL_PREFIX="$stage" \
-  -DCMAKE_INSTALL_LIBDIR=lib
+  -DSBA_BUILD_TESTS=OFF -DSBA_BUILD_DEMO=ON \
+  -DCMAKE_INSTALL_PREFIX="$work/not-this-prefix" -DCMAKE_INSTALL_LIBDIR=lib
 quiet cmake --build "$work/build" -j "$jobs"
-quiet cmake --install "$work/build"
+quiet cmake --install "$work/build" --prefix "$stage"
+[ ! -e "$work/not-this-prefix" ] || fail "installed into the configured prefix"
 
 step "checking the installed layout"
 ver=$(sed -n 's/^project(sba VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
@@ -92,6 +95,12 @@ if grep -rq "$stage" "$stage/lib/cmake/sba"; then
   fail "the CMake package names its install prefix (not relocatable)"
 fi
 "$stage/bin/eucsbademo" --help >/dev/null || fail "eucsbademo --help failed"
+grep -qx "prefix=$stage" "$stage/lib/pkgconfig/sba.pc" ||
+  fail "sba.pc does not name the prefix installed to ($stage)"
+if grep -rq "not-this-prefix" "$stage"; then
+  grep -rln "not-this-prefix" "$stage" >&2
+  fail "installed files name the configured prefix instead of $stage"
+fi
 
 step "moving the prefix to $prefix"
 mv "$stage" "$prefix"
