@@ -256,6 +256,7 @@ static int read_header(struct scan *sc, long cnt[3])
 
   skip_space(sc);
   for (q = 0; q < 3; ++q) {
+    char *tok;
     if (q > 0) {
       skip_hspace(sc);
       if (at_line_end(sc))
@@ -268,14 +269,17 @@ static int read_header(struct scan *sc, long cnt[3])
       return fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the header 'ncams npoints nobs', found the end "
                   "of the file");
+    tok = sc->s;
     if (scan_long(sc, &cnt[q]) != 0)
       return fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected %s (an integer >= 1) in the header, found %s",
                   what[q], found(sc, tb, sizeof tb));
-    if (cnt[q] <= 0)
+    if (cnt[q] <= 0) {
+      sc->s = tok;
       return fail(sc->err, sc->errsz, sc->path, sc->line,
-                  "expected %s >= 1 in the header, found %ld", what[q],
-                  cnt[q]);
+                  "expected %s >= 1 in the header, found %s", what[q],
+                  found(sc, tb, sizeof tb));
+    }
   }
   skip_hspace(sc);
   if (!at_line_end(sc))
@@ -323,10 +327,11 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
         if (at_line_end(sc))
           return fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected observation %d of %d as 'camera point x y' "
-                      "on one line, found %s after %d number%s (fewer "
-                      "observation lines than the header's %d?)",
+                      "on one line, found %s after %d number%s%s",
                       k + 1, nobs, found(sc, tb, sizeof tb), q,
-                      q > 1 ? "s" : "", nobs);
+                      q > 1 ? "s" : "",
+                      q == 1 ? " (fewer observation lines than the "
+                               "header's count?)" : "");
       } else if (*sc->s == '\0') {
         return fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected observation %d of %d ('camera point x y'), "
@@ -334,6 +339,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
       }
       if (q < 2) {
         long lim = q == 0 ? m : n;
+        char *tok = sc->s;
         if (scan_long(sc, &idx[q]) != 0) {
           double dummy;
           char *s0 = sc->s;
@@ -346,10 +352,13 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
                       isnum && q == 0 ? " (fewer observation lines than the "
                                         "header's count?)" : "");
         }
-        if (idx[q] < 0 || idx[q] >= lim)
+        if (idx[q] < 0 || idx[q] >= lim) {
+          sc->s = tok;
           return fail(sc->err, sc->errsz, sc->path, sc->line,
-                      "expected %s of observation %d in 0..%ld, found %ld "
-                      "(out of range)", what[q], k + 1, lim - 1, idx[q]);
+                      "expected %s of observation %d in 0..%ld, found %s "
+                      "(out of range)", what[q], k + 1, lim - 1,
+                      found(sc, tb, sizeof tb));
+        }
         continue;
       }
       rc = scan_double(sc, &v[q - 2]);
@@ -408,9 +417,9 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
   skip_space(sc);
   if (*sc->s != '\0')
     return fail(sc->err, sc->errsz, sc->path, sc->line,
-                "expected the end of the file after the %d points, found %s "
-                "(more data than the header's counts?)",
-                n, found(sc, tb, sizeof tb));
+                "expected the end of the file after the last point (%d), "
+                "found %s (more data than the header's counts?)",
+                n - 1, found(sc, tb, sizeof tb));
   return 0;
 }
 
