@@ -190,7 +190,7 @@ static const char *found(const struct scan *sc, char *buf, size_t bufsz)
  * token.  Values beyond long are clamped (they are out of every range). */
 static int scan_long(struct scan *sc, long *v)
 {
-  const char *s = sc->s;
+  char *s = sc->s;
   int neg = 0;
   long r = 0;
 
@@ -208,7 +208,7 @@ static int scan_long(struct scan *sc, long *v)
   if (*s != '\0' && !is_space(*s))
     return -1;
   *v = neg ? -r : r;
-  sc->s = (char *)s;
+  sc->s = s;
   return 0;
 }
 
@@ -578,7 +578,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
     }
     for (i = 0; i < n; ++i)
       for (k = bp->rowptr[i]; k < bp->rowptr[i + 1]; ++k)
-        bp->vmask[(size_t)i * m + bp->colidx[k]] = 1;
+        bp->vmask[(size_t)i * (size_t)m + (size_t)bp->colidx[k]] = 1;
   }
   rc = 0;
 
