@@ -195,6 +195,16 @@ ratio() {
     else printf "%.2f (%.1fx slower)", a / b, a / b }'
 }
 
+busy=""
+# busy LABEL: notes a run whose CPU time is well below its wall time (the
+# machine was busy: its wall time is inflated)
+note_busy() {
+  if awk -v c="$r_cpu" -v w="$r_wall" \
+       'BEGIN { exit !(w - c > 0.15 * w && w - c > 0.01) }'; then
+    busy="$busy $1"
+  fi
+}
+
 load_before=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo "?")
 rows=""
 ratios=""
@@ -208,12 +218,14 @@ for spec in "${runs[@]}"; do
   # shellcheck disable=SC2086  # the argument lists split on blanks
   time_runs "$name" "$eucsbademo" $args
   o_wall=$r_wall o_mem=$r_mem
+  note_busy "$name"
   rows="$rows| $name | eucsbademo | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
   rs="-" rc="-" rm="-" ct="-"
   [ "$sbatime" = "-" ] || rs=$(ratio "$o_wall" "$sbatime")
   if [ -n "$ceres" ] && [ -n "$cargs" ]; then
     # shellcheck disable=SC2086
     time_runs "$name-ceres" "$ceres" $cargs
+    note_busy "$name-ceres"
     tol=$(sed -E 's/.*--ftol ([^ ]+).*/\1/' <<<"$cargs")
     rows="$rows| $name | Ceres (ftol $tol) | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
     ct=$(sec "$r_wall")
@@ -246,6 +258,9 @@ echo "- machine: ${cpu:-?}, $cores cores (every program runs on one thread); loa
 echo "- BLAS: $blas; LAPACK: $lapack (the same for both programs)"
 echo "- commit: $commit; build: ${btype:-?}, ${ccver:-?}${ceresver:+; $ceresver}"
 echo "- $reps repetition(s) of each run; time: median wall time of the whole process; CPU: median user+system time; peak RSS: the largest max RSS"
+if [ -n "$busy" ]; then
+  echo "- CAUTION: the machine was busy: wall time over CPU time by more than 15% (and 10 ms) in:$busy (compare the CPU column)"
+fi
 echo
 echo "| run | program | time (s) | CPU (s) | iter | error | initial | peak RSS (MB) |"
 echo "|---|---|---|---|---|---|---|---|"
