@@ -85,7 +85,7 @@ if [ "$build" = 1 ]; then
     # for what installing it does to BLAS)
     for d in /usr/lib/x86_64-linux-gnu/cmake/Ceres /usr/lib/cmake/Ceres \
              /usr/local/lib/cmake/Ceres; do
-      [ -f "$d/CeresConfig.cmake" ] && ceres_opt="-DSBA_BENCH_CERES=ON"
+      if [ -f "$d/CeresConfig.cmake" ]; then ceres_opt="-DSBA_BENCH_CERES=ON"; fi
     done
     # BLA_VENDOR=Generic: the libblas.so/liblapack.so that the system selects
     # (update-alternatives), and nothing else: without it CMake prefers ATLAS
@@ -94,10 +94,11 @@ if [ "$build" = 1 ]; then
     cmake -S "$src" -B "$bdir" -DCMAKE_BUILD_TYPE=Release -DBLA_VENDOR=Generic \
       $ceres_opt >&2
   fi
-  targets="--target eucsbademo"
-  grep -q '^SBA_BENCH_CERES:BOOL=ON' "$bdir/CMakeCache.txt" &&
-    targets="$targets --target ceres_compare"
-  cmake --build "$bdir" -j "$(nproc 2>/dev/null || echo 2)" $targets >&2
+  targets=(--target eucsbademo)
+  if grep -q '^SBA_BENCH_CERES:BOOL=ON' "$bdir/CMakeCache.txt"; then
+    targets+=(--target ceres_compare)
+  fi
+  cmake --build "$bdir" -j "$(nproc 2>/dev/null || echo 2)" "${targets[@]}" >&2
 fi
 eucsbademo="$bdir/demo/eucsbademo"
 [ -x "$eucsbademo" ] || die "no $eucsbademo (build it, or drop --no-build)"
@@ -247,7 +248,10 @@ if [ "$commit" != "?" ] &&
   commit="$commit (with uncommitted changes)"
 fi
 ccpath=$(sed -n 's/^CMAKE_C_COMPILER:[A-Z]*=//p' "$bdir/CMakeCache.txt" 2>/dev/null | head -n 1)
-ccver=$([ -n "$ccpath" ] && "$ccpath" --version 2>/dev/null | head -n 1 || true)
+ccver=""
+if [ -n "$ccpath" ]; then
+  ccver=$("$ccpath" --version 2>/dev/null | head -n 1 || true)
+fi
 btype=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$bdir/CMakeCache.txt" 2>/dev/null | head -n 1)
 ceresver=""
 [ -z "$ceres" ] || ceresver=$(grep -oh 'Ceres Solver [0-9.]*' "$work"/*-ceres.1.out 2>/dev/null | head -n 1 || true)
