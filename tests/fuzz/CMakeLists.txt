@@ -31,13 +31,19 @@ sba_add_fuzzer(fuzz_euc_cameras fuzz_euc_io.c ${_euc_io})
 target_compile_definitions(fuzz_euc_cameras PRIVATE FUZZ_READER=2)
 sba_add_fuzzer(fuzz_euc_points fuzz_euc_io.c ${_euc_io})
 target_compile_definitions(fuzz_euc_points PRIVATE FUZZ_READER=3)
+# The readers' huge callocs fail instead of tripping libFuzzer's malloc
+# limit (fuzz_common.h).
 foreach(_f fuzz_euc_calib fuzz_euc_cameras fuzz_euc_points)
   target_link_libraries(${_f} PRIVATE m)
+  target_compile_definitions(${_f} PRIVATE FUZZ_WRAP_CALLOC)
+  target_link_options(${_f} PRIVATE -Wl,--wrap=calloc)
 endforeach()
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
   sba_add_fuzzer(fuzz_bal fuzz_bal.c ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
   target_link_libraries(fuzz_bal PRIVATE m)
+  target_compile_definitions(fuzz_bal PRIVATE FUZZ_WRAP_CALLOC)
+  target_link_options(fuzz_bal PRIVATE -Wl,--wrap=calloc)
 endif()
 
 # The list of harnesses built, for tests/fuzz/run.sh.

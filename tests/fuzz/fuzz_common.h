@@ -52,6 +52,25 @@ FUZZ_MAYBE_UNUSED static void fuzz_die(const char *harness, const char *what)
   abort();
 }
 
+/* Harnesses linked with -Wl,--wrap=calloc (tests/fuzz/CMakeLists.txt) get
+ * calloc calls above FUZZ_CALLOC_CAP (64 MiB) failing, as they would on a
+ * small machine: the readers must then fail cleanly.  (A huge calloc is
+ * legitimate where the size comes from the data, like the n*m visibility
+ * mask of a points file with a large camera index, and its untouched zero
+ * pages cost nothing; libFuzzer would still report it as out of memory.)
+ * malloc and realloc are left alone, so the fuzzer does see a reader that
+ * fills memory out of proportion to its input. */
+#ifdef FUZZ_WRAP_CALLOC
+#define FUZZ_CALLOC_CAP ((size_t)1 << 26) /* 64 MiB */
+void *__real_calloc(size_t n, size_t size);
+void *__wrap_calloc(size_t n, size_t size);
+void *__wrap_calloc(size_t n, size_t size)
+{
+  if (size != 0 && n > FUZZ_CALLOC_CAP / size) return NULL;
+  return __real_calloc(n, size);
+}
+#endif
+
 struct fuzz_file {
   int fd;
   char path[64];
