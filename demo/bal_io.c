@@ -7,10 +7,12 @@
  * real numbers with strtod in place, white space skipped while counting the
  * newlines (for the messages).  The observations are then put in sba's order
  * by two stable counting sorts (by camera, then by point), which also brings
- * a repeated (camera, point) pair next to its first occurrence.  Every array
- * sized by the header is bounded by what the rest of the file could hold, so
- * a lying header fails at the line where the data runs out rather than with
- * a huge allocation.
+ * a repeated (camera, point) pair next to its first occurrence.  No array
+ * sized by the header is allocated before the file is known to hold that
+ * much: the observation and parameter arrays are bounded by what the rest of
+ * the file could hold, and those of size m or n (the sorts, rowptr) wait
+ * until the parameters are read; so a lying header fails at the line where
+ * the data runs out rather than with a huge allocation.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -528,6 +530,21 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   }
   if (read_observations(&sc, m, n, nobs, cap, cam, pt, xy, line) != 0)
     goto done;
+  /* the parameters before anything of size m or n: only once they are
+   * read are m and n known to be bounded by the file's size */
+  total = 9 * (size_t)m + 3 * (size_t)n;
+  rem = (size_t)(sc.end - sc.s);
+  cap = min_size(total, (rem + 1) / 2 + 1);
+  bp->p = malloc(sizeof(double) * cap);
+  if (bp->p == NULL) {
+    fail(err, errsz, path, 0, "out of memory for %lu parameters",
+         (unsigned long)total);
+    goto done;
+  }
+  if (read_params(&sc, m, n, bp->p, cap) != 0)
+    goto done;
+  bp->cams = bp->p;
+  bp->pts = bp->p + 9 * (size_t)m;
 
   bp->m = m;
   bp->n = n;
@@ -542,26 +559,6 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   }
   if (reorder(&sc, bp, cam, pt, xy, line) != 0)
     goto done;
-  free(cam);
-  free(pt);
-  free(line);
-  free(xy);
-  cam = pt = line = NULL;
-  xy = NULL;
-
-  total = 9 * (size_t)m + 3 * (size_t)n;
-  rem = (size_t)(sc.end - sc.s);
-  cap = min_size(total, (rem + 1) / 2 + 1);
-  bp->p = malloc(sizeof(double) * cap);
-  if (bp->p == NULL) {
-    fail(err, errsz, path, 0, "out of memory for %lu parameters",
-         (unsigned long)total);
-    goto done;
-  }
-  if (read_params(&sc, m, n, bp->p, cap) != 0)
-    goto done;
-  bp->cams = bp->p;
-  bp->pts = bp->p + 9 * (size_t)m;
 
   if (!(flags & BAL_NO_VMASK)) {
     int i, k;

@@ -245,6 +245,11 @@ static const struct bad_case bad_cases[] = {
    * runs out, not in a huge allocation */
   {"bal_bad_lying_header.txt", "20000 40000 200000000\n0 0 1 2\n0 1 3 4\n", 3,
    "observation 3 of 200000000"},
+  /* fuzz finding F1: 636 million points promised in 26 bytes; fails at
+   * the end of the file without first allocating n-sized arrays */
+  {"bal_bad_lying_points.txt", "\n52 636666333 1\n0 0  2 2.6\n", 3,
+   "parameter 1 of 9 (w0) of camera 0 (cameras 0..51), found the end of "
+   "the file"},
   {"bal_bad_nofile.txt", NULL, 0, "cannot open"},
 };
 
