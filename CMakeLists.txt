@@ -7,6 +7,7 @@ option(SBA_BUILD_TESTS "Build the test suite" ON)
 option(SBA_BUILD_DEMO "Build the eucsbademo program" ON)
 option(SBA_WERROR "Treat compiler warnings as errors" OFF)
 option(SBA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SBA_OPENMP "Use OpenMP threads in the reduced camera system (if found)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -46,6 +47,7 @@ set(SBA_SOURCES
   src/smallmat.c
   src/normal_eqs.c
   src/schur.c
+  src/envchol.c
   src/fdjac.c
   src/lm.c
   src/drivers.c
@@ -61,11 +63,23 @@ target_include_directories(sba_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
+# OpenMP (optional): threads in schur.c and envchol.c; the library builds
+# and works without it.
+if(SBA_OPENMP)
+  find_package(OpenMP COMPONENTS C)
+endif()
+if(SBA_OPENMP AND OpenMP_C_FOUND)
+  target_link_libraries(sba_objects PRIVATE OpenMP::OpenMP_C)
+endif()
+
 add_library(sba SHARED $<TARGET_OBJECTS:sba_objects>)
 target_include_directories(sba PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sba PRIVATE ${SBA_LAPACK} m)
+if(SBA_OPENMP AND OpenMP_C_FOUND)
+  target_link_libraries(sba PRIVATE OpenMP::OpenMP_C)
+endif()
 set_target_properties(sba PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/libsba.map)
@@ -78,6 +92,9 @@ target_include_directories(sba_static PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sba_static PUBLIC ${SBA_LAPACK} m)
+if(SBA_OPENMP AND OpenMP_C_FOUND)
+  target_link_libraries(sba_static PUBLIC OpenMP::OpenMP_C)
+endif()
 
 if(SBA_BUILD_DEMO)
   add_subdirectory(demo)

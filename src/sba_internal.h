@@ -111,15 +111,40 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
                        const double *e, struct sbai_normal *ne);
 
 /* ---- the reduced camera system (schur.c: paper eqs. 18-23) ---- */
+/* How the reduced camera system S is factored: dense Cholesky (LAPACK
+   dpotrf/dpotrs), or the block envelope (profile) Cholesky of envchol.c,
+   whose work and storage follow the camera pairs that share points.
+   AUTO picks the envelope unless it is nearly dense and large. */
+enum sbai_schur_solver {
+  SBAI_SCHUR_AUTO = 0,
+  SBAI_SCHUR_DENSE = 1,
+  SBAI_SCHUR_ENVELOPE = 2
+};
+struct sbai_env; /* envchol.h */
 struct sbai_schur {
-  double *Vinv; /* n blocks pnp x pnp: (V_i + mu I)^-1 */
-  double *Y;    /* nvis blocks cnp x pnp: W_ij (V_i + mu I)^-1 */
-  double *S;    /* (nfc*cnp)^2, column-major, upper triangle used */
-  double *rhs;  /* nfc*cnp */
-  double *tmp;  /* max(cnp, pnp) * 2 scratch */
-  int nfc;      /* free cameras */
+  int solver;    /* SBAI_SCHUR_DENSE or SBAI_SCHUR_ENVELOPE, set by alloc */
+  int nfc;       /* free cameras */
+  int nthreads;  /* OpenMP threads of the solves (1 without OpenMP) */
+  int bs;        /* active camera parameters in the last solve */
+  int maxq;      /* most free cameras seeing one point */
+  int *act;      /* cnp: their indices (the others have zero Jacobians) */
+  int *krange;   /* nthreads + 1: the block columns each thread forms */
+  struct sbai_env *env; /* the envelope of S (both solvers) */
+  double *Vinv;  /* n blocks pnp x pnp: (V_i + mu I)^-1 */
+  double *S;     /* envelope storage, or dense (nfc*bs)^2 */
+  double *rhs;   /* nfc*cnp */
+  double *tmp;   /* per thread scratch */
+  size_t tmpsz;  /* doubles of scratch per thread */
 };
 int sbai_schur_alloc(const struct sbai_problem *pb, struct sbai_schur *sc);
+/* the same with the solver chosen (enum sbai_schur_solver) */
+int sbai_schur_alloc_solver(const struct sbai_problem *pb,
+                            struct sbai_schur *sc, int solver);
+/* Solve with nt threads from now on (alloc takes omp_get_max_threads(),
+   or 1 for small problems).  0, or SBA_ERROR (out of memory: sc as it
+   was). */
+int sbai_schur_threads(const struct sbai_problem *pb, struct sbai_schur *sc,
+                       int nt);
 void sbai_schur_free(struct sbai_schur *sc);
 /* Solves (J^T W J + mu I) dp = g over the free parameters; dp is zero at
    the fixed ones.  Returns 0, or 1 when the augmented system is not

@@ -40,6 +40,9 @@ set_tests_properties(install_package PROPERTIES LABELS install
   SKIP_RETURN_CODE 77 TIMEOUT 600)
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
+# The envelope Cholesky and the reduced camera system (schur.c) against
+# LAPACK and the dense augmented normal equations.
+sba_add_test(test_envchol test_envchol.c)
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
 

@@ -1,0 +1,87 @@
+/*
+ * envchol.h: Cholesky factorization of a symmetric positive definite
+ * matrix stored by its block envelope (profile), for the reduced camera
+ * system of schur.c.
+ *
+ * The matrix A is nb x nb blocks of bs x bs scalars.  Block column K holds
+ * the blocks of rows first[K] .. K (first[K] <= K; nothing above first[K]
+ * is stored: it is zero, and so is the factor there, since the fill of a
+ * Cholesky factorization stays inside the envelope).  Column K's blocks
+ * are stored one after the other from the top, each block row-major with
+ * rows of w = sbai_env_width(bs) >= bs numbers (bs rounded up to a
+ * multiple of 4; the w - bs padding numbers of every row must be zero):
+ * element (a, b) of block (J, K) at sbai_env_block(J, K)[a * w + b].  So
+ * the scalar rows of a block column are contiguous vectors of w numbers,
+ * which is what the kernels vectorize over.  Only the upper triangle of the
+ * diagonal blocks is read.  Block column K starts at bstart[K] * bs * w.
+ *
+ * The factor is the upper triangular R with A = R^T R, in place of A.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#ifndef SBA_ENVCHOL_H
+#define SBA_ENVCHOL_H
+
+#include <stddef.h>
+
+/* OpenMP pragmas that vanish (without an unknown-pragma warning) in
+   builds without OpenMP */
+#ifdef _OPENMP
+#define SBAI_OMP_(x) _Pragma(#x)
+#define SBAI_OMP(x) SBAI_OMP_(x)
+#else
+#define SBAI_OMP(x)
+#endif
+
+struct sbai_env {
+  int nb;         /* block columns */
+  int *first;     /* nb: first block row of column K (<= K) */
+  size_t *bstart; /* nb + 1: blocks stored before column K */
+};
+
+/* Copies the envelope first[0..nb-1] (first[K] is clamped into [0, K]).
+   Returns 0, or SBA_ERROR when out of memory (nothing left allocated). */
+int sbai_env_alloc(struct sbai_env *e, int nb, const int *first);
+void sbai_env_free(struct sbai_env *e);
+
+/* Blocks stored (bstart[nb]: the storage is that times bs * w), and the
+   multiply-adds of the factorization in units of bs^3 (dense: about
+   nb^3 / 6). */
+size_t sbai_env_blocks(const struct sbai_env *e);
+double sbai_env_work(const struct sbai_env *e);
+
+/* The row length w of the storage for block size bs. */
+static inline int sbai_env_width(int bs) { return (bs + 3) / 4 * 4; }
+
+/* Block (J, K), first[K] <= J <= K, of the matrix a stored with bs. */
+static inline double *sbai_env_block(const struct sbai_env *e, double *a,
+                                     int bs, int J, int K)
+{
+  return a + (e->bstart[K] + (size_t)(J - e->first[K])) * (size_t)bs *
+                 (size_t)sbai_env_width(bs);
+}
+
+/* In-place factorization A = R^T R.  Returns 0, or 1 + the index of the
+   first scalar pivot that is not positive (or not finite): A is not
+   numerically positive definite, and a is left partly factored.
+   nthreads > 1 spreads the work over that many OpenMP threads (when
+   built with OpenMP); the result does not depend on it. */
+int sbai_env_factor(const struct sbai_env *e, int bs, double *a,
+                    int nthreads);
+
+/* x := A^-1 x with the factor of sbai_env_factor (x: nb * bs numbers). */
+void sbai_env_solve(const struct sbai_env *e, int bs, const double *r,
+                    double *x);
+
+/* The product kernel that forms S (schur.c), for the instruction set of
+   this machine: c (nr x ncol, row stride ldc) -= a^T b for a and b of l
+   rows of stride w (l small: pnp).  upper != 0: c is a diagonal block,
+   only its upper triangle (j >= i) is needed (some elements below it may
+   be updated too).  Every element is summed in the same order, t = 0 ..
+   l-1. */
+typedef void (*sbai_env_rank_fn)(double *c, int ldc, const double *a,
+                                 const double *b, int l, int nr, int ncol,
+                                 int w, int upper);
+sbai_env_rank_fn sbai_env_rank_kernel(void);
+
+#endif /* SBA_ENVCHOL_H */
