@@ -12,20 +12,23 @@
  *   R_KK  = chol(C)                (J = K, upper: C = R_KK^T R_KK)
  *
  * The sum over I is one product of two contiguous stretches of scalar rows
- * (of columns J and K), c -= a^T b with a long inner dimension, the kernel
- * sbai_env_gemm_tn; it keeps a few rows of c in registers and runs over the
- * rows of a and b, each a contiguous vector of bs numbers (vectorized over
- * the columns of c, summation order fixed: no reassociation).  It is
- * compiled for each block size up to ENV_BSMAX with the count of rows of c
- * kept in registers (ENV_RB) chosen for that size, and, on x86-64 with
- * GCC, also for AVX2 + FMA, chosen at run time (function multiversioning):
- * results then differ between machines by rounding only.
+ * (of columns J and K), c -= a^T b with a long inner dimension: the
+ * kernel gemm_tn (envkern.h) keeps a few rows of c in registers and runs
+ * over the rows of a and b, each a contiguous vector of w numbers, so it
+ * vectorizes over the columns of c with the summation order fixed (no
+ * reassociation).  The kernels are compiled three ways from envkern.h:
+ * plain C, GCC/clang vector extensions of two doubles (SSE2, NEON), and,
+ * on x86, AVX2 + FMA intrinsics in functions of target("avx2,fma"), used
+ * when the CPU has them (checked at each call of the entry points): the
+ * results then differ between machines by rounding only.  The diagonal
+ * blocks (chol_up) and the triangular solves (trsm_ut) are plain loops.
  *
  * Threads: columns are handed out in increasing order; the thread of
- * column K waits, before block J, for column J to be complete (one OpenMP
- * lock per column, held by its thread from the moment it takes the
- * column).  Every block is computed by the same operations in the same
- * order whatever the number of threads, so results do not depend on it.
+ * column K waits, before block J, for column J to be complete: it polls
+ * the column's flag a while, then sleeps on the column's OpenMP lock,
+ * which the column's thread holds from the moment it takes the column.
+ * Every block is computed by the same operations in the same order
+ * whatever the number of threads, so the factor does not depend on it.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */

@@ -456,7 +456,7 @@ static int solve_motstr(const struct sbai_problem *pb,
   /* S x = rhs */
   if (nfc > 0 && bs > 0) {
     if (sc->solver == SBAI_SCHUR_ENVELOPE) {
-      if (sbai_env_factor(sc->env, bs, sc->S, getenv("FNT") ? atoi(getenv("FNT")) : nt)) return 1;
+      if (sbai_env_factor(sc->env, bs, sc->S, nt)) return 1;
       sbai_env_solve(sc->env, bs, sc->S, sc->rhs);
     } else {
       const int ncn = nfc * bs, one = 1;
