@@ -47,6 +47,7 @@ set(SBA_SOURCES
   src/smallmat.c
   src/normal_eqs.c
   src/schur.c
+  src/pcg.c
   src/envchol.c
   src/fdjac.c
   src/lm.c

@@ -23,6 +23,7 @@
 #include <time.h>
 
 #include "sba.h"
+#include "sba_ext.h"
 #include "euc_camera.h"
 #include "euc_io.h"
 #include "bal_camera.h"
@@ -43,6 +44,13 @@ struct options {
   const char *bal, *outbal; /* --bal, --out-bal */
   const char *files[3];
   int nfiles;
+  /* the extended interface (sba_ext.h) */
+  int robust;          /* --robust: SBA_ROBUST_* */
+  double robust_scale; /* --robust KIND:SCALE, pixels */
+  int damping;         /* --damping: SBA_DAMP_* */
+  int solver;          /* --solver: SBA_SOLVER_* */
+  int ext;             /* run sba_ext_levmar instead of the sba 1.6 driver */
+  int opts_given, damping_given;
 };
 
 static const char *progname = "eucsbademo";
@@ -76,6 +84,13 @@ static void usage(FILE *f)
       "                       for more)\n"
       "      --out-cams FILE  write the refined cameras to FILE\n"
       "      --out-pts FILE   write the refined points to FILE\n"
+      "      --robust KIND[:C] robust cost huber, cauchy or none, with the\n"
+      "                       scale C in pixels (default 1)\n"
+      "      --damping KIND   additive (sba's, the default) or marquardt\n"
+      "                       (with --bal: marquardt and --opts\n"
+      "                       1e-4,1e-12,1e-12,1e-12,5e-7 by default)\n"
+      "      --solver KIND    reduced camera system: auto (default), dense,\n"
+      "                       sparse or pcg\n"
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
       "                       problem in FILE instead (motstr only)\n"
       "      --out-bal FILE   write the refined BAL problem to FILE\n"
@@ -142,6 +157,12 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->outcams = o->outpts = NULL;
   o->bal = o->outbal = NULL;
   o->nfiles = 0;
+  o->robust = SBA_ROBUST_NONE;
+  o->robust_scale = 1.0;
+  o->damping = SBA_DAMP_ADDITIVE;
+  o->solver = SBA_SOLVER_AUTO;
+  o->ext = 0;
+  o->opts_given = o->damping_given = 0;
 
   for (a = 1; a < argc; ++a) {
     const char *arg = argv[a];
@@ -199,7 +220,8 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--ncdist") || !strcmp(name, "--itmax") ||
         !strcmp(name, "--opts") || !strcmp(name, "--out-cams") ||
         !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
-        !strcmp(name, "--out-bal")) {
+        !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
+        !strcmp(name, "--damping") || !strcmp(name, "--solver")) {
       if (!val) {
         if (a + 1 >= argc)
           bad_usage("option '%s' needs a value", name);
@@ -228,12 +250,53 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->itmax = parse_int(val, name, 0, 1000000000);
     } else if (!strcmp(name, "--opts")) {
       parse_opts(val, o->opts);
+      o->opts_given = 1;
     } else if (!strcmp(name, "--out-cams")) {
       o->outcams = val;
     } else if (!strcmp(name, "--bal")) {
       o->bal = val;
     } else if (!strcmp(name, "--out-bal")) {
       o->outbal = val;
+    } else if (!strcmp(name, "--robust")) {
+      const char *c = strchr(val, ':');
+      size_t len = c ? (size_t)(c - val) : strlen(val);
+      char *end;
+      if (len == 5 && !strncmp(val, "huber", 5))
+        o->robust = SBA_ROBUST_HUBER;
+      else if (len == 6 && !strncmp(val, "cauchy", 6))
+        o->robust = SBA_ROBUST_CAUCHY;
+      else if (len == 4 && !strncmp(val, "none", 4))
+        o->robust = SBA_ROBUST_NONE;
+      else
+        bad_usage("--robust: '%s' is none of huber, cauchy, none", val);
+      if (c) {
+        o->robust_scale = strtod(c + 1, &end);
+        if (end == c + 1 || *end || !(o->robust_scale > 0.0) ||
+            o->robust_scale > 1e300)
+          bad_usage("--robust: bad scale in '%s' (a number > 0)", val);
+      }
+      o->ext = 1;
+    } else if (!strcmp(name, "--damping")) {
+      if (!strcmp(val, "additive"))
+        o->damping = SBA_DAMP_ADDITIVE;
+      else if (!strcmp(val, "marquardt"))
+        o->damping = SBA_DAMP_MARQUARDT;
+      else
+        bad_usage("--damping: '%s' is none of additive, marquardt", val);
+      o->ext = 1;
+      o->damping_given = 1;
+    } else if (!strcmp(name, "--solver")) {
+      if (!strcmp(val, "auto"))
+        o->solver = SBA_SOLVER_AUTO;
+      else if (!strcmp(val, "dense"))
+        o->solver = SBA_SOLVER_DENSE;
+      else if (!strcmp(val, "sparse"))
+        o->solver = SBA_SOLVER_SPARSE;
+      else if (!strcmp(val, "pcg"))
+        o->solver = SBA_SOLVER_PCG;
+      else
+        bad_usage("--solver: '%s' is none of auto, dense, sparse, pcg", val);
+      o->ext = 1;
     } else {
       o->outpts = val;
     }
@@ -249,6 +312,93 @@ static void parse_args(int argc, char **argv, struct options *o)
   }
   if (o->itmax < 0)
     o->itmax = o->mode == MODE_MOTSTR ? 150 : 100;
+  /* BAL problems are badly scaled across parameters (f ~ 1e3 against
+     k2 ~ 1e-2): Marquardt's damping from mu = 1e-4 (the initial trust
+     region of 1e4 that Ceres uses), stopping when ||e|| falls by less
+     than 5e-7 relative, i.e. the cost by less than 1e-6 (Ceres' function
+     tolerance) */
+  if (o->bal && !o->simple) {
+    if (!o->damping_given) o->damping = SBA_DAMP_MARQUARDT;
+    if (!o->opts_given) o->opts[0] = 1e-4, o->opts[4] = 5e-7;
+  }
+  if (o->ext && o->simple)
+    bad_usage("--robust, --damping and --solver go with the expert driver, "
+              "not %s", "--simple");
+  /* the extended driver prints the progress through its callback, with
+     the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
+     Jacobian check */
+  if (o->verbose && !o->simple) o->ext = 1;
+  if (o->itmax == 0) o->ext = 0;
+}
+
+/* -v with the extended driver: one line per iteration */
+static int print_iteration(const struct sba_iteration *it, void *data)
+{
+  const int nvis = *(const int *)data;
+  printf("iteration %d: error %.6g [%.6g per projection], mu %.4g, "
+         "||dp||^2 %.4g%s\n",
+         it->iteration, it->error, it->error / nvis, it->mu, it->dp_norm2,
+         it->accepted ? "" : ", no step accepted");
+  fflush(stdout);
+  return 0;
+}
+
+/* Runs sba_ext_levmar on pr with the options of the command line (the
+   first mcon cameras fixed), and fills info as sba's drivers do. */
+static int adjust_ext(const struct options *o, const struct sba_problem *pr,
+                      double *p, int mcon, double info[SBA_INFOSZ])
+{
+  struct sba_options so;
+  struct sba_result res;
+  char *fixed = NULL;
+  int nvis = 0, ret, i, j;
+
+  sba_options_default(&so);
+  so.tau = o->opts[0];
+  so.eps1 = o->opts[1];
+  so.eps2 = o->opts[2];
+  so.eps3 = o->opts[3];
+  so.eps4 = o->opts[4];
+  so.itmax = o->itmax;
+  so.robust = o->robust;
+  so.robust_scale = o->robust_scale;
+  so.damping = o->damping;
+  so.linear_solver = o->solver;
+  if (pr->obs_ptr)
+    nvis = pr->obs_ptr[pr->n];
+  else
+    for (i = 0; i < pr->n; ++i)
+      for (j = 0; j < pr->m; ++j) nvis += pr->vmask[(size_t)i * pr->m + j] != 0;
+  if (o->verbose) {
+    so.callback = print_iteration;
+    so.cbdata = &nvis;
+    if (o->verbose > 1) so.verbose = 1;
+  }
+  if (mcon > 0 && pr->cnp > 0) {
+    fixed = calloc((size_t)pr->m, 1);
+    if (!fixed) return SBA_ERROR;
+    memset(fixed, 1, (size_t)mcon);
+    so.cam_fixed = fixed;
+  }
+  ret = sba_ext_levmar(pr, p, &so, &res);
+  free(fixed);
+  if (ret != SBA_ERROR) {
+    memcpy(info, res.info, sizeof res.info);
+    if (o->verbose)
+      printf("solver %s%s, %.3f s: %.3f in projections, %.3f in Jacobians, "
+             "%.3f forming, %.3f solving\n",
+             res.linear_solver == SBA_SOLVER_PCG      ? "pcg"
+             : res.linear_solver == SBA_SOLVER_DENSE ? "dense Cholesky"
+                                                      : "sparse Cholesky",
+             res.linear_solver == SBA_SOLVER_PCG ? "" : "", res.time_total,
+             res.time_func, res.time_jac, res.time_normal, res.time_solve);
+    if (o->robust != SBA_ROBUST_NONE)
+      printf("robust cost %.6g [initial %.6g]; squared error %.6g [initial "
+             "%.6g] per projection\n",
+             res.final_error / nvis, res.initial_error / nvis,
+             res.final_sqerror / nvis, res.initial_sqerror / nvis);
+  }
+  return ret;
 }
 
 static double now_seconds(void)
@@ -278,7 +428,13 @@ static int run_bal(const struct options *o)
   char err[512];
   int ret, status = 0;
 
-  if (bal_read(o->bal, 0, &bp, err, sizeof err) != 0) {
+  /* the expert driver runs through the extended interface, on sparse
+     observation lists: no n*m mask (a Venice-size problem's would take
+     1.8 GB) */
+  const int use_ext = !o->simple && o->itmax > 0;
+
+  if (bal_read(o->bal, use_ext ? BAL_NO_VMASK : 0, &bp, err, sizeof err) !=
+      0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     return 1;
   }
@@ -309,7 +465,16 @@ static int run_bal(const struct options *o)
                             BAL_PNP, bp.x, NULL, BAL_MNP, bal_proj,
                             o->fd ? NULL : bal_projac, &g, o->itmax,
                             o->verbose, o->opts, info);
-  else
+  else if (use_ext) {
+    struct sba_problem pr;
+    memset(&pr, 0, sizeof pr);
+    pr.n = bp.n, pr.m = bp.m;
+    pr.cnp = BAL_CNP, pr.pnp = BAL_PNP, pr.mnp = BAL_MNP;
+    pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
+    pr.x = bp.x;
+    pr.func = bal_func, pr.fjac = o->fd ? NULL : bal_fjac, pr.adata = &g;
+    ret = adjust_ext(o, &pr, bp.p, o->mcon, info);
+  } else
     ret = sba_motstr_levmar_x(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p,
                               BAL_CNP, BAL_PNP, bp.x, NULL, BAL_MNP, bal_func,
                               o->fd ? NULL : bal_fjac, &g, o->itmax,
@@ -463,6 +628,24 @@ int main(int argc, char **argv)
   /* ---- adjust ---- */
   memset(info, 0, sizeof info);
   t0 = now_seconds();
+  if (o.ext) {
+    struct sba_problem pr;
+    memset(&pr, 0, sizeof pr);
+    pr.n = n, pr.m = m, pr.mnp = 2;
+    pr.cnp = o.mode == MODE_STR ? 0 : cnp;
+    pr.pnp = o.mode == MODE_MOT ? 0 : 3;
+    pr.vmask = pts.vmask, pr.x = pts.x, pr.covx = pts.covx;
+    pr.func = o.mode == MODE_MOT   ? euc_func_mot
+              : o.mode == MODE_STR ? euc_func_str
+                                   : euc_func_motstr;
+    pr.fjac = o.fd                 ? NULL
+              : o.mode == MODE_MOT ? euc_fjac_mot
+              : o.mode == MODE_STR ? euc_fjac_str
+                                   : euc_fjac_motstr;
+    pr.adata = &g;
+    ret = adjust_ext(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
+                     o.mode == MODE_STR ? 0 : o.mcon, info);
+  } else
   switch (o.mode) {
   case MODE_MOT:
     if (o.simple)

@@ -35,6 +35,15 @@ extern "C" {
 #define SBA_ROBUST_HUBER 1  /* s <= c^2: s; else 2 c sqrt(s) - c^2 */
 #define SBA_ROBUST_CAUCHY 2 /* c^2 log(1 + s / c^2) */
 
+/* how the reduced camera system S da = rhs is solved */
+#define SBA_SOLVER_AUTO 0   /* by size: Cholesky up to ~3000 camera
+                               parameters, PCG beyond */
+#define SBA_SOLVER_DENSE 1  /* S formed, dense Cholesky (LAPACK) */
+#define SBA_SOLVER_SPARSE 2 /* S formed on the block pattern of camera
+                               pairs sharing points, envelope Cholesky */
+#define SBA_SOLVER_PCG 3    /* conjugate gradients, S applied implicitly,
+                               block-Jacobi preconditioner */
+
 /* stop reason beyond sba's 1..7 */
 #define SBA_STOP_CALLBACK 8 /* the iteration callback asked to stop */
 
@@ -66,6 +75,11 @@ struct sba_options {
      SBA_STOP_CALLBACK.  NULL: none. */
   int (*callback)(const struct sba_iteration *it, void *cbdata);
   void *cbdata;
+  int linear_solver; /* SBA_SOLVER_*; default SBA_SOLVER_AUTO */
+  double pcg_eta;    /* PCG: the forcing sequence's largest relative
+                        residual, eta_k = min(pcg_eta, sqrt(||g_k||/||g_0||));
+                        default 0.1 */
+  int pcg_maxit;     /* PCG: most CG iterations per step; default 500 */
 };
 
 struct sba_result {
@@ -75,6 +89,8 @@ struct sba_result {
   double initial_sqerror;  /* plain sum of squared (Mahalanobis) errors */
   double final_sqerror;
   int iterations, stop_reason;
+  int linear_solver;  /* the SBA_SOLVER_* used (never AUTO) */
+  long cg_iterations; /* PCG: CG iterations in all */
   /* wall-clock seconds */
   double time_total, time_func, time_jac, time_normal, time_solve;
 };

@@ -23,6 +23,9 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->damping = SBA_DAMP_ADDITIVE;
   o->robust = SBA_ROBUST_NONE;
   o->robust_scale = 1.0;
+  o->linear_solver = SBA_SOLVER_AUTO;
+  o->pcg_eta = 0.1;
+  o->pcg_maxit = 500;
 }
 
 int sbai_options_check(const char *who, const struct sba_options *o)
@@ -62,7 +65,33 @@ int sbai_options_check(const char *who, const struct sba_options *o)
             who, o->robust_scale);
     return SBA_ERROR;
   }
+  if (o->linear_solver < SBA_SOLVER_AUTO || o->linear_solver > SBA_SOLVER_PCG) {
+    fprintf(stderr, "%s: linear_solver = %d is not one of SBA_SOLVER_*\n",
+            who, o->linear_solver);
+    return SBA_ERROR;
+  }
+  if (!(o->pcg_eta > 0.0 && o->pcg_eta < 1.0)) {
+    fprintf(stderr, "%s: pcg_eta = %g is out of range: must be in (0, 1)\n",
+            who, o->pcg_eta);
+    return SBA_ERROR;
+  }
+  if (o->pcg_maxit < 1) {
+    fprintf(stderr, "%s: pcg_maxit = %d: must be >= 1\n", who, o->pcg_maxit);
+    return SBA_ERROR;
+  }
   return 0;
+}
+
+/* the solver AUTO stands for, and PCG only where it applies */
+static int choose_solver(const struct sbai_problem *pb, int want)
+{
+  const int pcg_ok = pb->cnp > 0 && pb->pnp > 0 &&
+                     pb->cnp <= SBAI_PCG_MAXB && pb->pnp <= SBAI_PCG_MAXB &&
+                     pb->mnp <= SBAI_PCG_MAXB;
+  if (want == SBA_SOLVER_AUTO && (double)pb->m * pb->cnp > 3000.0)
+    want = SBA_SOLVER_PCG;
+  if (want == SBA_SOLVER_PCG && !pcg_ok) want = SBA_SOLVER_AUTO;
+  return want; /* AUTO left: schur.c picks dense or envelope */
 }
 
 SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
@@ -114,6 +143,7 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
   pb.x = prob->x;
   pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
   pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
+  pb.solver = choose_solver(&pb, o.linear_solver);
   if (prob->vmask) {
     if (sbai_index_from_mask(&pb, prob->vmask)) {
       fprintf(stderr, "%s: out of memory\n", who);

@@ -47,6 +47,7 @@ struct lm_work {
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
   struct sbai_normal ne;
   struct sbai_schur sc;
+  struct sbai_pcg pcg;
 };
 
 static void work_free(struct lm_work *w)
@@ -64,6 +65,7 @@ static void work_free(struct lm_work *w)
   free(w->dscale);
   sbai_normal_free(&w->ne);
   sbai_schur_free(&w->sc);
+  sbai_pcg_free(&w->pcg);
 }
 
 static int work_alloc(const struct sbai_problem *pb,
@@ -90,7 +92,15 @@ static int work_alloc(const struct sbai_problem *pb,
       !w->dp || (!pb->fjac && !w->hxx) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
-      sbai_normal_alloc(pb, &w->ne) || sbai_schur_alloc(pb, &w->sc)) {
+      sbai_normal_alloc(pb, &w->ne) ||
+      (pb->solver == SBA_SOLVER_PCG
+           ? sbai_pcg_alloc(pb, &w->pcg)
+           : sbai_schur_alloc_solver(pb, &w->sc,
+                                     pb->solver == SBA_SOLVER_DENSE
+                                         ? SBAI_SCHUR_DENSE
+                                     : pb->solver == SBA_SOLVER_SPARSE
+                                         ? SBAI_SCHUR_ENVELOPE
+                                         : SBAI_SCHUR_AUTO))) {
     work_free(w);
     return SBA_ERROR;
   }
@@ -274,7 +284,9 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   double e2, e2init, sq, sqinit, enew2 = 0.0, sqnew = 0.0, p2, dp2 = 0.0;
   double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
+  double gnorm = 0.0, gnorm0 = 1.0;
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail;
+  long cgits = 0;
   size_t q;
 
 #define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
@@ -297,6 +309,8 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   }
   TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
   ginf = grad_inf(&w, np);
+  gnorm0 = gnorm = sqrt(sq_norm(w.ne.g, np));
+  if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
   mu = o->tau * w.ne.diagmax;
   p2 = sq_norm(p, np);
   if (o->verbose > 0)
@@ -314,11 +328,22 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
     ++k;
     for (;;) { /* until a step is accepted or a stop test holds */
       ++nlss;
-      TIMED(ts, fail = sbai_schur_solve(pb, &w.ne, mu, &w.sc, w.dp));
-      if (!fail) {
+      if (pb->solver == SBA_SOLVER_PCG) {
+        /* forcing sequence: solve more exactly as the gradient vanishes */
+        double eta = sqrt(gnorm / gnorm0), jdp2 = 0.0;
+        if (eta > o->pcg_eta || !isfinite(eta)) eta = o->pcg_eta;
+        TIMED(ts, fail = sbai_pcg_solve(pb, w.jac, &w.ne, mu, eta,
+                                        o->pcg_maxit, &w.pcg, w.dp, &jdp2));
+        cgits += w.pcg.iters;
+        /* the model's actual reduction, the solve being inexact */
+        for (dL = -jdp2, q = 0; q < np; ++q) dL += 2.0 * w.dp[q] * w.ne.g[q];
+      } else {
+        TIMED(ts, fail = sbai_schur_solve(pb, &w.ne, mu, &w.sc, w.dp));
         /* dp' of the scaled problem: rho's denominator; dp = D^-1/2 dp' */
-        for (dL = 0.0, q = 0; q < np; ++q)
+        for (dL = 0.0, q = 0; !fail && q < np; ++q)
           dL += w.dp[q] * (mu * w.dp[q] + w.ne.g[q]);
+      }
+      if (!fail) {
         if (w.dscale)
           for (q = 0; q < np; ++q) w.dp[q] *= w.dscale[q];
         dp2 = sq_norm(w.dp, np);
@@ -370,6 +395,7 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
           }
           TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
           ginf = grad_inf(&w, np);
+          gnorm = sqrt(sq_norm(w.ne.g, np));
           if (ginf <= eps1) stop = 1;
         }
         break;
@@ -382,8 +408,9 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
       }
     }
     if (o->verbose > 0)
-      printf("sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g\n", k, e2,
-             mu, dp2);
+      printf("sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g%s\n", k,
+             e2, mu, dp2,
+             pb->solver == SBA_SOLVER_PCG ? " (PCG)" : "");
     if (!stop && e2 <= eps3 * eps3) stop = 5;
     if (!stop && o->callback) {
       struct sba_iteration it;
@@ -411,6 +438,10 @@ done:
   res->time_normal = tn;
   res->time_solve = ts;
   res->time_total = now() - tstart;
+  res->linear_solver = pb->solver == SBA_SOLVER_PCG ? SBA_SOLVER_PCG
+                       : w.sc.solver == SBAI_SCHUR_DENSE ? SBA_SOLVER_DENSE
+                                                          : SBA_SOLVER_SPARSE;
+  res->cg_iterations = cgits;
   if (o->verbose > 0)
     printf("sba: stopped after %d iterations, reason %d, error %.6g "
            "(initial %.6g)\n",

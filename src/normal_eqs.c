@@ -14,15 +14,15 @@
 int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne)
 {
   const size_t cnp = (size_t)pb->cnp, pnp = (size_t)pb->pnp;
+  const int needW = cnp && pnp && pb->solver != SBA_SOLVER_PCG;
 
   memset(ne, 0, sizeof *ne);
   if (cnp) ne->U = malloc((size_t)pb->m * cnp * cnp * sizeof(double));
   if (pnp) ne->V = malloc((size_t)pb->n * pnp * pnp * sizeof(double));
-  if (cnp && pnp)
+  if (needW) /* PCG applies W through the Jacobian blocks instead */
     ne->W = malloc(((size_t)pb->nvis * cnp * pnp + 1) * sizeof(double));
   ne->g = malloc((pb->nparams + 1) * sizeof(double));
-  if ((cnp && !ne->U) || (pnp && !ne->V) || (cnp && pnp && !ne->W) ||
-      !ne->g) {
+  if ((cnp && !ne->U) || (pnp && !ne->V) || (needW && !ne->W) || !ne->g) {
     sbai_normal_free(ne);
     return SBA_ERROR;
   }
@@ -107,7 +107,7 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
       add_atb(ne->V + (size_t)i * vcnt, B, B, mnp, pnp, pnp, 1);
       add_ate(gb + (size_t)i * pnp, B, ek, mnp, pnp);
     }
-    if (cfree && pfree) {
+    if (cfree && pfree && ne->W) {
       double *Wk = ne->W + (size_t)k * wcnt;
       memset(Wk, 0, wcnt * sizeof(double));
       add_atb(Wk, A, B, mnp, cnp, pnp, 0);

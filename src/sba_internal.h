@@ -54,6 +54,8 @@ struct sbai_problem {
   sbai_fjac_t fjac; /* NULL: finite differences */
   void *adata;
   int *rcidxs, *rcsubs; /* scratch for the callbacks, max(n, m) each */
+  int solver; /* SBA_SOLVER_PCG, or the Schur complement factored (any
+                 other value; schur.c chooses dense or envelope) */
 };
 
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
@@ -161,5 +163,24 @@ int sbai_spd_inverse(double *a, int k);
 /* In-place lower Cholesky factor L of the SPD k x k matrix a (a = L L^T;
    the strict upper triangle is left as it was).  0 or -1. */
 int sbai_chol_lower(double *a, int k);
+
+/* ---- conjugate gradients on the implicit reduced system (pcg.c) ---- */
+#define SBAI_PCG_MAXB 32 /* largest cnp, pnp, mnp the PCG solver takes */
+struct sbai_pcg {
+  double *Vinv; /* n blocks pnp x pnp: (V_i + mu I)^-1 */
+  double *M;    /* m blocks cnp x cnp: Cholesky factors of S_jj */
+  double *t;    /* n*pnp point vector */
+  double *vec;  /* 5 camera vectors of m*cnp: b, r, z, d, q */
+  int iters;    /* CG iterations of the last solve */
+};
+int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w);
+void sbai_pcg_free(struct sbai_pcg *w);
+/* Solves (J^T J + mu I) dp = g approximately: CG on the reduced camera
+   system to the relative residual eta (at most maxit iterations), the
+   points exactly.  jac: the whitened blocks that built ne (ne->W is not
+   used).  *jdp2 = ||J dp||^2.  0, or 1 when not positive definite. */
+int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
+                   const struct sbai_normal *ne, double mu, double eta,
+                   int maxit, struct sbai_pcg *w, double *dp, double *jdp2);
 
 #endif /* SBA_INTERNAL_H */

@@ -50,6 +50,7 @@ sba_add_test(example_readme example_readme.c)
 # camera model with analytic Jacobians checked by finite differences).
 sba_add_test(test_drivers_converge test_drivers_converge.c synth_scene.c)
 sba_add_test(test_ext test_ext.c synth_scene.c)
+sba_add_test(test_solvers test_solvers.c synth_scene.c)
 sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
 sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)

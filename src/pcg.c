@@ -1,0 +1,298 @@
+/*
+ * pcg.c: the reduced camera system solved by preconditioned conjugate
+ * gradients with S applied implicitly, never formed (sba paper eq. 21;
+ * Triggs et al. section 6 on iterative methods for the reduced system):
+ *
+ *   S x = U* x - W V*^-1 W^T x,
+ *   W^T x |_i = sum_j B_ij^T (A_ij x_j),   W t |_j = sum_i A_ij^T (B_ij t_i),
+ *
+ * so one product costs four small matrix-vector products per measurement
+ * and nothing of size nvis*cnp*pnp (W, Y) or (m*cnp)^2 (S) is stored.  The
+ * preconditioner is block Jacobi on the camera blocks of S,
+ *   S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T,
+ * each factored by Cholesky.  CG starts from 0 and stops when
+ * ||r|| <= eta ||b||: every iterate then lowers the quadratic model, so the
+ * LM step (with the points back-substituted exactly, eq. 23) is a descent
+ * step however early CG stops; the caller chooses eta by a forcing
+ * sequence (inexact Newton) and computes the gain ratio from the model's
+ * actual reduction, 2 g^T dp - ||J dp||^2.
+ *
+ * The point loops run over points and the camera loops over cameras
+ * (through the camera-major view of index.c), each output written by one
+ * thread in a fixed order: results do not depend on the thread count.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_internal.h"
+
+int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w)
+{
+  const size_t nc = (size_t)pb->m * pb->cnp, cnp = (size_t)pb->cnp;
+  const size_t pnp = (size_t)pb->pnp;
+  memset(w, 0, sizeof *w);
+  w->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
+  w->M = malloc(((size_t)pb->m * cnp * cnp + 1) * sizeof(double));
+  w->t = malloc(((size_t)pb->n * pnp + 1) * sizeof(double));
+  w->vec = malloc((5 * nc + 1) * sizeof(double));
+  if (!w->Vinv || !w->M || !w->t || !w->vec) {
+    sbai_pcg_free(w);
+    return SBA_ERROR;
+  }
+  return 0;
+}
+
+void sbai_pcg_free(struct sbai_pcg *w)
+{
+  free(w->Vinv);
+  free(w->M);
+  free(w->t);
+  free(w->vec);
+  memset(w, 0, sizeof *w);
+}
+
+/* t_i = V*_i^-1 sum_j B_ij^T (A_ij x_j) for the free points (x over all
+   cameras, zero at the fixed ones); with x == NULL, t_i = V*_i^-1 gb_i
+   where gb is passed as y0 */
+static void points_apply(const struct sbai_problem *pb, const double *jac,
+                         const struct sbai_pcg *w, const double *x,
+                         const double *gb, double *t)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  int i;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (i = pb->ncon; i < pb->n; ++i) {
+    double s[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
+    const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
+    int k, r, c;
+    for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
+    if (x)
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+        const int j = pb->idx.colidx[k];
+        const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+        const double *xj = x + (size_t)j * cnp;
+        if (j < pb->mcon) continue;
+        for (r = 0; r < mnp; ++r) {
+          double v = 0.0;
+          for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
+          u[r] = v;
+        }
+        for (c = 0; c < pnp; ++c) {
+          double v = 0.0;
+          for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
+          s[c] += v;
+        }
+      }
+    for (r = 0; r < pnp; ++r) {
+      double v = 0.0;
+      for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
+      t[(size_t)i * pnp + r] = v;
+    }
+  }
+}
+
+/* y_j = alpha * x_j' - sum_i A_ij^T (B_ij t_i) for the free cameras, where
+   x_j' = (U_j + mu I) x_j when x != NULL (else x_j' = y0_j) */
+static void cameras_apply(const struct sbai_problem *pb, const double *jac,
+                          const struct sbai_normal *ne, double mu,
+                          const double *x, const double *y0,
+                          const double *t, double *y)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  int j;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (j = pb->mcon; j < pb->m; ++j) {
+    double *yj = y + (size_t)j * cnp, u[SBAI_PCG_MAXB];
+    int q, r, c;
+    if (x) {
+      const double *Uj = ne->U + (size_t)j * cnp * cnp;
+      const double *xj = x + (size_t)j * cnp;
+      for (r = 0; r < cnp; ++r) {
+        double v = mu * xj[r];
+        for (c = 0; c < cnp; ++c) v += Uj[r * cnp + c] * xj[c];
+        yj[r] = v;
+      }
+    } else {
+      memcpy(yj, y0 + (size_t)j * cnp, (size_t)cnp * sizeof(double));
+    }
+    for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
+      const int k = pb->cam_meas[q], i = pb->cam_pt[q];
+      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+      const double *ti = t + (size_t)i * pnp;
+      if (i < pb->ncon) continue;
+      for (r = 0; r < mnp; ++r) {
+        double v = 0.0;
+        for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * ti[c];
+        u[r] = v;
+      }
+      for (c = 0; c < cnp; ++c) {
+        double v = 0.0;
+        for (r = 0; r < mnp; ++r) v += A[r * cnp + c] * u[r];
+        yj[c] -= v;
+      }
+    }
+  }
+}
+
+/* z = M^-1 r, M block diagonal with Cholesky factors L_j (lower) */
+static void precondition(const struct sbai_problem *pb,
+                         const struct sbai_pcg *w, const double *r, double *z)
+{
+  const int cnp = pb->cnp;
+  int j;
+  for (j = pb->mcon; j < pb->m; ++j) {
+    const double *L = w->M + (size_t)j * cnp * cnp;
+    const double *rj = r + (size_t)j * cnp;
+    double *zj = z + (size_t)j * cnp;
+    int a, t;
+    for (a = 0; a < cnp; ++a) {
+      double s = rj[a];
+      for (t = 0; t < a; ++t) s -= L[a * cnp + t] * zj[t];
+      zj[a] = s / L[a * cnp + a];
+    }
+    for (a = cnp - 1; a >= 0; --a) {
+      double s = zj[a];
+      for (t = a + 1; t < cnp; ++t) s -= L[t * cnp + a] * zj[t];
+      zj[a] = s / L[a * cnp + a];
+    }
+  }
+}
+
+static double dot(const double *a, const double *b, size_t lo, size_t hi)
+{
+  double s = 0.0;
+  size_t q;
+  for (q = lo; q < hi; ++q) s += a[q] * b[q];
+  return s;
+}
+
+int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
+                   const struct sbai_normal *ne, double mu, double eta,
+                   int maxit, struct sbai_pcg *w, double *dp, double *jdp2)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  const size_t nc = (size_t)pb->m * cnp, lo = (size_t)pb->mcon * cnp;
+  const double *ga = ne->g, *gb = ne->g + nc;
+  double *b = w->vec, *r = b + nc, *z = r + nc, *d = z + nc, *q = d + nc;
+  double *da = dp, *db = dp + nc, rz, bnorm, alpha, beta, dq, jj = 0.0;
+  int i, j, it, fail = 0;
+  size_t s;
+
+  memset(dp, 0, pb->nparams * sizeof(double));
+  memset(w->vec, 0, 5 * nc * sizeof(double));
+  w->iters = 0;
+
+  /* V*_i^-1 */
+  for (i = pb->ncon; i < pb->n; ++i) {
+    double *Vi = w->Vinv + (size_t)i * pnp * pnp;
+    int a;
+    memcpy(Vi, ne->V + (size_t)i * pnp * pnp, (size_t)pnp * pnp * sizeof(double));
+    for (a = 0; a < pnp; ++a) Vi[a * pnp + a] += mu;
+    if (sbai_spd_inverse(Vi, pnp)) return 1;
+  }
+
+  /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) reduction(| : fail)
+#endif
+  for (j = pb->mcon; j < pb->m; ++j) {
+    double *M = w->M + (size_t)j * cnp * cnp;
+    double Wb[SBAI_PCG_MAXB * SBAI_PCG_MAXB], Z[SBAI_PCG_MAXB * SBAI_PCG_MAXB];
+    int qq, a, c, t, rr;
+    memcpy(M, ne->U + (size_t)j * cnp * cnp, (size_t)cnp * cnp * sizeof(double));
+    for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
+    for (qq = pb->cam_ptr[j]; qq < pb->cam_ptr[j + 1]; ++qq) {
+      const int k = pb->cam_meas[qq], ii = pb->cam_pt[qq];
+      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+      const double *Vi = w->Vinv + (size_t)ii * pnp * pnp;
+      if (ii < pb->ncon) continue;
+      for (a = 0; a < cnp; ++a) /* W = A^T B */
+        for (c = 0; c < pnp; ++c) {
+          double v = 0.0;
+          for (rr = 0; rr < mnp; ++rr) v += A[rr * cnp + a] * B[rr * pnp + c];
+          Wb[a * pnp + c] = v;
+        }
+      for (a = 0; a < cnp; ++a) /* Z = W V*^-1 */
+        for (c = 0; c < pnp; ++c) {
+          double v = 0.0;
+          for (t = 0; t < pnp; ++t) v += Wb[a * pnp + t] * Vi[t * pnp + c];
+          Z[a * pnp + c] = v;
+        }
+      for (a = 0; a < cnp; ++a) /* M -= Z W^T (lower triangle) */
+        for (c = 0; c <= a; ++c) {
+          double v = 0.0;
+          for (t = 0; t < pnp; ++t) v += Z[a * pnp + t] * Wb[c * pnp + t];
+          M[a * cnp + c] -= v;
+        }
+    }
+    if (sbai_chol_lower(M, cnp)) fail |= 1;
+  }
+  if (fail) return 1;
+
+  /* b = eps_a - W V*^-1 eps_b */
+  points_apply(pb, jac, w, NULL, gb, w->t);
+  cameras_apply(pb, jac, ne, mu, NULL, ga, w->t, b);
+  bnorm = sqrt(dot(b, b, lo, nc));
+  if (bnorm == 0.0) goto backsub;
+
+  memcpy(r, b, nc * sizeof(double));
+  precondition(pb, w, r, z);
+  memcpy(d, z, nc * sizeof(double));
+  rz = dot(r, z, lo, nc);
+  for (it = 1; it <= maxit; ++it) {
+    points_apply(pb, jac, w, d, NULL, w->t);
+    cameras_apply(pb, jac, ne, mu, d, NULL, w->t, q);
+    dq = dot(d, q, lo, nc);
+    if (!(dq > 0.0)) { /* S not numerically positive definite */
+      if (it == 1) return 1;
+      break;
+    }
+    alpha = rz / dq;
+    for (s = lo; s < nc; ++s) {
+      da[s] += alpha * d[s];
+      r[s] -= alpha * q[s];
+    }
+    w->iters = it;
+    if (sqrt(dot(r, r, lo, nc)) <= eta * bnorm) break;
+    precondition(pb, w, r, z);
+    beta = dot(r, z, lo, nc);
+    beta /= rz;
+    rz = beta * rz;
+    for (s = lo; s < nc; ++s) d[s] = z[s] + beta * d[s];
+  }
+
+backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j), eq. 23 */
+  for (s = 0; s < (size_t)pb->n * pnp; ++s) w->t[s] = -gb[s];
+  points_apply(pb, jac, w, da, w->t, w->t);
+  for (s = 0; s < (size_t)pb->n * pnp; ++s) db[s] = -w->t[s];
+  for (i = 0; i < pb->ncon; ++i)
+    memset(db + (size_t)i * pnp, 0, (size_t)pnp * sizeof(double));
+
+  /* ||J dp||^2 for the model's reduction */
+  for (i = 0; i < pb->n; ++i) {
+    int k, rr, c;
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+      const double *daj = da + (size_t)pb->idx.colidx[k] * cnp;
+      const double *dbi = db + (size_t)i * pnp;
+      for (rr = 0; rr < mnp; ++rr) {
+        double v = 0.0;
+        for (c = 0; c < cnp; ++c) v += A[rr * cnp + c] * daj[c];
+        for (c = 0; c < pnp; ++c) v += B[rr * pnp + c] * dbi[c];
+        jj += v * v;
+      }
+    }
+  }
+  *jdp2 = jj;
+  for (s = 0; s < pb->nparams; ++s)
+    if (!isfinite(dp[s])) return 1;
+  return 0;
+}
