@@ -20,6 +20,9 @@
 # Options:
 #   --reps N      repetitions of each run (default 5)
 #   --quick       one repetition of each (what ctest's bench_quick runs)
+#   --threads N   threads of both programs (default 1, as sba 1.6 and the
+#                 Ceres figures of the README): OMP_NUM_THREADS for
+#                 eucsbademo (an SBA_OPENMP build), --threads for Ceres
 #   --only LIST   comma-separated run names (7cams,9cams,54cams,7camsvarK,
 #                 54camsvarK,54camsvarKD,ladybug)
 #   --data DIR    the shared data (default: $SBA_SHARED_DATA, else
@@ -36,6 +39,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
 
 reps=5
+threads=1
 only=""
 data="${SBA_SHARED_DATA:-$src/../shared/data}"
 use_ceres=1
@@ -52,6 +56,8 @@ while [ $# -gt 0 ]; do
     --reps) [ $# -ge 2 ] || die "--reps needs a value"; reps=$2; shift 2 ;;
     --reps=*) reps=${1#*=}; shift ;;
     --quick) reps=1; shift ;;
+    --threads) [ $# -ge 2 ] || die "--threads needs a value"; threads=$2; shift 2 ;;
+    --threads=*) threads=${1#*=}; shift ;;
     --only) [ $# -ge 2 ] || die "--only needs a value"; only=$2; shift 2 ;;
     --only=*) only=${1#*=}; shift ;;
     --data) [ $# -ge 2 ] || die "--data needs a value"; data=$2; shift 2 ;;
@@ -68,7 +74,12 @@ while [ $# -gt 0 ]; do
   esac
 done
 case "$reps" in ''|*[!0-9]*|0) die "--reps: a positive integer, not '$reps'" ;; esac
+case "$threads" in ''|*[!0-9]*|0) die "--threads: a positive integer, not '$threads'" ;; esac
 [ -n "$bdir" ] || bdir="$src/build-bench"
+# (nproc heeds OMP_NUM_THREADS: count the cores before setting it)
+cores=$(getconf _NPROCESSORS_ONLN 2>/dev/null || nproc 2>/dev/null || echo 2)
+# eucsbademo's threads (the library's OpenMP regions, when built with them)
+export OMP_NUM_THREADS="$threads"
 
 demo="$data/sba-demo"
 bal="$data/bal/problem-49-7776-pre.txt"
@@ -98,7 +109,7 @@ if [ "$build" = 1 ]; then
   if grep -q '^SBA_BENCH_CERES:BOOL=ON' "$bdir/CMakeCache.txt"; then
     targets+=(--target ceres_compare)
   fi
-  cmake --build "$bdir" -j "$(nproc 2>/dev/null || echo 2)" "${targets[@]}" >&2
+  cmake --build "$bdir" -j "$cores" "${targets[@]}" >&2
 fi
 eucsbademo="$bdir/demo/eucsbademo"
 [ -x "$eucsbademo" ] || die "no $eucsbademo (build it, or drop --no-build)"
@@ -132,6 +143,7 @@ runs=(
   "54camsvarKD|54camsvarKD.txt 54pts.txt|4.68|"
   "ladybug|--bal $bal|-|--ftol 1e-6 --bal $bal"
 )
+cthreads="--threads $threads"
 has_bal=0
 if "$eucsbademo" --help 2>/dev/null | grep -q -- '--bal' && [ -f "$bal" ]; then
   has_bal=1
@@ -225,7 +237,7 @@ for spec in "${runs[@]}"; do
   [ "$sbatime" = "-" ] || rs=$(ratio "$o_wall" "$sbatime")
   if [ -n "$ceres" ] && [ -n "$cargs" ]; then
     # shellcheck disable=SC2086
-    time_runs "$name-ceres" "$ceres" $cargs
+    time_runs "$name-ceres" "$ceres" $cthreads $cargs
     note_busy "$name-ceres"
     tol=$(sed -E 's/.*--ftol ([^ ]+).*/\1/' <<<"$cargs")
     rows="$rows| $name | Ceres (ftol $tol) | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
@@ -241,7 +253,6 @@ load_after=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo "?")
 blas=$(readlink -f /etc/alternatives/libblas.so.3-x86_64-linux-gnu 2>/dev/null || echo "?")
 lapack=$(readlink -f /etc/alternatives/liblapack.so.3-x86_64-linux-gnu 2>/dev/null || echo "?")
 cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -n 1)
-cores=$(nproc 2>/dev/null || echo "?")
 commit=$(git -C "$src" rev-parse --short HEAD 2>/dev/null || echo "?")
 if [ "$commit" != "?" ] &&
    [ -n "$(git -C "$src" status --porcelain --untracked-files=no 2>/dev/null)" ]; then
@@ -258,7 +269,12 @@ ceresver=""
 
 echo "## Benchmark: $(date -u '+%Y-%m-%d %H:%M UTC')"
 echo
-echo "- machine: ${cpu:-?}, $cores cores (every program runs on one thread); load average before $load_before, after $load_after"
+omp="no OpenMP"
+if ldd "$eucsbademo" 2>/dev/null | grep -q 'libgomp\|libomp'; then
+  omp="OpenMP build"
+fi
+echo "- machine: ${cpu:-?}, $cores cores; load average before $load_before, after $load_after"
+echo "- threads: $threads (eucsbademo: $omp, OMP_NUM_THREADS=$threads; Ceres: num_threads $threads)"
 echo "- BLAS: $blas; LAPACK: $lapack (the same for both programs)"
 echo "- commit: $commit; build: ${btype:-?}, ${ccver:-?}${ceresver:+; $ceresver}"
 echo "- $reps repetition(s) of each run; time: median wall time of the whole process; CPU: median user+system time; peak RSS: the largest max RSS"
