@@ -131,13 +131,16 @@ ${CC:-cc} -std=c99 -O2 -Wall -Wextra -pedantic -o "$wrap" "$here/rusage.c" ||
 
 # ---- the runs ----
 # name|eucsbademo arguments (run in the demo folder)|sba 1.6's time (README)|
-# ceres_compare arguments.  Ceres' function tolerance: 1e-6 everywhere; on
-# the demo runs it already brings Ceres to eucsbademo's final error (the 6
-# digits printed; docs/performance.md), on BAL it is that of the README.
+# ceres_compare arguments, variants separated by ';' (the ratios take the
+# fastest).  Ceres' function tolerance: 1e-6 everywhere; on the demo runs it
+# already brings Ceres to eucsbademo's final error (the 6 digits printed;
+# docs/performance.md), on BAL it is that of the README.  The demo runs are
+# solved with eucsbademo's local rotation and with Ceres' own quaternion
+# manifold (--manifold).
 runs=(
-  "7cams|7cams.txt 7pts.txt calib.txt|0.02|--ftol 1e-6 7cams.txt 7pts.txt calib.txt"
-  "9cams|9cams.txt 9pts.txt calib.txt|0.02|--ftol 1e-6 9cams.txt 9pts.txt calib.txt"
-  "54cams|54cams.txt 54pts.txt calib.txt|0.54|--ftol 1e-6 54cams.txt 54pts.txt calib.txt"
+  "7cams|7cams.txt 7pts.txt calib.txt|0.02|--ftol 1e-6 7cams.txt 7pts.txt calib.txt;--manifold --ftol 1e-6 7cams.txt 7pts.txt calib.txt"
+  "9cams|9cams.txt 9pts.txt calib.txt|0.02|--ftol 1e-6 9cams.txt 9pts.txt calib.txt;--manifold --ftol 1e-6 9cams.txt 9pts.txt calib.txt"
+  "54cams|54cams.txt 54pts.txt calib.txt|0.54|--ftol 1e-6 54cams.txt 54pts.txt calib.txt;--manifold --ftol 1e-6 54cams.txt 54pts.txt calib.txt"
   "7camsvarK|7camsvarK.txt 7pts.txt|0.13|"
   "54camsvarK|54camsvarK.txt 54pts.txt|2.55|"
   "54camsvarKD|54camsvarKD.txt 54pts.txt|4.68|"
@@ -236,14 +239,27 @@ for spec in "${runs[@]}"; do
   rs="-" rc="-" rm="-" ct="-"
   [ "$sbatime" = "-" ] || rs=$(ratio "$o_wall" "$sbatime")
   if [ -n "$ceres" ] && [ -n "$cargs" ]; then
-    # shellcheck disable=SC2086
-    time_runs "$name-ceres" "$ceres" $cthreads $cargs
-    note_busy "$name-ceres"
-    tol=$(sed -E 's/.*--ftol ([^ ]+).*/\1/' <<<"$cargs")
-    rows="$rows| $name | Ceres (ftol $tol) | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
-    ct=$(sec "$r_wall")
-    rc=$(ratio "$o_wall" "$r_wall")
-    rm=$(awk -v a="$o_mem" -v b="$r_mem" 'BEGIN { printf "%.2f", a / b }')
+    best_wall="" best_mem=""
+    IFS=';' read -r -a variants <<<"$cargs"
+    for v in "${variants[@]}"; do
+      label="$name-ceres"
+      what="Ceres"
+      case " $v " in
+        *" --manifold "*) label="$label-manifold"; what="$what, quaternion manifold" ;;
+      esac
+      # shellcheck disable=SC2086
+      time_runs "$label" "$ceres" $cthreads $v
+      note_busy "$label"
+      tol=$(sed -E 's/.*--ftol ([^ ]+).*/\1/' <<<"$v")
+      rows="$rows| $name | $what (ftol $tol) | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
+      if [ -z "$best_wall" ] ||
+         awk -v a="$r_wall" -v b="$best_wall" 'BEGIN { exit !(a < b) }'; then
+        best_wall=$r_wall best_mem=$r_mem
+      fi
+    done
+    ct=$(sec "$best_wall")
+    rc=$(ratio "$o_wall" "$best_wall")
+    rm=$(awk -v a="$o_mem" -v b="$best_mem" 'BEGIN { printf "%.2f", a / b }')
   fi
   ratios="$ratios| $name | $(sec "$o_wall") | $sbatime | $rs | $ct | $rc | $rm |"$'\n'
 done
@@ -288,7 +304,7 @@ printf '%s' "$rows"
 echo
 echo "Ratios of the median wall times (and of peak RSS) against sba 1.6's figures"
 echo "in ../shared/data/README.md (sba 1.6 is GPL and not in Debian: not run"
-echo "here) and against Ceres in this run:"
+echo "here) and against the fastest Ceres variant in this run:"
 echo
 echo "| run | ours (s) | sba 1.6 (s) | ours/sba | Ceres (s) | ours/Ceres | RSS ours/Ceres |"
 echo "|---|---|---|---|---|---|---|"
