@@ -243,6 +243,18 @@ sbai_env_rank_fn sbai_env_rank_kernel(void)
 #endif
 }
 
+sbai_env_rankcol_fn sbai_env_rankcol_kernel(void)
+{
+#ifdef ENV_HAVE_AVX2
+  if (have_avx2()) return rankcol_avx2;
+#endif
+#ifdef ENV_HAVE_VEC
+  return rankcol_v;
+#else
+  return rankcol_c;
+#endif
+}
+
 /* c (bs x w) := r^-T c for the upper triangular bs x bs r (row stride w) */
 static void trsm_ut(double *c, const double *r, int bs, int w)
 {

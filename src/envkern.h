@@ -91,64 +91,36 @@ KATTR static void KN(gemm_tn)(double *c, int ldc, const double *a,
   }
 }
 
+/* rows 0 .. nr-1 of c -= a^T b for l = 3, the NV vectors of each of the
+   three rows of b in b0, b1, b2; UP: a diagonal block (upper triangle) */
+KATTR KINLINE void KN(rank3)(double *c, int ldc, const double *a, int w,
+                             int nr, const VT *b0, const VT *b1,
+                             const VT *b2, const int NV, const int UP)
+{
+  int i, v;
+  for (i = 0; i < nr; ++i) {
+    const VT s0 = VSET1(a[i]), s1 = VSET1(a[w + i]), s2 = VSET1(a[2 * w + i]);
+    double *ci = c + (size_t)i * ldc;
+    for (v = 0; v < NV; ++v)
+      if (!UP || (v + 1) * VW > i) {
+        VT x = VLOAD(ci + v * VW);
+        x = VFNMA(x, s0, b0[v]);
+        x = VFNMA(x, s1, b1[v]);
+        x = VFNMA(x, s2, b2[v]);
+        VSTORE(ci + v * VW, x);
+      }
+  }
+}
+
 /* c (nr x ncol, row stride ldc) -= a^T b, a, b: l rows of stride w, for
-   a small l (forming S, l = pnp): row by row of c, the rows of b held in
-   registers when l == 3.  upper: only the vectors of row i that reach
-   column i or beyond (a diagonal block: its upper triangle) */
+   a small l (generic: any l, ncol); upper: c is a diagonal block, only the
+   vectors of row i that reach column i or beyond are updated */
 KATTR static void KN(rank)(double *c, int ldc, const double *a,
                            const double *b, int l, int nr, int ncol, int w,
                            int upper)
 {
   const int nv = ncol / VW;
   int i, v, t, j;
-#define KN_RANK3(NV, UP)                                                  \
-  {                                                                        \
-    VT b0[NV], b1[NV], b2[NV];                                             \
-    for (v = 0; v < NV; ++v) {                                             \
-      b0[v] = VLOAD(b + v * VW);                                           \
-      b1[v] = VLOAD(b + w + v * VW);                                       \
-      b2[v] = VLOAD(b + 2 * w + v * VW);                                   \
-    }                                                                      \
-    for (i = 0; i < nr; ++i) {                                             \
-      const VT s0 = VSET1(a[i]), s1 = VSET1(a[w + i]);                     \
-      const VT s2 = VSET1(a[2 * w + i]);                                   \
-      double *ci = c + (size_t)i * ldc;                                    \
-      for (v = 0; v < NV; ++v)                                             \
-        if (!(UP) || (v + 1) * VW > i) {                                   \
-          VT x = VLOAD(ci + v * VW);                                       \
-          x = VFNMA(x, s0, b0[v]);                                         \
-          x = VFNMA(x, s1, b1[v]);                                         \
-          x = VFNMA(x, s2, b2[v]);                                         \
-          VSTORE(ci + v * VW, x);                                          \
-        }                                                                  \
-    }                                                                      \
-    return;                                                                \
-  }
-  if (l == 3 && nv * VW == ncol && !upper) switch (nv) {
-    case 16 / VW:
-      KN_RANK3(16 / VW, 0)
-    case 12 / VW:
-      KN_RANK3(12 / VW, 0)
-    case 8 / VW:
-      KN_RANK3(8 / VW, 0)
-    case 4 / VW:
-      KN_RANK3(4 / VW, 0)
-    default:
-      break;
-    }
-  if (l == 3 && nv * VW == ncol && upper) switch (nv) {
-    case 16 / VW:
-      KN_RANK3(16 / VW, 1)
-    case 12 / VW:
-      KN_RANK3(12 / VW, 1)
-    case 8 / VW:
-      KN_RANK3(8 / VW, 1)
-    case 4 / VW:
-      KN_RANK3(4 / VW, 1)
-    default:
-      break;
-    }
-#undef KN_RANK3
   for (i = 0; i < nr; ++i) {
     double *ci = c + (size_t)i * ldc;
     for (v = upper ? i / VW : 0; v < nv; ++v) {
@@ -164,4 +136,49 @@ KATTR static void KN(rank)(double *c, int ldc, const double *a,
       ci[j] = x;
     }
   }
+}
+
+/* One block column's share of a point: for q = 0 .. nq-1, block
+   c_q = s + (off + J[q] * jstride) (row stride ldc) -= a_q^T b with
+   a_q = a + q * astride; the last block (q = nq-1) is the diagonal one
+   (upper triangle only).  a_q, b: l rows of stride w; c_q: nr x ncol. */
+KATTR static void KN(rankcol)(double *s, ptrdiff_t off, ptrdiff_t jstride,
+                              const int *J, int nq, int ldc, const double *a,
+                              size_t astride, const double *b, int l, int nr,
+                              int ncol, int w)
+{
+  const int nv = ncol / VW;
+  int q, v;
+#define KN_RANKCOL(NV)                                                    \
+  {                                                                        \
+    VT b0[NV], b1[NV], b2[NV];                                             \
+    for (v = 0; v < NV; ++v) {                                             \
+      b0[v] = VLOAD(b + v * VW);                                           \
+      b1[v] = VLOAD(b + w + v * VW);                                       \
+      b2[v] = VLOAD(b + 2 * w + v * VW);                                   \
+    }                                                                      \
+    for (q = 0; q < nq - 1; ++q)                                           \
+      KN(rank3)(s + (off + J[q] * jstride), ldc, a + q * astride, w, nr, b0, \
+                b1, b2, NV, 0);                                            \
+    KN(rank3)(s + (off + J[q] * jstride), ldc, a + q * astride, w, nr, b0,   \
+              b1, b2, NV, 1);                                              \
+    return;                                                                \
+  }
+  if (nq <= 0) return;
+  if (l == 3 && nv * VW == ncol) switch (nv) {
+    case 16 / VW:
+      KN_RANKCOL(16 / VW)
+    case 12 / VW:
+      KN_RANKCOL(12 / VW)
+    case 8 / VW:
+      KN_RANKCOL(8 / VW)
+    case 4 / VW:
+      KN_RANKCOL(4 / VW)
+    default:
+      break;
+    }
+#undef KN_RANKCOL
+  for (q = 0; q < nq; ++q)
+    KN(rank)(s + (off + J[q] * jstride), ldc, a + q * astride, b, l, nr, ncol,
+             w, q == nq - 1);
 }

@@ -50,8 +50,9 @@
 #include "lapack.h"
 #include "sba_internal.h"
 
-/* below this many multiply-adds per solve, threads are not worth it */
-#define SCHUR_MIN_PARALLEL 2.0e6
+/* below this many multiply-adds per solve in forming S (about 1 ms on
+   one core), threads are not worth starting */
+#define SCHUR_MIN_PARALLEL 5.0e6
 
 /* the envelope is taken when its factorization work is at most this
    fraction of the dense one, or when S is small (nc <= this) */
@@ -82,6 +83,20 @@ static int make_envelope(const struct sbai_problem *pb, int nfc,
   rc = sbai_env_alloc(env, nfc, first);
   free(first);
   return rc;
+}
+
+/* the pairs of free cameras j <= k seeing a free point, summed over the
+   points: the blocks S_jk gets from them */
+static double pair_count(const struct sbai_problem *pb)
+{
+  double pairs = 0.0;
+  int i, k, q;
+  for (i = pb->ncon; i < pb->n; ++i) {
+    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k)
+      q += pb->idx.colidx[k] >= pb->mcon;
+    pairs += 0.5 * q * (q + 1.0);
+  }
+  return pairs;
 }
 
 /* krange[0..nt]: nt ranges of block columns of about equal forming work
@@ -181,8 +196,7 @@ int sbai_schur_alloc_solver(const struct sbai_problem *pb,
     sc->S = malloc((len + 1) * sizeof(double));
     if (!sc->S) goto fail;
     /* small problems: no threads */
-    if ((double)pb->nvis * (double)(sc->maxq + 1) * (double)(cnp * cnp * pnp) <
-        SCHUR_MIN_PARALLEL)
+    if (pair_count(pb) * (double)(cnp * cnp * pnp) < SCHUR_MIN_PARALLEL)
       nt = 1;
   } else if (cnp) {
     sc->S = malloc((cnp * cnp + 1) * sizeof(double)); /* one block */
@@ -310,7 +324,7 @@ static double *sblock(const struct sbai_schur *sc, int bs, int J, int K,
 static int form_columns(const struct sbai_problem *pb,
                         const struct sbai_normal *ne, double mu,
                         struct sbai_schur *sc, int K0, int K1,
-                        sbai_env_rank_fn rank)
+                        sbai_env_rankcol_fn rankcol)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mcon = pb->mcon;
   const int bs = sc->bs, w = sbai_env_width(bs);
@@ -321,7 +335,10 @@ static int form_columns(const struct sbai_problem *pb,
   const int *act = sc->act;
   double *ybuf = thread_tmp(sc), *wbuf = ybuf + (size_t)sc->maxq * ycnt;
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
-  int K, i, a, b, ld;
+  int K, i, a, b, ld = sc->solver == SBAI_SCHUR_ENVELOPE ? w : sc->nfc * bs;
+
+  /* the padding of the rows of Y_ij^T, W_ik^T stays zero */
+  memset(ybuf, 0, 2 * (size_t)sc->maxq * ycnt * sizeof(double));
 
   /* S_KK := U*_k, the rest of the columns 0; rhs_K := eps_a_k */
   for (K = K0; K < K1; ++K) {
@@ -364,7 +381,7 @@ static int form_columns(const struct sbai_problem *pb,
       const int l = lf + q, J = cam[l] - mcon;
       const double *Wl = ne->W + (size_t)l * wcnt;
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
-      if (pnp == 3) { /* the same, unrolled */
+      if (pnp == 3) { /* the same, unrolled, the padding left alone */
         double *y1 = y + w, *y2 = y + 2 * w, *wt1 = wt + w, *wt2 = wt + 2 * w;
         double *rhs = sc->rhs + (size_t)J * bs;
         const int keep = J >= K0;
@@ -382,8 +399,7 @@ static int form_columns(const struct sbai_problem *pb,
           y2[a] = u2;
           if (keep) rhs[a] -= u0 * gbi[0] + u1 * gbi[1] + u2 * gbi[2];
         }
-        for (; a < w; ++a) wt[a] = wt1[a] = wt2[a] = y[a] = y1[a] = y2[a] = 0.0;
-        continue;
+        continue; /* the padding: zeroed once, below */
       }
       for (t = 0; t < pnp; ++t) {
         double *wtt = wt + (size_t)t * w;
@@ -409,14 +425,21 @@ static int form_columns(const struct sbai_problem *pb,
       }
     }
     nq = q;
+    /* S_jk -= Y_ij^T' W_ik^T, j <= k, k in K0 .. K1-1 */
     for (qk = 0; qk < nq; ++qk) {
       const int K = cam[lf + qk] - mcon;
+      ptrdiff_t off, jstride;
       if (K < K0) continue;
-      for (q = 0; q <= qk; ++q) {
-        double *c = sblock(sc, bs, cam[lf + q] - mcon, K, &ld);
-        rank(c, ld, ybuf + (size_t)q * ycnt, wbuf + (size_t)qk * ycnt, pnp,
-             bs, ncol, w, q == qk);
+      if (sc->solver == SBAI_SCHUR_ENVELOPE) { /* sbai_env_block */
+        jstride = (ptrdiff_t)bs * w;
+        off = ((ptrdiff_t)sc->env->bstart[K] - sc->env->first[K] - mcon) *
+              jstride;
+      } else { /* sblock */
+        jstride = (ptrdiff_t)bs * ld;
+        off = (ptrdiff_t)K * bs - (ptrdiff_t)mcon * jstride;
       }
+      rankcol(sc->S, off, jstride, cam + lf, qk + 1, ld, ybuf, ycnt,
+              wbuf + (size_t)qk * ycnt, pnp, bs, ncol, w);
     }
   }
   return 0;
@@ -434,7 +457,7 @@ static int solve_motstr(const struct sbai_problem *pb,
   const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
   double *da = dp, *db = dp + (size_t)m * cnp;
   const int *act = sc->act;
-  const sbai_env_rank_fn rank = sbai_env_rank_kernel();
+  const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
   int i, j, a, bs, t, bad = 0;
 
   /* the active camera parameters */
@@ -450,7 +473,7 @@ static int solve_motstr(const struct sbai_problem *pb,
            reduction(| : bad))
   for (t = 0; t < nt; ++t)
     bad |= form_columns(pb, ne, mu, sc, sc->krange[t], sc->krange[t + 1],
-                        rank);
+                        rankcol);
   if (bad) return 1;
 
   /* S x = rhs */
@@ -497,6 +520,19 @@ static int solve_motstr(const struct sbai_problem *pb,
       const double *Wk = ne->W + (size_t)k * wcnt, *daj;
       if (jj < mcon) continue;
       daj = da + (size_t)jj * cnp;
+      if (pnp == 3) { /* the same, one pass over W_ij */
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+        for (a = 0; a < cnp; ++a) {
+          const double d = daj[a];
+          s0 += Wk[3 * a] * d;
+          s1 += Wk[3 * a + 1] * d;
+          s2 += Wk[3 * a + 2] * d;
+        }
+        r[0] -= s0;
+        r[1] -= s1;
+        r[2] -= s2;
+        continue;
+      }
       for (b = 0; b < pnp; ++b) {
         double s = 0.0;
         for (a = 0; a < cnp; ++a) s += Wk[a * pnp + b] * daj[a];

@@ -10,7 +10,7 @@
  * 2. Matrices made indefinite at a chosen pivot (and one with a NaN):
  *    the factorization reports failure, at that pivot, with any number of
  *    threads.
- * 3. The product kernel that forms S against a plain triple loop.
+ * 3. The product kernels that form S against a plain triple loop.
  * 4. sbai_schur_solve on random problems (inactive camera parameters,
  *    a weak one, fixed cameras and points, mot and str only): the dense (LAPACK) and
  *    the envelope solvers give the solution of the full augmented normal
@@ -304,6 +304,57 @@ static void test_rank(unsigned long long *rs)
   }
 }
 
+static void test_rankcol(unsigned long long *rs)
+{
+  const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
+  int trial;
+  for (trial = 0; trial < 300; ++trial) {
+    const int bs = irand(rs, 1, 20), w = sbai_env_width(bs);
+    const int l = irand(rs, 1, 4), nq = irand(rs, 1, 6);
+    const int ncol = irand(rs, 0, 1) ? w : bs;
+    const int ldc = ncol + irand(rs, 0, 2);
+    const ptrdiff_t jstride = (ptrdiff_t)bs * ldc + irand(rs, 0, 5);
+    const int joff = irand(rs, 0, 3); /* J[q] - joff >= 0 */
+    double a[6 * 4 * 20], b[4 * 20], s[8 * (20 * 22 + 5) + 30], s0[sizeof s
+                                                                 / sizeof *s];
+    int J[6], q, i, j, t, used[8] = {0}, ok = 1;
+    const size_t astride = (size_t)l * w;
+    for (q = 0; q < nq; ++q) { /* distinct blocks */
+      do J[q] = irand(rs, 0, 7); while (used[J[q]]);
+      used[J[q]] = 1;
+      J[q] += joff;
+    }
+    for (i = 0; i < (int)(nq * astride); ++i)
+      a[i] = (i % w) < bs ? urand(rs) - 0.5 : 0.0;
+    for (i = 0; i < l * w; ++i) b[i] = (i % w) < bs ? urand(rs) - 0.5 : 0.0;
+    for (i = 0; i < (int)(sizeof s / sizeof *s); ++i) s[i] = s0[i] = urand(rs);
+    rankcol(s, -joff * jstride, jstride, J, nq, ldc, a, astride, b, l, bs,
+            ncol, w);
+    for (q = 0; q < nq; ++q) {
+      const ptrdiff_t o = (J[q] - joff) * jstride;
+      for (i = 0; i < bs; ++i)
+        for (j = 0; j < ncol; ++j) {
+          double x = s0[o + i * ldc + j];
+          if (q == nq - 1 && j < i) continue; /* diagonal: upper only */
+          for (t = 0; t < l; ++t)
+            x -= a[q * astride + (size_t)t * w + i] * b[t * w + j];
+          if (fabs(s[o + i * ldc + j] - x) > 1e-14) ok = 0;
+          s0[o + i * ldc + j] = s[o + i * ldc + j]; /* checked */
+        }
+    }
+    { /* the lower part of the diagonal block may be anything */
+      const ptrdiff_t o = (J[nq - 1] - joff) * jstride;
+      for (i = 0; i < bs; ++i)
+        for (j = 0; j < i && j < ncol; ++j)
+          s0[o + i * ldc + j] = s[o + i * ldc + j];
+    }
+    for (i = 0; i < (int)(sizeof s / sizeof *s); ++i)
+      if (s[i] != s0[i]) ok = 0; /* nothing else touched */
+    CHECK(ok, "rankcol kernel bs %d l %d nq %d ncol %d ldc %d: wrong", bs, l,
+          nq, ncol, ldc);
+  }
+}
+
 /* ---- 4: the reduced camera system ---- */
 
 /* a random problem: jac blocks, e; inactive parameters (zero Jacobian
@@ -526,6 +577,7 @@ int main(void)
   test_factor(&rs);
   test_not_pd(&rs);
   test_rank(&rs);
+  test_rankcol(&rs);
   test_schur(&rs);
   if (failures) {
     fprintf(stderr, "test_envchol: %d of %d checks failed\n", failures,
