@@ -4,8 +4,11 @@
 # starting from its corpus tests/fuzz/corpus/<harness>/ (seeds and the
 # inputs of past crashes, all of which must pass first).
 #
-# Usage: tests/fuzz/run.sh [-t SECONDS] [-b BUILDDIR] [-j PARALLEL] [HARNESS...]
+# Usage: tests/fuzz/run.sh [-t SECONDS] [-s SEED] [-b BUILDDIR] [-j PARALLEL]
+#                          [HARNESS...]
 #   -t  seconds of fuzzing per harness (default 20; 0: only replay the corpus)
+#   -s  libFuzzer's random seed (default 0: a new one each run); CI fixes it
+#       so that a run explores the same inputs each time
 #   -b  build directory (default build-fuzz at the top of the checkout)
 #   -j  harnesses run at once (default: the number of cores)
 #   HARNESS  some of fuzz_drivers fuzz_euc_calib fuzz_euc_cameras
@@ -20,14 +23,16 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(cd "$here/../.." && pwd)"
 secs=20
+seed=0
 build="$src/build-fuzz"
 par=$(nproc 2>/dev/null || echo 2)
-while getopts "t:b:j:h" opt; do
+while getopts "t:s:b:j:h" opt; do
   case $opt in
     t) secs=$OPTARG ;;
+    s) seed=$OPTARG ;;
     b) build=$OPTARG ;;
     j) par=$OPTARG ;;
-    h) sed -n '2,19p' "$0"; exit 0 ;;
+    h) sed -n '2,22p' "$0"; exit 0 ;;
     *) exit 2 ;;
   esac
 done
@@ -73,7 +78,7 @@ run_one() { # harness -> exit status of libFuzzer; log in logs/<h>.log
   # -close_fd_mask=3: the library's messages on bad input and verbose
   # output would only slow the fuzzer (its own reports still get out).
   local args=(-close_fd_mask=3 -timeout=10 -rss_limit_mb=2048
-              -max_len=4096 -print_final_stats=1
+              -max_len=4096 -print_final_stats=1 "-seed=$seed"
               "-artifact_prefix=$bin/artifacts/$h-")
   if [ "$secs" -gt 0 ]; then
     args+=("-max_total_time=$secs")
