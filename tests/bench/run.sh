@@ -147,6 +147,14 @@ runs=(
   "ladybug|--bal $bal|-|--ftol 1e-6 --bal $bal"
 )
 cthreads="--threads $threads"
+# eucsbademo's demo runs also with Ceres-like damping (what --bal does by
+# default): Marquardt's scaling, mu0 = 1e-4 times the largest diagonal
+# element, and a relative reduction threshold eps4 = 5e-7 (stop when the
+# error falls by less than that fraction), when eucsbademo has --damping.
+alt_opts=""
+if "$eucsbademo" --help 2>/dev/null | grep -q -- '--damping'; then
+  alt_opts="--damping marquardt --opts 1e-4,1e-12,1e-12,1e-12,5e-7"
+fi
 has_bal=0
 if "$eucsbademo" --help 2>/dev/null | grep -q -- '--bal' && [ -f "$bal" ]; then
   has_bal=1
@@ -236,8 +244,15 @@ for spec in "${runs[@]}"; do
   o_wall=$r_wall o_mem=$r_mem
   note_busy "$name"
   rows="$rows| $name | eucsbademo | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
-  rs="-" rc="-" rm="-" ct="-"
+  rs="-" rc="-" rm="-" ct="-" at="-"
   [ "$sbatime" = "-" ] || rs=$(ratio "$o_wall" "$sbatime")
+  if [ -n "$alt_opts" ] && [ "$name" != ladybug ]; then
+    # shellcheck disable=SC2086
+    time_runs "$name-marquardt" "$eucsbademo" $alt_opts $args
+    note_busy "$name-marquardt"
+    rows="$rows| $name | eucsbademo, Ceres-like damping | $(sec "$r_wall") | $(sec "$r_cpu") | $r_iter | $r_err | $r_init | $(mb "$r_mem") |"$'\n'
+    at=$(sec "$r_wall")
+  fi
   if [ -n "$ceres" ] && [ -n "$cargs" ]; then
     best_wall="" best_mem=""
     IFS=';' read -r -a variants <<<"$cargs"
@@ -261,7 +276,7 @@ for spec in "${runs[@]}"; do
     rc=$(ratio "$o_wall" "$best_wall")
     rm=$(awk -v a="$o_mem" -v b="$best_mem" 'BEGIN { printf "%.2f", a / b }')
   fi
-  ratios="$ratios| $name | $(sec "$o_wall") | $sbatime | $rs | $ct | $rc | $rm |"$'\n'
+  ratios="$ratios| $name | $(sec "$o_wall") | $at | $sbatime | $rs | $ct | $rc | $rm |"$'\n'
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo "?")
 
@@ -294,6 +309,9 @@ echo "- threads: $threads (eucsbademo: $omp, OMP_NUM_THREADS=$threads; Ceres: nu
 echo "- BLAS: $blas; LAPACK: $lapack (the same for both programs)"
 echo "- commit: $commit; build: ${btype:-?}, ${ccver:-?}${ceresver:+; $ceresver}"
 echo "- $reps repetition(s) of each run; time: median wall time of the whole process; CPU: median user+system time; peak RSS: the largest max RSS"
+if [ -n "$alt_opts" ]; then
+  echo "- eucsbademo: sba 1.6's defaults; \"Ceres-like damping\": $alt_opts (the defaults of --bal)"
+fi
 if [ -n "$busy" ]; then
   echo "- CAUTION: the machine was busy: wall time over CPU time by more than 15% (and 10 ms) in:$busy (compare the CPU column)"
 fi
@@ -302,10 +320,10 @@ echo "| run | program | time (s) | CPU (s) | iter | error | initial | peak RSS (
 echo "|---|---|---|---|---|---|---|---|"
 printf '%s' "$rows"
 echo
-echo "Ratios of the median wall times (and of peak RSS) against sba 1.6's figures"
+echo "Ratios of the median wall times of eucsbademo with sba's defaults (and of peak RSS) against sba 1.6's figures"
 echo "in ../shared/data/README.md (sba 1.6 is GPL and not in Debian: not run"
 echo "here) and against the fastest Ceres variant in this run:"
 echo
-echo "| run | ours (s) | sba 1.6 (s) | ours/sba | Ceres (s) | ours/Ceres | RSS ours/Ceres |"
-echo "|---|---|---|---|---|---|---|"
+echo "| run | ours (s) | ours, Ceres-like damping (s) | sba 1.6 (s) | ours/sba | Ceres (s) | ours/Ceres | RSS ours/Ceres |"
+echo "|---|---|---|---|---|---|---|---|"
 printf '%s' "$ratios"
