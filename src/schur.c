@@ -54,10 +54,13 @@
    one core), threads are not worth starting */
 #define SCHUR_MIN_PARALLEL 5.0e6
 
-/* the envelope is taken when its factorization work is at most this
-   fraction of the dense one, or when S is small (nc <= this) */
+/* AUTO takes the envelope when its factorization work is at most this
+   fraction of the dense one, or when S is not large (nc <= this): on this
+   project's machine (2-core Xeon, AVX2, reference BLAS) the envelope
+   factorization of a full 864 x 864 S takes 8.2 ms, dpotrf 60 ms; only an
+   optimized BLAS on a large, nearly full S can make LAPACK worth it */
 #define SCHUR_ENV_FRACTION 0.7
-#define SCHUR_ENV_SMALL 600
+#define SCHUR_ENV_SMALL 3000
 
 /* the envelope of S: first[K] = the first free camera sharing a free
    point with free camera K (K itself if none); and the most free cameras
