@@ -383,6 +383,10 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   ret = sba_ext_levmar(pr, p, &so, &res);
   free(fixed);
   if (ret != SBA_ERROR) {
+    char cgtext[64] = "";
+    if (res.linear_solver == SBA_SOLVER_PCG)
+      snprintf(cgtext, sizeof cgtext, " (%ld CG iterations)",
+               res.cg_iterations);
     memcpy(info, res.info, sizeof res.info);
     if (o->verbose)
       printf("solver %s%s, %.3f s: %.3f in projections, %.3f in Jacobians, "
@@ -390,7 +394,7 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
              res.linear_solver == SBA_SOLVER_PCG      ? "pcg"
              : res.linear_solver == SBA_SOLVER_DENSE ? "dense Cholesky"
                                                       : "sparse Cholesky",
-             res.linear_solver == SBA_SOLVER_PCG ? "" : "", res.time_total,
+             cgtext, res.time_total,
              res.time_func, res.time_jac, res.time_normal, res.time_solve);
     if (o->robust != SBA_ROBUST_NONE)
       printf("robust cost %.6g [initial %.6g]; squared error %.6g [initial "

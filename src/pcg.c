@@ -52,93 +52,220 @@ void sbai_pcg_free(struct sbai_pcg *w)
   memset(w, 0, sizeof *w);
 }
 
-/* t_i = V*_i^-1 sum_j B_ij^T (A_ij x_j) for the free points (x over all
-   cameras, zero at the fixed ones); with x == NULL, t_i = V*_i^-1 gb_i
-   where gb is passed as y0 */
+#if defined(__GNUC__)
+#define KINLINE static inline __attribute__((always_inline))
+#else
+#define KINLINE static inline
+#endif
+#ifdef _OPENMP
+#define OMP_FOR _Pragma("omp parallel for schedule(static)")
+#define OMP_FOR_OR _Pragma("omp parallel for schedule(static) reduction(|:fail)")
+#else
+#define OMP_FOR
+#define OMP_FOR_OR
+#endif
+
+/* point i: t_i = V*_i^-1 (gb_i + sum_j B_ij^T (A_ij x_j)), x over all
+   cameras (the fixed ones skipped); x == NULL: t_i = V*_i^-1 gb_i.  t may
+   be gb: each point reads its own entries before writing them. */
+KINLINE void point_body(const struct sbai_problem *pb, const double *jac,
+                        const struct sbai_pcg *w, const double *x,
+                        const double *gb, double *t, int i, const int cnp,
+                        const int pnp, const int mnp)
+{
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double s[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
+  const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
+  int k, r, c;
+  for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
+  if (x)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const int j = pb->idx.colidx[k];
+      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+      const double *xj = x + (size_t)j * cnp;
+      if (j < pb->mcon) continue;
+      for (r = 0; r < mnp; ++r) {
+        double v = 0.0;
+        for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
+        u[r] = v;
+      }
+      for (c = 0; c < pnp; ++c) {
+        double v = 0.0;
+        for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
+        s[c] += v;
+      }
+    }
+  for (r = 0; r < pnp; ++r) {
+    double v = 0.0;
+    for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
+    t[(size_t)i * pnp + r] = v;
+  }
+}
+
+/* camera j: y_j = (U_j + mu I) x_j - sum_i A_ij^T (B_ij t_i), or
+   y0_j - sum_i ... when x == NULL */
+KINLINE void camera_body(const struct sbai_problem *pb, const double *jac,
+                         const struct sbai_normal *ne, double mu,
+                         const double *x, const double *y0, const double *t,
+                         double *y, int j, const int cnp, const int pnp,
+                         const int mnp)
+{
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double *yj = y + (size_t)j * cnp, u[SBAI_PCG_MAXB], acc[SBAI_PCG_MAXB];
+  int q, r, c;
+  if (x) {
+    const double *Uj = ne->U + (size_t)j * cnp * cnp;
+    const double *xj = x + (size_t)j * cnp;
+    for (r = 0; r < cnp; ++r) {
+      double v = mu * xj[r];
+      for (c = 0; c < cnp; ++c) v += Uj[r * cnp + c] * xj[c];
+      acc[r] = v;
+    }
+  } else {
+    for (r = 0; r < cnp; ++r) acc[r] = y0[(size_t)j * cnp + r];
+  }
+  for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
+    const int k = pb->cam_meas[q], i = pb->cam_pt[q];
+    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+    const double *ti = t + (size_t)i * pnp;
+    if (i < pb->ncon) continue;
+    for (r = 0; r < mnp; ++r) {
+      double v = 0.0;
+      for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * ti[c];
+      u[r] = v;
+    }
+    for (c = 0; c < cnp; ++c) {
+      double v = 0.0;
+      for (r = 0; r < mnp; ++r) v += A[r * cnp + c] * u[r];
+      acc[c] -= v;
+    }
+  }
+  for (r = 0; r < cnp; ++r) yj[r] = acc[r];
+}
+
+/* camera j's preconditioner block S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T,
+   W_ij = A_ij^T B_ij, factored; 0 or -1 */
+KINLINE int precond_body(const struct sbai_problem *pb, const double *jac,
+                         const struct sbai_normal *ne, double mu,
+                         const struct sbai_pcg *w, int j, const int cnp,
+                         const int pnp, const int mnp)
+{
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double *M = w->M + (size_t)j * cnp * cnp;
+  double Wb[SBAI_PCG_MAXB * SBAI_PCG_MAXB], Z[SBAI_PCG_MAXB * SBAI_PCG_MAXB];
+  int qq, a, c, t, rr;
+  memcpy(M, ne->U + (size_t)j * cnp * cnp, (size_t)cnp * cnp * sizeof(double));
+  for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
+  for (qq = pb->cam_ptr[j]; qq < pb->cam_ptr[j + 1]; ++qq) {
+    const int k = pb->cam_meas[qq], ii = pb->cam_pt[qq];
+    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+    const double *Vi = w->Vinv + (size_t)ii * pnp * pnp;
+    if (ii < pb->ncon) continue;
+    for (a = 0; a < cnp; ++a) /* W = A^T B */
+      for (c = 0; c < pnp; ++c) {
+        double v = 0.0;
+        for (rr = 0; rr < mnp; ++rr) v += A[rr * cnp + a] * B[rr * pnp + c];
+        Wb[a * pnp + c] = v;
+      }
+    for (a = 0; a < cnp; ++a) /* Z = W V*^-1 */
+      for (c = 0; c < pnp; ++c) {
+        double v = 0.0;
+        for (t = 0; t < pnp; ++t) v += Wb[a * pnp + t] * Vi[t * pnp + c];
+        Z[a * pnp + c] = v;
+      }
+    for (a = 0; a < cnp; ++a) /* M -= Z W^T (lower triangle) */
+      for (c = 0; c <= a; ++c) {
+        double v = 0.0;
+        for (t = 0; t < pnp; ++t) v += Z[a * pnp + t] * Wb[c * pnp + t];
+        M[a * cnp + c] -= v;
+      }
+  }
+  return sbai_chol_lower(M, cnp);
+}
+
+/* The loops over points and cameras, compiled once with the block sizes
+   as constants for the common models (BAL's 9, the Euclidean demo's 6,
+   11 and 16 camera parameters; 3 point parameters; 2 per measurement),
+   so that the small products unroll, and once generic. */
+#define DEFINE_LOOPS(SUF, CNP, PNP, MNP)                                      \
+  static void points_loop##SUF(const struct sbai_problem *pb,                 \
+                               const double *jac, const struct sbai_pcg *w,   \
+                               const double *x, const double *gb, double *t)  \
+  {                                                                           \
+    int i;                                                                    \
+    OMP_FOR                                                                   \
+    for (i = pb->ncon; i < pb->n; ++i)                                        \
+      point_body(pb, jac, w, x, gb, t, i, CNP, PNP, MNP);                     \
+  }                                                                           \
+  static void cameras_loop##SUF(const struct sbai_problem *pb,                \
+                                const double *jac,                            \
+                                const struct sbai_normal *ne, double mu,      \
+                                const double *x, const double *y0,            \
+                                const double *t, double *y)                   \
+  {                                                                           \
+    int j;                                                                    \
+    OMP_FOR                                                                   \
+    for (j = pb->mcon; j < pb->m; ++j)                                        \
+      camera_body(pb, jac, ne, mu, x, y0, t, y, j, CNP, PNP, MNP);            \
+  }                                                                           \
+  static int precond_loop##SUF(const struct sbai_problem *pb,                 \
+                               const double *jac,                             \
+                               const struct sbai_normal *ne, double mu,       \
+                               const struct sbai_pcg *w)                      \
+  {                                                                           \
+    int j, fail = 0;                                                          \
+    OMP_FOR_OR                                                                \
+    for (j = pb->mcon; j < pb->m; ++j)                                        \
+      if (precond_body(pb, jac, ne, mu, w, j, CNP, PNP, MNP)) fail = 1;       \
+    return fail;                                                              \
+  }
+
+DEFINE_LOOPS(_9, 9, 3, 2)
+DEFINE_LOOPS(_6, 6, 3, 2)
+DEFINE_LOOPS(_11, 11, 3, 2)
+DEFINE_LOOPS(_16, 16, 3, 2)
+DEFINE_LOOPS(_gen, pb->cnp, pb->pnp, pb->mnp)
+
+#define DISPATCH(fn, args)                                                    \
+  do {                                                                        \
+    if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 9) fn##_9 args;            \
+    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 6) fn##_6 args;       \
+    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 11) fn##_11 args;     \
+    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 16) fn##_16 args;     \
+    else fn##_gen args;                                                       \
+  } while (0)
+
 static void points_apply(const struct sbai_problem *pb, const double *jac,
                          const struct sbai_pcg *w, const double *x,
                          const double *gb, double *t)
 {
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  int i;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static)
-#endif
-  for (i = pb->ncon; i < pb->n; ++i) {
-    double s[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
-    const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
-    int k, r, c;
-    for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
-    if (x)
-      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-        const int j = pb->idx.colidx[k];
-        const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-        const double *xj = x + (size_t)j * cnp;
-        if (j < pb->mcon) continue;
-        for (r = 0; r < mnp; ++r) {
-          double v = 0.0;
-          for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
-          u[r] = v;
-        }
-        for (c = 0; c < pnp; ++c) {
-          double v = 0.0;
-          for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
-          s[c] += v;
-        }
-      }
-    for (r = 0; r < pnp; ++r) {
-      double v = 0.0;
-      for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
-      t[(size_t)i * pnp + r] = v;
-    }
-  }
+  DISPATCH(points_loop, (pb, jac, w, x, gb, t));
 }
 
-/* y_j = alpha * x_j' - sum_i A_ij^T (B_ij t_i) for the free cameras, where
-   x_j' = (U_j + mu I) x_j when x != NULL (else x_j' = y0_j) */
 static void cameras_apply(const struct sbai_problem *pb, const double *jac,
                           const struct sbai_normal *ne, double mu,
                           const double *x, const double *y0,
                           const double *t, double *y)
 {
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  int j;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static)
-#endif
-  for (j = pb->mcon; j < pb->m; ++j) {
-    double *yj = y + (size_t)j * cnp, u[SBAI_PCG_MAXB];
-    int q, r, c;
-    if (x) {
-      const double *Uj = ne->U + (size_t)j * cnp * cnp;
-      const double *xj = x + (size_t)j * cnp;
-      for (r = 0; r < cnp; ++r) {
-        double v = mu * xj[r];
-        for (c = 0; c < cnp; ++c) v += Uj[r * cnp + c] * xj[c];
-        yj[r] = v;
-      }
-    } else {
-      memcpy(yj, y0 + (size_t)j * cnp, (size_t)cnp * sizeof(double));
-    }
-    for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
-      const int k = pb->cam_meas[q], i = pb->cam_pt[q];
-      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-      const double *ti = t + (size_t)i * pnp;
-      if (i < pb->ncon) continue;
-      for (r = 0; r < mnp; ++r) {
-        double v = 0.0;
-        for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * ti[c];
-        u[r] = v;
-      }
-      for (c = 0; c < cnp; ++c) {
-        double v = 0.0;
-        for (r = 0; r < mnp; ++r) v += A[r * cnp + c] * u[r];
-        yj[c] -= v;
-      }
-    }
-  }
+  DISPATCH(cameras_loop, (pb, jac, ne, mu, x, y0, t, y));
+}
+
+static int precond_build(const struct sbai_problem *pb, const double *jac,
+                         const struct sbai_normal *ne, double mu,
+                         const struct sbai_pcg *w)
+{
+  int fail = 0;
+  if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 9)
+    fail = precond_loop_9(pb, jac, ne, mu, w);
+  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 6)
+    fail = precond_loop_6(pb, jac, ne, mu, w);
+  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 11)
+    fail = precond_loop_11(pb, jac, ne, mu, w);
+  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 16)
+    fail = precond_loop_16(pb, jac, ne, mu, w);
+  else
+    fail = precond_loop_gen(pb, jac, ne, mu, w);
+  return fail;
 }
 
 /* z = M^-1 r, M block diagonal with Cholesky factors L_j (lower) */
@@ -183,7 +310,7 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
   const double *ga = ne->g, *gb = ne->g + nc;
   double *b = w->vec, *r = b + nc, *z = r + nc, *d = z + nc, *q = d + nc;
   double *da = dp, *db = dp + nc, rz, bnorm, alpha, beta, dq, jj = 0.0;
-  int i, j, it, fail = 0;
+  int i, it, fail = 0;
   size_t s;
 
   memset(dp, 0, pb->nparams * sizeof(double));
@@ -191,50 +318,18 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
   w->iters = 0;
 
   /* V*_i^-1 */
+  OMP_FOR_OR
   for (i = pb->ncon; i < pb->n; ++i) {
     double *Vi = w->Vinv + (size_t)i * pnp * pnp;
     int a;
     memcpy(Vi, ne->V + (size_t)i * pnp * pnp, (size_t)pnp * pnp * sizeof(double));
     for (a = 0; a < pnp; ++a) Vi[a * pnp + a] += mu;
-    if (sbai_spd_inverse(Vi, pnp)) return 1;
+    if (sbai_spd_inverse(Vi, pnp)) fail = 1;
   }
+  if (fail) return 1;
 
   /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) reduction(| : fail)
-#endif
-  for (j = pb->mcon; j < pb->m; ++j) {
-    double *M = w->M + (size_t)j * cnp * cnp;
-    double Wb[SBAI_PCG_MAXB * SBAI_PCG_MAXB], Z[SBAI_PCG_MAXB * SBAI_PCG_MAXB];
-    int qq, a, c, t, rr;
-    memcpy(M, ne->U + (size_t)j * cnp * cnp, (size_t)cnp * cnp * sizeof(double));
-    for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
-    for (qq = pb->cam_ptr[j]; qq < pb->cam_ptr[j + 1]; ++qq) {
-      const int k = pb->cam_meas[qq], ii = pb->cam_pt[qq];
-      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-      const double *Vi = w->Vinv + (size_t)ii * pnp * pnp;
-      if (ii < pb->ncon) continue;
-      for (a = 0; a < cnp; ++a) /* W = A^T B */
-        for (c = 0; c < pnp; ++c) {
-          double v = 0.0;
-          for (rr = 0; rr < mnp; ++rr) v += A[rr * cnp + a] * B[rr * pnp + c];
-          Wb[a * pnp + c] = v;
-        }
-      for (a = 0; a < cnp; ++a) /* Z = W V*^-1 */
-        for (c = 0; c < pnp; ++c) {
-          double v = 0.0;
-          for (t = 0; t < pnp; ++t) v += Wb[a * pnp + t] * Vi[t * pnp + c];
-          Z[a * pnp + c] = v;
-        }
-      for (a = 0; a < cnp; ++a) /* M -= Z W^T (lower triangle) */
-        for (c = 0; c <= a; ++c) {
-          double v = 0.0;
-          for (t = 0; t < pnp; ++t) v += Z[a * pnp + t] * Wb[c * pnp + t];
-          M[a * cnp + c] -= v;
-        }
-    }
-    if (sbai_chol_lower(M, cnp)) fail |= 1;
-  }
+  fail = precond_build(pb, jac, ne, mu, w);
   if (fail) return 1;
 
   /* b = eps_a - W V*^-1 eps_b */
