@@ -42,7 +42,8 @@
 #define NU_MAX 1073741824.0 /* 2^30: ~30 consecutive rejections */
 
 struct lm_work {
-  double *hx, *hxnew, *e, *enew, *jac, *pnew, *dp, *hxx;
+  double *e, *enew, *jac, *pnew, *dp;
+  double *fdp, *fdm; /* finite differences' scratch, or NULL */
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
   struct sbai_normal ne;
@@ -52,14 +53,13 @@ struct lm_work {
 
 static void work_free(struct lm_work *w)
 {
-  free(w->hx);
-  free(w->hxnew);
   free(w->e);
   free(w->enew);
   free(w->jac);
   free(w->pnew);
   free(w->dp);
-  free(w->hxx);
+  free(w->fdp);
+  free(w->fdm);
   free(w->sw);
   free(w->swnew);
   free(w->dscale);
@@ -74,22 +74,23 @@ static int work_alloc(const struct sbai_problem *pb,
   const size_t nx = (size_t)pb->nvis * pb->mnp + 1;
   const size_t nj = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) + 1;
   memset(w, 0, sizeof *w);
-  w->hx = malloc(nx * sizeof(double));
-  w->hxnew = malloc(nx * sizeof(double));
   w->e = malloc(nx * sizeof(double));
   w->enew = malloc(nx * sizeof(double));
   w->jac = malloc(nj * sizeof(double));
   w->pnew = malloc((pb->nparams + 1) * sizeof(double));
   w->dp = malloc((pb->nparams + 1) * sizeof(double));
-  if (!pb->fjac) w->hxx = malloc(nx * sizeof(double));
+  if (!pb->fjac) {
+    w->fdp = malloc(nx * sizeof(double));
+    w->fdm = malloc(nx * sizeof(double));
+  }
   if (o->robust != SBA_ROBUST_NONE) {
     w->sw = malloc(((size_t)pb->nvis + 1) * sizeof(double));
     w->swnew = malloc(((size_t)pb->nvis + 1) * sizeof(double));
   }
   if (o->damping == SBA_DAMP_MARQUARDT)
     w->dscale = malloc((pb->nparams + 1) * sizeof(double));
-  if (!w->hx || !w->hxnew || !w->e || !w->enew || !w->jac || !w->pnew ||
-      !w->dp || (!pb->fjac && !w->hxx) ||
+  if (!w->e || !w->enew || !w->jac || !w->pnew || !w->dp ||
+      (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
       sbai_normal_alloc(pb, &w->ne) ||
@@ -135,9 +136,9 @@ static double robust_rho(int kind, double s, double c, double *sqrtw)
   return s;
 }
 
-/* e = R (x - hx) for every measurement, then, with a robust cost, scaled
-   by sqrt(rho'(s)) (sqrt weights into sw).  Returns the cost F = sum rho(s)
-   and puts the plain sum of s into *sq. */
+/* e = R (x - hx) for every measurement (e may be hx), then, with a robust
+   cost, scaled by sqrt(rho'(s)) (sqrt weights into sw).  Returns the cost
+   F = sum rho(s) and puts the plain sum of s into *sq. */
 static double residuals(const struct sbai_problem *pb,
                         const struct sba_options *o, const double *hx,
                         double *e, double *sw, double *sq)
@@ -199,7 +200,7 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   if (pb->fjac)
     pb->fjac(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, w->jac,
              pb->adata);
-  else if (sbai_fdjac(pb, p, w->hxx, w->hxnew, w->jac) < 0)
+  else if (sbai_fdjac(pb, p, w->fdp, w->fdm, w->jac) < 0)
     return SBA_ERROR;
   if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
   if (pb->wfac)
@@ -292,11 +293,14 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
 #define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
   if (work_alloc(pb, o, &w)) return SBA_ERROR;
 
-  TIMED(tf, pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.hx, pb->adata));
+  /* the predictions go straight into the residual buffer, which
+     residuals() turns into x - hx in place */
+  TIMED(tf, pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.e, pb->adata));
   ++nfev;
-  e2init = e2 = residuals(pb, o, w.hx, w.e, w.sw, &sq);
+  rc = all_finite(w.e, nx);
+  e2init = e2 = residuals(pb, o, w.e, w.e, w.sw, &sq);
   sqinit = sq;
-  if (!all_finite(w.hx, nx)) {
+  if (!rc) {
     stop = 7;
     goto done;
   }
@@ -352,14 +356,14 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
           break;
         }
         for (q = 0; q < np; ++q) w.pnew[q] = p[q] + w.dp[q];
-        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.hxnew,
+        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.enew,
                            pb->adata));
         ++nfev;
-        if (!all_finite(w.hxnew, nx)) {
+        if (!all_finite(w.enew, nx)) {
           stop = 7;
           break;
         }
-        enew2 = residuals(pb, o, w.hxnew, w.enew, w.swnew, &sqnew);
+        enew2 = residuals(pb, o, w.enew, w.enew, w.swnew, &sqnew);
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
@@ -375,7 +379,6 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
         double *tmp;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2)) stop = 4;
         memcpy(p, w.pnew, np * sizeof(double));
-        tmp = w.hx, w.hx = w.hxnew, w.hxnew = tmp;
         tmp = w.e, w.e = w.enew, w.enew = tmp;
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
