@@ -12,10 +12,11 @@
  *    threads.
  * 3. The product kernels that form S against a plain triple loop.
  * 4. sbai_schur_solve on random problems (inactive camera parameters,
- *    a weak one, fixed cameras and points, mot and str only): the dense (LAPACK) and
- *    the envelope solvers give the solution of the full augmented normal
- *    equations (J^T J + mu I) dp = J^T e built and solved densely here, and
- *    the envelope solver the same dp bit for bit with 1 and 2 threads.
+ *    a weak one, fixed cameras and points, mot and str only): the dense
+ *    (LAPACK) and the envelope solvers give the solution of the full
+ *    augmented normal equations (J^T J + mu I) dp = J^T e built and solved
+ *    densely here, each the same dp bit for bit with 1, 2 and 3 threads;
+ *    an indefinite system is reported.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -47,7 +48,8 @@ static double urand(unsigned long long *s)
   *s ^= *s >> 12;
   *s ^= *s << 25;
   *s ^= *s >> 27;
-  return (double)((*s * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
+  return (double)((*s * 2685821657736338717ULL) >> 11) *
+         (1.0 / 9007199254740992.0);
 }
 static int irand(unsigned long long *s, int lo, int hi) /* lo .. hi */
 {
