@@ -54,6 +54,9 @@
    one core), threads are not worth starting */
 #define SCHUR_MIN_PARALLEL 5.0e6
 
+/* and below this many in the factorization (about 0.1 ms) */
+#define SCHUR_MIN_PARALLEL_FACTOR 2.0e6
+
 /* AUTO takes the envelope when its factorization work is at most this
    fraction of the dense one, or when S is not large (nc <= this): on this
    project's machine (2-core Xeon, AVX2, reference BLAS) the envelope
@@ -482,7 +485,10 @@ static int solve_motstr(const struct sbai_problem *pb,
   /* S x = rhs */
   if (nfc > 0 && bs > 0) {
     if (sc->solver == SBAI_SCHUR_ENVELOPE) {
-      if (sbai_env_factor(sc->env, bs, sc->S, nt)) return 1;
+      const double work = sbai_env_work(sc->env) * bs * bs * bs;
+      if (sbai_env_factor(sc->env, bs, sc->S,
+                          work >= SCHUR_MIN_PARALLEL_FACTOR ? nt : 1))
+        return 1;
       sbai_env_solve(sc->env, bs, sc->S, sc->rhs);
     } else {
       const int ncn = nfc * bs, one = 1;
