@@ -209,15 +209,13 @@ static inline envv_vt envv_set1(double x)
 typedef void (*env_gemm_fn)(double *c, int ldc, const double *a,
                             const double *b, int l, int nr, int w);
 
+#ifdef ENV_HAVE_AVX2
 static int have_avx2(void)
 {
-#ifdef ENV_HAVE_AVX2
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-#else
-  return 0;
-#endif
 }
+#endif
 
 static env_gemm_fn gemm_kernel(void)
 {
