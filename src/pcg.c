@@ -27,6 +27,8 @@
 
 #include "sba_internal.h"
 
+#define PCG_NCHUNK 16 /* fixed point ranges of the accumulations */
+
 int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w)
 {
   const size_t nc = (size_t)pb->m * pb->cnp, cnp = (size_t)pb->cnp;
@@ -36,7 +38,15 @@ int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w)
   w->M = malloc(((size_t)pb->m * cnp * cnp + 1) * sizeof(double));
   w->t = malloc(((size_t)pb->n * pnp + 1) * sizeof(double));
   w->vec = malloc((5 * nc + 1) * sizeof(double));
-  if (!w->Vinv || !w->M || !w->t || !w->vec) {
+  /* as many chunks as fit 4M doubles of partial sums, at most PCG_NCHUNK */
+  w->nchunk = PCG_NCHUNK;
+  while (w->nchunk > 1 && (double)w->nchunk * pb->m * cnp * cnp > 4194304.0)
+    w->nchunk /= 2;
+  if (w->nchunk > pb->n - pb->ncon) w->nchunk = pb->n - pb->ncon;
+  if (w->nchunk < 1) w->nchunk = 1;
+  w->part = malloc(((size_t)w->nchunk * pb->m * cnp * (cnp > 1 ? cnp : 1) + 1) *
+                   sizeof(double));
+  if (!w->Vinv || !w->M || !w->t || !w->vec || !w->part) {
     sbai_pcg_free(w);
     return SBA_ERROR;
   }
@@ -49,6 +59,7 @@ void sbai_pcg_free(struct sbai_pcg *w)
   free(w->M);
   free(w->t);
   free(w->vec);
+  free(w->part);
   memset(w, 0, sizeof *w);
 }
 
@@ -102,65 +113,76 @@ KINLINE void point_body(const struct sbai_problem *pb, const double *jac,
   }
 }
 
-/* camera j: y_j = (U_j + mu I) x_j - sum_i A_ij^T (B_ij t_i), or
-   y0_j - sum_i ... when x == NULL */
-KINLINE void camera_body(const struct sbai_problem *pb, const double *jac,
-                         const struct sbai_normal *ne, double mu,
-                         const double *x, const double *y0, const double *t,
-                         double *y, int j, const int cnp, const int pnp,
-                         const int mnp)
+/* point i's share of S x (x != NULL) or of the right-hand side (x ==
+   NULL, gb given): t = V*_i^-1 (gb_i + sum_j B_ij^T A_ij x_j), then
+   y_j -= A_ij^T B_ij t for each free camera j seeing it.  One pass over the
+   point's Jacobian blocks, which stay in cache between the two halves. */
+KINLINE void point_S(const struct sbai_problem *pb, const double *jac,
+                     const struct sbai_pcg *w, const double *x,
+                     const double *gb, double *y, int i, const int cnp,
+                     const int pnp, const int mnp)
 {
   const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double *yj = y + (size_t)j * cnp, u[SBAI_PCG_MAXB], acc[SBAI_PCG_MAXB];
-  int q, r, c;
-  if (x) {
-    const double *Uj = ne->U + (size_t)j * cnp * cnp;
-    const double *xj = x + (size_t)j * cnp;
-    for (r = 0; r < cnp; ++r) {
-      double v = mu * xj[r];
-      for (c = 0; c < cnp; ++c) v += Uj[r * cnp + c] * xj[c];
-      acc[r] = v;
+  const int k0 = pb->idx.rowptr[i], k1 = pb->idx.rowptr[i + 1];
+  double s[SBAI_PCG_MAXB], t[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
+  const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
+  int k, r, c;
+  for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
+  if (x)
+    for (k = k0; k < k1; ++k) {
+      const int j = pb->idx.colidx[k];
+      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+      const double *xj = x + (size_t)j * cnp;
+      if (j < pb->mcon) continue;
+      for (r = 0; r < mnp; ++r) {
+        double v = 0.0;
+        for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
+        u[r] = v;
+      }
+      for (c = 0; c < pnp; ++c) {
+        double v = 0.0;
+        for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
+        s[c] += v;
+      }
     }
-  } else {
-    for (r = 0; r < cnp; ++r) acc[r] = y0[(size_t)j * cnp + r];
+  for (r = 0; r < pnp; ++r) {
+    double v = 0.0;
+    for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
+    t[r] = v;
   }
-  for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
-    const int k = pb->cam_meas[q], i = pb->cam_pt[q];
+  for (k = k0; k < k1; ++k) {
+    const int j = pb->idx.colidx[k];
     const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-    const double *ti = t + (size_t)i * pnp;
-    if (i < pb->ncon) continue;
+    double *yj = y + (size_t)j * cnp;
+    if (j < pb->mcon) continue;
     for (r = 0; r < mnp; ++r) {
       double v = 0.0;
-      for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * ti[c];
+      for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * t[c];
       u[r] = v;
     }
     for (c = 0; c < cnp; ++c) {
       double v = 0.0;
       for (r = 0; r < mnp; ++r) v += A[r * cnp + c] * u[r];
-      acc[c] -= v;
+      yj[c] -= v;
     }
   }
-  for (r = 0; r < cnp; ++r) yj[r] = acc[r];
 }
 
-/* camera j's preconditioner block S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T,
-   W_ij = A_ij^T B_ij, factored; 0 or -1 */
-KINLINE int precond_body(const struct sbai_problem *pb, const double *jac,
-                         const struct sbai_normal *ne, double mu,
-                         const struct sbai_pcg *w, int j, const int cnp,
-                         const int pnp, const int mnp)
+/* point i's share of the preconditioner: M_j -= W_ij V*_i^-1 W_ij^T
+   (lower triangle), W_ij = A_ij^T B_ij, for each free camera j */
+KINLINE void point_M(const struct sbai_problem *pb, const double *jac,
+                     const struct sbai_pcg *w, double *Mp, int i,
+                     const int cnp, const int pnp, const int mnp)
 {
   const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double *M = w->M + (size_t)j * cnp * cnp;
+  const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
   double Wb[SBAI_PCG_MAXB * SBAI_PCG_MAXB], Z[SBAI_PCG_MAXB * SBAI_PCG_MAXB];
-  int qq, a, c, t, rr;
-  memcpy(M, ne->U + (size_t)j * cnp * cnp, (size_t)cnp * cnp * sizeof(double));
-  for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
-  for (qq = pb->cam_ptr[j]; qq < pb->cam_ptr[j + 1]; ++qq) {
-    const int k = pb->cam_meas[qq], ii = pb->cam_pt[qq];
+  int k, a, c, t, rr;
+  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+    const int j = pb->idx.colidx[k];
     const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-    const double *Vi = w->Vinv + (size_t)ii * pnp * pnp;
-    if (ii < pb->ncon) continue;
+    double *M = Mp + (size_t)j * cnp * cnp;
+    if (j < pb->mcon) continue;
     for (a = 0; a < cnp; ++a) /* W = A^T B */
       for (c = 0; c < pnp; ++c) {
         double v = 0.0;
@@ -173,20 +195,23 @@ KINLINE int precond_body(const struct sbai_problem *pb, const double *jac,
         for (t = 0; t < pnp; ++t) v += Wb[a * pnp + t] * Vi[t * pnp + c];
         Z[a * pnp + c] = v;
       }
-    for (a = 0; a < cnp; ++a) /* M -= Z W^T (lower triangle) */
+    for (a = 0; a < cnp; ++a) /* M -= Z W^T */
       for (c = 0; c <= a; ++c) {
         double v = 0.0;
         for (t = 0; t < pnp; ++t) v += Z[a * pnp + t] * Wb[c * pnp + t];
         M[a * cnp + c] -= v;
       }
   }
-  return sbai_chol_lower(M, cnp);
 }
 
-/* The loops over points and cameras, compiled once with the block sizes
-   as constants for the common models (BAL's 9, the Euclidean demo's 6,
-   11 and 16 camera parameters; 3 point parameters; 2 per measurement),
-   so that the small products unroll, and once generic. */
+/* The free points are cut into w->nchunk fixed contiguous ranges, each
+   accumulating into its own partial camera array; the partials are then
+   added in chunk order.  The chunks depend on the problem only, so the
+   sums, and the results, do not depend on the number of threads.  The
+   loops are compiled with the block sizes as constants for the common
+   models (BAL's 9, the Euclidean demo's 6, 11 and 16 camera parameters;
+   3 point parameters; 2 per measurement), so that the small products
+   unroll, and once generic. */
 #define DEFINE_LOOPS(SUF, CNP, PNP, MNP)                                      \
   static void points_loop##SUF(const struct sbai_problem *pb,                 \
                                const double *jac, const struct sbai_pcg *w,   \
@@ -197,28 +222,41 @@ KINLINE int precond_body(const struct sbai_problem *pb, const double *jac,
     for (i = pb->ncon; i < pb->n; ++i)                                        \
       point_body(pb, jac, w, x, gb, t, i, CNP, PNP, MNP);                     \
   }                                                                           \
-  static void cameras_loop##SUF(const struct sbai_problem *pb,                \
-                                const double *jac,                            \
-                                const struct sbai_normal *ne, double mu,      \
-                                const double *x, const double *y0,            \
-                                const double *t, double *y)                   \
+  static void chunks_S##SUF(const struct sbai_problem *pb, const double *jac, \
+                            const struct sbai_pcg *w, const double *x,        \
+                            const double *gb, size_t len)                     \
   {                                                                           \
-    int j;                                                                    \
+    int c;                                                                    \
     OMP_FOR                                                                   \
-    for (j = pb->mcon; j < pb->m; ++j)                                        \
-      camera_body(pb, jac, ne, mu, x, y0, t, y, j, CNP, PNP, MNP);            \
+    for (c = 0; c < w->nchunk; ++c) {                                         \
+      double *y = w->part + (size_t)c * len;                                  \
+      int i, i1 = chunk_end(pb, w, c);                                        \
+      memset(y, 0, len * sizeof(double));                                     \
+      for (i = chunk_end(pb, w, c - 1); i < i1; ++i)                          \
+        point_S(pb, jac, w, x, gb, y, i, CNP, PNP, MNP);                      \
+    }                                                                         \
   }                                                                           \
-  static int precond_loop##SUF(const struct sbai_problem *pb,                 \
-                               const double *jac,                             \
-                               const struct sbai_normal *ne, double mu,       \
-                               const struct sbai_pcg *w)                      \
+  static void chunks_M##SUF(const struct sbai_problem *pb, const double *jac, \
+                            const struct sbai_pcg *w, size_t len)             \
   {                                                                           \
-    int j, fail = 0;                                                          \
-    OMP_FOR_OR                                                                \
-    for (j = pb->mcon; j < pb->m; ++j)                                        \
-      if (precond_body(pb, jac, ne, mu, w, j, CNP, PNP, MNP)) fail = 1;       \
-    return fail;                                                              \
+    int c;                                                                    \
+    OMP_FOR                                                                   \
+    for (c = 0; c < w->nchunk; ++c) {                                         \
+      double *y = w->part + (size_t)c * len;                                  \
+      int i, i1 = chunk_end(pb, w, c);                                        \
+      memset(y, 0, len * sizeof(double));                                     \
+      for (i = chunk_end(pb, w, c - 1); i < i1; ++i)                          \
+        point_M(pb, jac, w, y, i, CNP, PNP, MNP);                             \
+    }                                                                         \
   }
+
+/* one past the last point of chunk c (c = -1: the first free point) */
+static int chunk_end(const struct sbai_problem *pb, const struct sbai_pcg *w,
+                     int c)
+{
+  const long nf = pb->n - pb->ncon;
+  return pb->ncon + (int)(nf * (c + 1) / w->nchunk);
+}
 
 DEFINE_LOOPS(_9, 9, 3, 2)
 DEFINE_LOOPS(_6, 6, 3, 2)
@@ -242,29 +280,62 @@ static void points_apply(const struct sbai_problem *pb, const double *jac,
   DISPATCH(points_loop, (pb, jac, w, x, gb, t));
 }
 
-static void cameras_apply(const struct sbai_problem *pb, const double *jac,
-                          const struct sbai_normal *ne, double mu,
-                          const double *x, const double *y0,
-                          const double *t, double *y)
+/* y = (U* x or ga) - W V*^-1 W^T x (or - W V*^-1 gb) over the free
+   cameras */
+static void apply_S(const struct sbai_problem *pb, const double *jac,
+                    const struct sbai_normal *ne, double mu,
+                    const struct sbai_pcg *w, const double *x,
+                    const double *ga, const double *gb, double *y)
 {
-  DISPATCH(cameras_loop, (pb, jac, ne, mu, x, y0, t, y));
+  const int cnp = pb->cnp;
+  const size_t len = (size_t)pb->m * cnp;
+  int j;
+  DISPATCH(chunks_S, (pb, jac, w, x, gb, len));
+  OMP_FOR
+  for (j = pb->mcon; j < pb->m; ++j) {
+    double *yj = y + (size_t)j * cnp;
+    int r, c;
+    if (x) {
+      const double *Uj = ne->U + (size_t)j * cnp * cnp;
+      const double *xj = x + (size_t)j * cnp;
+      for (r = 0; r < cnp; ++r) {
+        double v = mu * xj[r];
+        for (c = 0; c < cnp; ++c) v += Uj[r * cnp + c] * xj[c];
+        yj[r] = v;
+      }
+    } else {
+      memcpy(yj, ga + (size_t)j * cnp, (size_t)cnp * sizeof(double));
+    }
+    for (c = 0; c < w->nchunk; ++c) {
+      const double *pj = w->part + (size_t)c * len + (size_t)j * cnp;
+      for (r = 0; r < cnp; ++r) yj[r] += pj[r];
+    }
+  }
 }
 
+/* the camera blocks S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored;
+   0, or 1 if one is not positive definite */
 static int precond_build(const struct sbai_problem *pb, const double *jac,
                          const struct sbai_normal *ne, double mu,
                          const struct sbai_pcg *w)
 {
-  int fail = 0;
-  if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 9)
-    fail = precond_loop_9(pb, jac, ne, mu, w);
-  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 6)
-    fail = precond_loop_6(pb, jac, ne, mu, w);
-  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 11)
-    fail = precond_loop_11(pb, jac, ne, mu, w);
-  else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 16)
-    fail = precond_loop_16(pb, jac, ne, mu, w);
-  else
-    fail = precond_loop_gen(pb, jac, ne, mu, w);
+  const int cnp = pb->cnp;
+  const size_t bsz = (size_t)cnp * cnp, len = (size_t)pb->m * bsz;
+  int j, fail = 0;
+  DISPATCH(chunks_M, (pb, jac, w, len));
+  OMP_FOR_OR
+  for (j = pb->mcon; j < pb->m; ++j) {
+    double *M = w->M + (size_t)j * bsz;
+    size_t q;
+    int a, c;
+    memcpy(M, ne->U + (size_t)j * bsz, bsz * sizeof(double));
+    for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
+    for (c = 0; c < w->nchunk; ++c) {
+      const double *pj = w->part + (size_t)c * len + (size_t)j * bsz;
+      for (q = 0; q < bsz; ++q) M[q] += pj[q];
+    }
+    if (sbai_chol_lower(M, cnp)) fail = 1;
+  }
   return fail;
 }
 
@@ -333,8 +404,7 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
   if (fail) return 1;
 
   /* b = eps_a - W V*^-1 eps_b */
-  points_apply(pb, jac, w, NULL, gb, w->t);
-  cameras_apply(pb, jac, ne, mu, NULL, ga, w->t, b);
+  apply_S(pb, jac, ne, mu, w, NULL, ga, gb, b);
   bnorm = sqrt(dot(b, b, lo, nc));
   if (bnorm == 0.0) goto backsub;
 
@@ -343,8 +413,7 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
   memcpy(d, z, nc * sizeof(double));
   rz = dot(r, z, lo, nc);
   for (it = 1; it <= maxit; ++it) {
-    points_apply(pb, jac, w, d, NULL, w->t);
-    cameras_apply(pb, jac, ne, mu, d, NULL, w->t, q);
+    apply_S(pb, jac, ne, mu, w, d, NULL, NULL, q);
     dq = dot(d, q, lo, nc);
     if (!(dq > 0.0)) { /* S not numerically positive definite */
       if (it == 1) return 1;

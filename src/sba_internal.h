@@ -171,6 +171,8 @@ struct sbai_pcg {
   double *M;    /* m blocks cnp x cnp: Cholesky factors of S_jj */
   double *t;    /* n*pnp point vector */
   double *vec;  /* 5 camera vectors of m*cnp: b, r, z, d, q */
+  double *part; /* nchunk partial sums of camera vectors or blocks */
+  int nchunk;   /* fixed ranges of points accumulated separately */
   int iters;    /* CG iterations of the last solve */
 };
 int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w);
