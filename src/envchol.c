@@ -19,8 +19,9 @@
  * reassociation).  The kernels are compiled three ways from envkern.h:
  * plain C, GCC/clang vector extensions of two doubles (SSE2, NEON), and,
  * on x86, AVX2 + FMA intrinsics in functions of target("avx2,fma"), used
- * when the CPU has them (checked at each call of the entry points): the
- * results then differ between machines by rounding only.  The diagonal
+ * when the CPU has them (checked at each call of the entry points; not
+ * compiled with -DSBA_NO_AVX2, which tests the others): the results then
+ * differ between machines by rounding only.  The diagonal
  * blocks (chol_up) and the triangular solves (trsm_ut) are plain loops.
  *
  * Threads: columns are handed out in increasing order; the thread of
@@ -45,7 +46,7 @@
 
 #if defined(__GNUC__)
 #define ENV_HAVE_VEC 1 /* GCC/clang vector extensions */
-#if defined(__x86_64__) || defined(__i386__)
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(SBA_NO_AVX2)
 #define ENV_HAVE_AVX2 1 /* and an AVX2 + FMA set, chosen at run time */
 #include <immintrin.h>
 #endif
