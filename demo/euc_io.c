@@ -660,15 +660,17 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
                   k, n);
         goto bad;
       }
-      if (j < 0 || (ncams > 0 && j >= ncams)) {
+      /* without ncams the mask has maxj + 1 columns: j < INT_MAX keeps
+         that an int */
+      if (j < 0 || (ncams > 0 && j >= ncams) || j >= INT_MAX) {
         if (ncams > 0)
           fail(err, errsz, path, r.line,
                "camera index %ld out of range 0..%d (measurement %d of "
                "point %d)", j, ncams - 1, k, n);
         else
           fail(err, errsz, path, r.line,
-               "camera index %ld out of range: expected >= 0 (measurement "
-               "%d of point %d)", j, k, n);
+               "camera index %ld out of range: expected 0..%d (measurement "
+               "%d of point %d)", j, INT_MAX - 1, k, n);
         goto bad;
       }
       me->j = (int)j;

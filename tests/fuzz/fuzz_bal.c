@@ -74,24 +74,6 @@ static void check_problem(const struct bal_problem *bp, int flags)
   free(seen);
 }
 
-/* Inputs that would only show again a finding of FINDINGS.md that is still
- * open are skipped, so that CI stays deterministic; SBA_FUZZ_ALL=1 in the
- * environment runs them too (to reproduce, or to check a fix).
- * F1: a header with a huge camera or point count makes bal_read() allocate
- * and fill arrays of that size before it finds the file too short. */
-static int known_open_finding(const uint8_t *data, size_t size)
-{
-  static int all = -1;
-  char head[96];
-  long c[3] = {0, 0, 0};
-  size_t len = size < sizeof head - 1 ? size : sizeof head - 1;
-  if (all < 0) all = getenv("SBA_FUZZ_ALL") != NULL;
-  if (all) return 0;
-  memcpy(head, data, len);
-  head[len] = '\0';
-  if (sscanf(head, "%ld %ld %ld", &c[0], &c[1], &c[2]) < 2) return 0;
-  return c[0] > (1L << 20) || c[1] > (1L << 20);
-}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -104,7 +86,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   size_t errsz = size % 7 == 3 ? 1 + size % 11 : sizeof err, len;
   int rc;
 
-  if (known_open_finding(data, size)) return 0;
   path = fuzz_file_path(data, size);
 
   memset(err, 'X', sizeof err);

@@ -55,36 +55,6 @@ static int bits_equal(const double *a, const double *b, size_t n)
 }
 #endif
 
-#if FUZZ_READER == 3
-/* Inputs that would only show again a finding of FINDINGS.md that is still
- * open are skipped, so that CI stays deterministic; SBA_FUZZ_ALL=1 in the
- * environment runs them too (to reproduce, or to check a fix).
- * F3: a camera index of INT_MAX overflows maxj + 1 (ncams = 0). */
-static int known_open_finding(const uint8_t *data, size_t size)
-{
-  static int all = -1;
-  char tok[32];
-  size_t q = 0, len;
-  if (all < 0) all = getenv("SBA_FUZZ_ALL") != NULL;
-  if (all) return 0;
-  while (q < size) {
-    while (q < size && (data[q] == ' ' || (data[q] >= '\t' && data[q] <= '\r')))
-      ++q;
-    for (len = 0; q < size && data[q] != ' ' && !(data[q] >= '\t' && data[q] <= '\r');
-         ++q)
-      if (len < sizeof tok - 1) tok[len++] = (char)data[q];
-    if (len > 0 && len < sizeof tok - 1) {
-      char *e;
-      long v;
-      tok[len] = '\0';
-      v = strtol(tok, &e, 10);
-      if (*e == '\0' && v == 2147483647L) return 1;
-    }
-  }
-  return 0;
-}
-#endif
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -95,9 +65,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   size_t errsz = size % 7 == 3 ? 1 + size % 11 : sizeof err;
   int rc;
 
-#if FUZZ_READER == 3
-  if (known_open_finding(data, size)) return 0;
-#endif
   path = fuzz_file_path(data, size);
   memset(err, 'X', sizeof err);
 #if FUZZ_READER == 1
