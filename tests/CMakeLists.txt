@@ -84,7 +84,7 @@ add_test(NAME test_bal_io_real COMMAND test_bal_io --real
 set_tests_properties(test_bal_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_bal test_bal.c)
 target_link_libraries(test_bal PRIVATE eucdemo)
-foreach(mode ladybug ladybug-ext)
+foreach(mode ladybug ladybug-ext ladybug-robust)
   string(REPLACE "-" "_" tname "test_bal_${mode}")
   add_test(NAME ${tname} COMMAND test_bal --${mode}
            ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)

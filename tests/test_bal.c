@@ -540,6 +540,130 @@ static int test_ladybug(const char *path, int ext)
   return nfail ? 1 : 0;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* residual norms |x_ij - f(p)| of every observation, sorted, into r */
+static void sorted_residuals(const struct bal_problem *bp, const double *p,
+                             struct bal_globs *g, double *r)
+{
+  int i, k;
+  for (i = 0; i < bp->n; ++i)
+    for (k = bp->rowptr[i]; k < bp->rowptr[i + 1]; ++k) {
+      double xp[2];
+      const int j = bp->colidx[k];
+      bal_project(p + (size_t)j * BAL_CNP,
+                  p + (size_t)bp->m * BAL_CNP + (size_t)i * BAL_PNP, xp, NULL,
+                  NULL);
+      r[k] = hypot(xp[0] - bp->x[2 * k], xp[1] - bp->x[2 * k + 1]);
+    }
+  (void)g;
+  qsort(r, (size_t)bp->nvis, sizeof *r, cmp_double);
+}
+
+/* Ladybug with a robust cost: the observations that project behind their
+ * camera or far off must not drag the solution.  Plain least squares, Huber
+ * and Cauchy (scale 2 px) are run from the same start with the same
+ * options; the robust solutions must fit the bulk of the observations
+ * better: a lower median and 90th percentile residual, and more
+ * observations within 1 px. */
+static int test_ladybug_robust(const char *path)
+{
+  static const char *names[3] = {"plain", "Huber 2 px", "Cauchy 2 px"};
+  const int kinds[3] = {SBA_ROBUST_NONE, SBA_ROBUST_HUBER, SBA_ROBUST_CAUCHY};
+  struct bal_problem bp;
+  struct bal_globs g;
+  double *p0, *p, *r, med[3], p90[3], frac1[3];
+  char err[512];
+  int s, k, ret, behind = 0;
+  FILE *f = fopen(path, "rb");
+
+  if (f == NULL) {
+    printf("SKIP: %s not found\n", path);
+    return 77;
+  }
+  fclose(f);
+  if (bal_read(path, BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+    fprintf(stderr, "%s\n", err);
+    return 1;
+  }
+  p0 = malloc(sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  p = malloc(sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  r = malloc(sizeof(double) * (size_t)bp.nvis);
+  if (!p0 || !p || !r || bal_globs_init(&g, bp.m) != 0) {
+    fprintf(stderr, "out of memory\n");
+    return 1;
+  }
+  memcpy(p0, bp.p,
+         sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  /* observations whose point is behind its camera at the start (P.z > 0
+     in BAL's convention p = -P.xy / P.z) */
+  for (k = 0; k < bp.n; ++k) {
+    int q;
+    for (q = bp.rowptr[k]; q < bp.rowptr[k + 1]; ++q) {
+      const double *a = p0 + (size_t)bp.colidx[q] * BAL_CNP;
+      const double *X = p0 + (size_t)bp.m * BAL_CNP + (size_t)k * BAL_PNP;
+      double RX[3];
+      bal_rotate(a, X, RX);
+      behind += RX[2] + a[5] > 0.0;
+    }
+  }
+  for (s = 0; s < 3; ++s) {
+    struct sba_problem pr;
+    struct sba_options o;
+    struct sba_result res;
+    memset(&pr, 0, sizeof pr);
+    pr.n = bp.n, pr.m = bp.m;
+    pr.cnp = BAL_CNP, pr.pnp = BAL_PNP, pr.mnp = BAL_MNP;
+    pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
+    pr.x = bp.x;
+    pr.func = bal_func, pr.fjac = bal_fjac, pr.adata = &g;
+    sba_options_default(&o);
+    o.tau = 1e-4;
+    o.eps4 = 5e-7;
+    o.itmax = 100;
+    o.damping = SBA_DAMP_MARQUARDT;
+    o.robust = kinds[s];
+    o.robust_scale = 2.0;
+    memcpy(p, p0,
+           sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+    ret = sba_ext_levmar(&pr, p, &o, &res);
+    CHECK(ret > 0, "%s: the driver returned %d", names[s], ret);
+    sorted_residuals(&bp, p, &g, r);
+    med[s] = r[bp.nvis / 2];
+    p90[s] = r[(bp.nvis * 9) / 10];
+    for (k = 0; k < bp.nvis && r[k] <= 1.0; ++k)
+      ;
+    frac1[s] = (double)k / bp.nvis;
+    printf("%-12s %3d iterations: residual median %.4f px, 90th percentile "
+           "%.4f px, max %.1f px, within 1 px %.2f%%, mean squared %.6f\n",
+           names[s], ret, med[s], p90[s], r[bp.nvis - 1], 100.0 * frac1[s],
+           res.final_sqerror / bp.nvis);
+  }
+  printf("%d of %d observations start with their point behind the camera\n",
+         behind, bp.nvis);
+  for (s = 1; s < 3; ++s) {
+    CHECK(med[s] < 0.95 * med[0],
+          "%s: median %.4f not 5%% below plain's %.4f", names[s], med[s],
+          med[0]);
+    CHECK(p90[s] < 0.95 * p90[0],
+          "%s: 90th percentile %.4f not 5%% below plain's %.4f", names[s],
+          p90[s], p90[0]);
+    CHECK(frac1[s] > frac1[0] + 0.02,
+          "%s: %.4f within 1 px, plain %.4f: not 2 points more", names[s],
+          frac1[s], frac1[0]);
+  }
+  free(p0);
+  free(p);
+  free(r);
+  bal_globs_free(&g);
+  bal_free(&bp);
+  return nfail ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
   if (argc == 3 && (strcmp(argv[1], "--ladybug") == 0 ||
@@ -551,8 +675,15 @@ int main(int argc, char **argv)
       fprintf(stderr, "test_bal --ladybug: %d check(s) failed\n", nfail);
     return nfail ? 1 : rc;
   }
+  if (argc == 3 && strcmp(argv[1], "--ladybug-robust") == 0) {
+    int rc = test_ladybug_robust(argv[2]);
+    if (rc == 77) return 77;
+    return nfail ? 1 : rc;
+  }
   if (argc != 1) {
-    fprintf(stderr, "usage: %s [--ladybug FILE | --ladybug-ext FILE]\n",
+    fprintf(stderr,
+            "usage: %s [--ladybug FILE | --ladybug-ext FILE | "
+            "--ladybug-robust FILE]\n",
             argv[0]);
     return 2;
   }
