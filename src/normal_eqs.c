@@ -38,30 +38,101 @@ void sbai_normal_free(struct sbai_normal *ne)
   memset(ne, 0, sizeof *ne);
 }
 
-/* c (p x q, row-major) += a^T b for a (r x p), b (r x q); upper triangle
-   only when sym (then a == b, p == q) */
-static void add_atb(double *c, const double *a, const double *b, int r, int p,
-                    int q, int sym)
-{
-  int i, j, t;
-  for (i = 0; i < p; ++i)
-    for (j = sym ? i : 0; j < q; ++j) {
-      double s = 0.0;
-      for (t = 0; t < r; ++t) s += a[t * p + i] * b[t * q + j];
-      c[i * q + j] += s;
-    }
-}
+#if defined(__GNUC__)
+#define KINLINE static inline __attribute__((always_inline))
+#else
+#define KINLINE static inline
+#endif
+#ifdef _OPENMP
+#define OMP_FOR _Pragma("omp parallel for schedule(static)")
+#else
+#define OMP_FOR
+#endif
 
-/* y (p) += a^T e for a (r x p) */
-static void add_ate(double *y, const double *a, const double *e, int r, int p)
+/* camera j: U_j = sum_i A_ij^T A_ij (upper triangle), eps_a_j = sum_i
+   A_ij^T e_ij, over its measurements in increasing point order */
+KINLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
+                         const double *e, struct sbai_normal *ne, int j,
+                         const int cnp, const int pnp, const int mnp)
 {
-  int i, t;
-  for (i = 0; i < p; ++i) {
-    double s = 0.0;
-    for (t = 0; t < r; ++t) s += a[t * p + i] * e[t];
-    y[i] += s;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double *U = ne->U + (size_t)j * cnp * cnp, *ga = ne->g + (size_t)j * cnp;
+  int q, r, c, t;
+  for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
+    const int k = pb->cam_meas[q];
+    const double *A = jac + (size_t)k * jstride, *ek = e + (size_t)k * mnp;
+    for (r = 0; r < cnp; ++r) {
+      double s = 0.0;
+      for (t = 0; t < mnp; ++t) s += A[t * cnp + r] * ek[t];
+      ga[r] += s;
+      for (c = r; c < cnp; ++c) {
+        double v = 0.0;
+        for (t = 0; t < mnp; ++t) v += A[t * cnp + r] * A[t * cnp + c];
+        U[r * cnp + c] += v;
+      }
+    }
   }
 }
+
+/* point i: V_i = sum_j B_ij^T B_ij (upper triangle), eps_b_i = sum_j
+   B_ij^T e_ij, and W_ij = A_ij^T B_ij where the camera is free too */
+KINLINE void point_pass(const struct sbai_problem *pb, const double *jac,
+                        const double *e, struct sbai_normal *ne, int i,
+                        const int cnp, const int pnp, const int mnp)
+{
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double *V = ne->V + (size_t)i * pnp * pnp;
+  double *gb = ne->g + (size_t)pb->m * cnp + (size_t)i * pnp;
+  int k, r, c, t;
+  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+    const double *ek = e + (size_t)k * mnp;
+    for (r = 0; r < pnp; ++r) {
+      double s = 0.0;
+      for (t = 0; t < mnp; ++t) s += B[t * pnp + r] * ek[t];
+      gb[r] += s;
+      for (c = r; c < pnp; ++c) {
+        double v = 0.0;
+        for (t = 0; t < mnp; ++t) v += B[t * pnp + r] * B[t * pnp + c];
+        V[r * pnp + c] += v;
+      }
+    }
+    if (ne->W && cnp && pb->idx.colidx[k] >= pb->mcon) {
+      double *Wk = ne->W + (size_t)k * cnp * pnp;
+      for (r = 0; r < cnp; ++r)
+        for (c = 0; c < pnp; ++c) {
+          double v = 0.0;
+          for (t = 0; t < mnp; ++t) v += A[t * cnp + r] * B[t * pnp + c];
+          Wk[r * pnp + c] = v;
+        }
+    }
+  }
+}
+
+/* the two passes compiled with constant block sizes for the common models
+   (so that the small products unroll), and once generic; each output is
+   written by one thread in a fixed order */
+#define DEFINE_PASSES(SUF, CNP, PNP, MNP)                                     \
+  static void passes##SUF(const struct sbai_problem *pb, const double *jac,   \
+                          const double *e, struct sbai_normal *ne)            \
+  {                                                                           \
+    int i, j;                                                                 \
+    if (pb->cnp) {                                                            \
+      OMP_FOR                                                                 \
+      for (j = pb->mcon; j < pb->m; ++j)                                      \
+        camera_pass(pb, jac, e, ne, j, CNP, PNP, MNP);                        \
+    }                                                                         \
+    if (pb->pnp) {                                                            \
+      OMP_FOR                                                                 \
+      for (i = pb->ncon; i < pb->n; ++i)                                      \
+        point_pass(pb, jac, e, ne, i, CNP, PNP, MNP);                         \
+    }                                                                         \
+  }
+DEFINE_PASSES(_6, 6, 3, 2)
+DEFINE_PASSES(_9, 9, 3, 2)
+DEFINE_PASSES(_11, 11, 3, 2)
+DEFINE_PASSES(_16, 16, 3, 2)
+DEFINE_PASSES(_gen, pb->cnp, pb->pnp, pb->mnp)
 
 /* copy the upper triangle of the k x k block a into its lower one and
    return its largest diagonal element */
@@ -80,39 +151,19 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
                        const double *e, struct sbai_normal *ne)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
   const size_t ucnt = (size_t)cnp * cnp, vcnt = (size_t)pnp * pnp;
-  const size_t wcnt = (size_t)cnp * pnp;
-  double *ga = ne->g, *gb = ne->g + (size_t)pb->m * cnp, d;
-  int k, i, j;
+  double d;
+  int i, j;
 
   if (cnp) memset(ne->U, 0, (size_t)pb->m * ucnt * sizeof(double));
   if (pnp) memset(ne->V, 0, (size_t)pb->n * vcnt * sizeof(double));
   memset(ne->g, 0, pb->nparams * sizeof(double));
 
-  for (k = 0; k < pb->nvis; ++k) {
-    const double *A = jac + (size_t)k * jstride;
-    const double *B = A + (size_t)mnp * cnp;
-    const double *ek = e + (size_t)k * mnp;
-    int cfree, pfree;
-    j = pb->meas_cam[k];
-    i = pb->meas_pt[k];
-    cfree = cnp && j >= pb->mcon;
-    pfree = pnp && i >= pb->ncon;
-    if (cfree) {
-      add_atb(ne->U + (size_t)j * ucnt, A, A, mnp, cnp, cnp, 1);
-      add_ate(ga + (size_t)j * cnp, A, ek, mnp, cnp);
-    }
-    if (pfree) {
-      add_atb(ne->V + (size_t)i * vcnt, B, B, mnp, pnp, pnp, 1);
-      add_ate(gb + (size_t)i * pnp, B, ek, mnp, pnp);
-    }
-    if (cfree && pfree && ne->W) {
-      double *Wk = ne->W + (size_t)k * wcnt;
-      memset(Wk, 0, wcnt * sizeof(double));
-      add_atb(Wk, A, B, mnp, cnp, pnp, 0);
-    }
-  }
+  if (pnp == 3 && mnp == 2 && cnp == 6) passes_6(pb, jac, e, ne);
+  else if (pnp == 3 && mnp == 2 && cnp == 9) passes_9(pb, jac, e, ne);
+  else if (pnp == 3 && mnp == 2 && cnp == 11) passes_11(pb, jac, e, ne);
+  else if (pnp == 3 && mnp == 2 && cnp == 16) passes_16(pb, jac, e, ne);
+  else passes_gen(pb, jac, e, ne);
 
   ne->diagmax = 0.0;
   for (j = pb->mcon; cnp && j < pb->m; ++j)
