@@ -1,10 +1,13 @@
 /*
  * normal_eqs.c: the blocks of the normal equations, paper eqs. 11-14:
- *   U_j = sum_i A_ij^T A_ij,  V_i = sum_j B_ij^T B_ij,  W_ij = A_ij^T B_ij,
+ *   U_j = sum_i A_ij^T A_ij,  V_i = sum_j B_ij^T B_ij,
  *   eps_a_j = sum_i A_ij^T e_ij,  eps_b_i = sum_j B_ij^T e_ij,
  * from Jacobian blocks and residuals already whitened by the measurement
  * covariances (weights.c), so that Sigma^-1 does not appear.  Only the
  * blocks of free cameras (j >= mcon) and points (i >= ncon) are formed.
+ * The W_ij = A_ij^T B_ij of eq. 11 are not stored: the solvers compute
+ * them from the Jacobian blocks where they use them (schur.c, pcg.c), which
+ * saves nvis*cnp*pnp doubles, as much memory as the Jacobian itself.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -14,15 +17,11 @@
 int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne)
 {
   const size_t cnp = (size_t)pb->cnp, pnp = (size_t)pb->pnp;
-  const int needW = cnp && pnp && pb->solver != SBA_SOLVER_PCG;
-
   memset(ne, 0, sizeof *ne);
   if (cnp) ne->U = malloc((size_t)pb->m * cnp * cnp * sizeof(double));
   if (pnp) ne->V = malloc((size_t)pb->n * pnp * pnp * sizeof(double));
-  if (needW) /* PCG applies W through the Jacobian blocks instead */
-    ne->W = malloc(((size_t)pb->nvis * cnp * pnp + 1) * sizeof(double));
   ne->g = malloc((pb->nparams + 1) * sizeof(double));
-  if ((cnp && !ne->U) || (pnp && !ne->V) || (needW && !ne->W) || !ne->g) {
+  if ((cnp && !ne->U) || (pnp && !ne->V) || !ne->g) {
     sbai_normal_free(ne);
     return SBA_ERROR;
   }
@@ -33,7 +32,6 @@ void sbai_normal_free(struct sbai_normal *ne)
 {
   free(ne->U);
   free(ne->V);
-  free(ne->W);
   free(ne->g);
   memset(ne, 0, sizeof *ne);
 }
@@ -75,7 +73,7 @@ KINLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
 }
 
 /* point i: V_i = sum_j B_ij^T B_ij (upper triangle), eps_b_i = sum_j
-   B_ij^T e_ij, and W_ij = A_ij^T B_ij where the camera is free too */
+   B_ij^T e_ij */
 KINLINE void point_pass(const struct sbai_problem *pb, const double *jac,
                         const double *e, struct sbai_normal *ne, int i,
                         const int cnp, const int pnp, const int mnp)
@@ -85,7 +83,7 @@ KINLINE void point_pass(const struct sbai_problem *pb, const double *jac,
   double *gb = ne->g + (size_t)pb->m * cnp + (size_t)i * pnp;
   int k, r, c, t;
   for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
+    const double *B = jac + (size_t)k * jstride + mnp * cnp;
     const double *ek = e + (size_t)k * mnp;
     for (r = 0; r < pnp; ++r) {
       double s = 0.0;
@@ -96,15 +94,6 @@ KINLINE void point_pass(const struct sbai_problem *pb, const double *jac,
         for (t = 0; t < mnp; ++t) v += B[t * pnp + r] * B[t * pnp + c];
         V[r * pnp + c] += v;
       }
-    }
-    if (ne->W && cnp && pb->idx.colidx[k] >= pb->mcon) {
-      double *Wk = ne->W + (size_t)k * cnp * pnp;
-      for (r = 0; r < cnp; ++r)
-        for (c = 0; c < pnp; ++c) {
-          double v = 0.0;
-          for (t = 0; t < mnp; ++t) v += A[t * cnp + r] * B[t * pnp + c];
-          Wk[r * pnp + c] = v;
-        }
     }
   }
 }
@@ -159,6 +148,7 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
   if (pnp) memset(ne->V, 0, (size_t)pb->n * vcnt * sizeof(double));
   memset(ne->g, 0, pb->nparams * sizeof(double));
 
+  ne->jac = jac;
   if (pnp == 3 && mnp == 2 && cnp == 6) passes_6(pb, jac, e, ne);
   else if (pnp == 3 && mnp == 2 && cnp == 9) passes_9(pb, jac, e, ne);
   else if (pnp == 3 && mnp == 2 && cnp == 11) passes_11(pb, jac, e, ne);

@@ -102,7 +102,9 @@ int sbai_options_check(const char *who, const struct sba_options *o);
 struct sbai_normal {
   double *U;  /* m blocks cnp x cnp (row-major, full), free cameras */
   double *V;  /* n blocks pnp x pnp, free points */
-  double *W;  /* nvis blocks cnp x pnp; set where camera and point are free */
+  const double *jac; /* the whitened Jacobian blocks they were built from;
+                       W_ij = A_ij^T B_ij is computed from them where
+                       needed, never stored */
   double *g;  /* nparams: (eps_a, eps_b) = J^T W e, zero at fixed params */
   double diagmax; /* max diagonal element of U and V (free blocks) */
 };

@@ -50,6 +50,13 @@
 #include "lapack.h"
 #include "sba_internal.h"
 
+/* room for one W_ij, or for the mnp numbers A_ij da_j */
+#define SCHUR_WLEN(pb)                                                        \
+  ((size_t)(pb)->cnp * (pb)->pnp > (size_t)(pb)->mnp                          \
+       ? (size_t)(pb)->cnp * (pb)->pnp                                        \
+       : (size_t)(pb)->mnp)
+
+
 /* below this many multiply-adds per solve in forming S (about 1 ms on
    one core), threads are not worth starting */
 #define SCHUR_MIN_PARALLEL 5.0e6
@@ -140,7 +147,8 @@ int sbai_schur_threads(const struct sbai_problem *pb, struct sbai_schur *sc,
   if (nt < 1 || !cnp || !pnp) nt = 1; /* mot, str: block by block */
   kr = malloc(((size_t)nt + 1) * sizeof(int));
   /* per thread: the Y_ij and W_ik^T of a point, V*_i^-1, a residual */
-  sc->tmpsz = 2 * (size_t)sc->maxq * pnp * wmax + pnp * pnp + pnp + 8;
+  sc->tmpsz = 2 * (size_t)sc->maxq * pnp * wmax + pnp * pnp + pnp + 8 +
+              SCHUR_WLEN(pb); /* the last: one W_ij (w_block), or A da */
   tmp = malloc((size_t)nt * sc->tmpsz * sizeof(double));
   if (!kr || !tmp) {
     free(kr);
@@ -303,6 +311,31 @@ static int vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
   return pnp == 3 ? spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
 }
 
+/* W_ij = A_ij^T B_ij of measurement k (cnp x pnp, row-major), from the
+   whitened Jacobian blocks (normal_eqs.c stores no W) */
+static const double *w_block(const struct sbai_problem *pb,
+                             const struct sbai_normal *ne, int k, double *w)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const double *A = ne->jac + (size_t)k * mnp * (cnp + pnp);
+  const double *B = A + (size_t)mnp * cnp;
+  int r, c, t;
+  if (mnp == 2) {
+    for (r = 0; r < cnp; ++r) {
+      const double a0 = A[r], a1 = A[cnp + r];
+      for (c = 0; c < pnp; ++c) w[r * pnp + c] = a0 * B[c] + a1 * B[pnp + c];
+    }
+    return w;
+  }
+  for (r = 0; r < cnp; ++r)
+    for (c = 0; c < pnp; ++c) {
+      double v = 0.0;
+      for (t = 0; t < mnp; ++t) v += A[t * cnp + r] * B[t * pnp + c];
+      w[r * pnp + c] = v;
+    }
+  return w;
+}
+
 /* the scratch of the calling thread */
 static double *thread_tmp(const struct sbai_schur *sc)
 {
@@ -335,12 +368,13 @@ static int form_columns(const struct sbai_problem *pb,
   const int cnp = pb->cnp, pnp = pb->pnp, mcon = pb->mcon;
   const int bs = sc->bs, w = sbai_env_width(bs);
   const int ncol = sc->solver == SBAI_SCHUR_ENVELOPE ? w : bs;
-  const size_t ucnt = (size_t)cnp * cnp, wcnt = (size_t)cnp * pnp;
+  const size_t ucnt = (size_t)cnp * cnp;
   const size_t ycnt = (size_t)pnp * w;
   const double *ga = ne->g, *gb = ne->g + (size_t)pb->m * cnp;
   const int *act = sc->act;
   double *ybuf = thread_tmp(sc), *wbuf = ybuf + (size_t)sc->maxq * ycnt;
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
+  double *wblk = thread_tmp(sc) + sc->tmpsz - SCHUR_WLEN(pb);
   int K, i, a, b, ld = sc->solver == SBAI_SCHUR_ENVELOPE ? w : sc->nfc * bs;
 
   /* the padding of the rows of Y_ij^T, W_ik^T stays zero */
@@ -385,15 +419,20 @@ static int form_columns(const struct sbai_problem *pb,
        parameters, rows padded with zeros to w */
     for (q = 0; lf + q < l1 && cam[lf + q] - mcon < K1; ++q) {
       const int l = lf + q, J = cam[l] - mcon;
-      const double *Wl = ne->W + (size_t)l * wcnt;
+      const double *Wl;
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
-      if (pnp == 3) { /* the same, unrolled, the padding left alone */
+      if (pnp == 3 && pb->mnp == 2) { /* the same, unrolled, W_ij's row of
+                                          each active parameter formed from
+                                          A_ij, B_ij on the spot */
         double *y1 = y + w, *y2 = y + 2 * w, *wt1 = wt + w, *wt2 = wt + 2 * w;
         double *rhs = sc->rhs + (size_t)J * bs;
+        const double *A = ne->jac + (size_t)l * 2 * (cnp + 3);
+        const double *B = A + 2 * cnp;
         const int keep = J >= K0;
         for (a = 0; a < bs; ++a) {
-          const double *wa = Wl + (size_t)act[a] * 3;
-          const double w0 = wa[0], w1 = wa[1], w2 = wa[2];
+          const double a0 = A[act[a]], a1 = A[cnp + act[a]];
+          const double w0 = a0 * B[0] + a1 * B[3], w1 = a0 * B[1] + a1 * B[4];
+          const double w2 = a0 * B[2] + a1 * B[5];
           const double u0 = vi[0] * w0 + vi[1] * w1 + vi[2] * w2;
           const double u1 = vi[3] * w0 + vi[4] * w1 + vi[5] * w2;
           const double u2 = vi[6] * w0 + vi[7] * w1 + vi[8] * w2;
@@ -407,6 +446,7 @@ static int form_columns(const struct sbai_problem *pb,
         }
         continue; /* the padding: zeroed once, below */
       }
+      Wl = w_block(pb, ne, l, wblk);
       for (t = 0; t < pnp; ++t) {
         double *wtt = wt + (size_t)t * w;
         for (b = 0; b < bs; ++b) wtt[b] = Wl[(size_t)act[b] * pnp + t];
@@ -458,8 +498,9 @@ static int solve_motstr(const struct sbai_problem *pb,
 {
   const int cnp = pb->cnp, pnp = pb->pnp, m = pb->m, n = pb->n;
   const int mcon = pb->mcon, ncon = pb->ncon, nfc = sc->nfc;
-  const int nt = sc->nthreads;
-  const size_t ucnt = (size_t)cnp * cnp, wcnt = (size_t)cnp * pnp;
+  const int nt = sc->nthreads, mnp = pb->mnp;
+  const size_t ucnt = (size_t)cnp * cnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
   const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
   double *da = dp, *db = dp + (size_t)m * cnp;
   const int *act = sc->act;
@@ -514,6 +555,7 @@ static int solve_motstr(const struct sbai_problem *pb,
            if (nt > 1) reduction(| : bad) private(a))
   for (i = ncon; i < n; ++i) {
     double *vi = thread_tmp(sc), *r = vi + (size_t)pnp * pnp;
+    double *u = thread_tmp(sc) + sc->tmpsz - SCHUR_WLEN(pb);
     int k, b;
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
       if (pb->idx.colidx[k] >= mcon) break;
@@ -524,28 +566,23 @@ static int solve_motstr(const struct sbai_problem *pb,
       continue;
     }
     memcpy(r, gb + (size_t)i * pnp, (size_t)pnp * sizeof(double));
+    /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const int jj = pb->idx.colidx[k];
-      const double *Wk = ne->W + (size_t)k * wcnt, *daj;
+      const double *A = ne->jac + (size_t)k * jstride, *B, *daj;
+      int t;
       if (jj < mcon) continue;
+      B = A + (size_t)mnp * cnp;
       daj = da + (size_t)jj * cnp;
-      if (pnp == 3) { /* the same, one pass over W_ij */
-        double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-        for (a = 0; a < cnp; ++a) {
-          const double d = daj[a];
-          s0 += Wk[3 * a] * d;
-          s1 += Wk[3 * a + 1] * d;
-          s2 += Wk[3 * a + 2] * d;
-        }
-        r[0] -= s0;
-        r[1] -= s1;
-        r[2] -= s2;
-        continue;
+      for (t = 0; t < mnp; ++t) {
+        double v = 0.0;
+        for (a = 0; a < cnp; ++a) v += A[t * cnp + a] * daj[a];
+        u[t] = v;
       }
       for (b = 0; b < pnp; ++b) {
-        double s = 0.0;
-        for (a = 0; a < cnp; ++a) s += Wk[a * pnp + b] * daj[a];
-        r[b] -= s;
+        double v = 0.0;
+        for (t = 0; t < mnp; ++t) v += B[t * pnp + b] * u[t];
+        r[b] -= v;
       }
     }
     matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);
