@@ -20,7 +20,14 @@
 // r = 1 + k1 |p|^2 + k2 |p|^4, pixel = f r p; 9 numbers per camera.
 //
 // Solver: Levenberg-Marquardt trust region, DENSE_SCHUR (points eliminated
-// first), one thread, automatic differentiation.  The summary line has the
+// first), one thread, automatic differentiation.  --iterative uses
+// ITERATIVE_SCHUR with the SCHUR_JACOBI preconditioner instead (Ceres'
+// default inexact-Newton forcing: eta 0.1, its default CG iteration
+// limits), for the city-scale problems of issue 7 (tests/bench/city.sh);
+// --analytic (BAL only) gives Ceres the project's analytic Jacobians,
+// bal_project() of demo/bal_camera.h, through a SizedCostFunction<2, 9, 3>.
+// After the summary line come the time per iteration (iterations counting
+// the unsuccessful steps too) and the peak memory (getrusage's ru_maxrss).  The summary line has the
 // shape of eucsbademo's, with the same error measure: the sum of squared
 // pixel residuals over the number of observations (2 cost / nobs, Ceres'
 // cost being half the sum of squares).
@@ -40,7 +47,9 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <ceres/version.h>
+#include <sys/resource.h>
 
+#include "bal_camera.h"
 #include "euc_io.h"
 
 namespace {
@@ -136,6 +145,34 @@ struct BalResidual {
   double u_, v_;
 };
 
+// The same residual with the analytic Jacobians of demo/bal_camera.c:
+// bal_project() returns the pixel and d pixel / d a (2x9), d pixel / d X
+// (2x3), both row-major as Ceres wants them.
+class BalAnalyticCost : public ceres::SizedCostFunction<2, 9, 3> {
+ public:
+  BalAnalyticCost(double u, double v) : u_(u), v_(v) {}
+
+  bool Evaluate(double const *const *parameters, double *residuals,
+                double **jacobians) const override {
+    double pix[2], A[18], B[6];
+    const bool jac = jacobians != nullptr &&
+                     (jacobians[0] != nullptr || jacobians[1] != nullptr);
+    double *Aout = A, *Bout = B;
+    if (jac) {
+      if (jacobians[0]) Aout = jacobians[0];
+      if (jacobians[1]) Bout = jacobians[1];
+    }
+    bal_project(parameters[0], parameters[1], pix, jac ? Aout : nullptr,
+                jac ? Bout : nullptr);
+    residuals[0] = pix[0] - u_;
+    residuals[1] = pix[1] - v_;
+    return std::isfinite(residuals[0]) && std::isfinite(residuals[1]);
+  }
+
+ private:
+  double u_, v_;
+};
+
 // ---- BAL reader ----
 
 struct BalProblem {
@@ -187,6 +224,8 @@ struct Options {
   int threads = 1;
   bool manifold = false;
   bool lapack = false;
+  bool iterative = false;
+  bool analytic = false;
   bool verbose = false;
 };
 
@@ -197,7 +236,8 @@ void usage(FILE *f) {
       "       %s [options] --bal FILE\n"
       "Solves eucsbademo's problem (sba demo files with fixed intrinsics) or\n"
       "a BAL problem with Ceres Solver: Levenberg-Marquardt, DENSE_SCHUR,\n"
-      "automatic differentiation; prints a summary line like eucsbademo's.\n"
+      "automatic differentiation; prints a summary line like eucsbademo's,\n"
+      "the time per iteration and the peak memory.\n"
       "\n"
       "Options:\n"
       "      --bal FILE       solve the BAL problem in FILE\n"
@@ -210,6 +250,10 @@ void usage(FILE *f) {
       "                       QuaternionManifold instead of eucsbademo's\n"
       "                       local rotation\n"
       "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
+      "      --iterative      ITERATIVE_SCHUR with SCHUR_JACOBI instead of\n"
+      "                       DENSE_SCHUR\n"
+      "      --analytic       BAL: analytic Jacobians (bal_project()) instead\n"
+      "                       of automatic differentiation\n"
       "  -v, --verbose        print Ceres' progress and full report\n"
       "  -h, --help           print this help and exit\n",
       progname, progname);
@@ -251,6 +295,10 @@ void parse_args(int argc, char **argv, Options *o) {
       o->manifold = true;
     } else if (arg == "--lapack") {
       o->lapack = true;
+    } else if (arg == "--iterative") {
+      o->iterative = true;
+    } else if (arg == "--analytic") {
+      o->analytic = true;
     } else if (arg == "--bal" || arg == "--ftol" || arg == "--gtol" ||
                arg == "--ptol" || arg == "--itmax" || arg == "--threads") {
       if (a + 1 >= argc) bad_usage("option '" + arg + "' needs a value");
@@ -277,6 +325,7 @@ void parse_args(int argc, char **argv, Options *o) {
   if (o->bal ? o->nfiles != 0 : o->nfiles != 3)
     bad_usage(o->bal ? "--bal takes no other file"
                      : "needs CAMS PTS CALIB (or --bal FILE)");
+  if (o->analytic && !o->bal) bad_usage("--analytic needs --bal");
   if (o->threads < 1) o->threads = 1;
 }
 
@@ -372,9 +421,12 @@ int build_bal(const Options &o, ceres::Problem *problem,
   params->swap(b.params);
   double *camp = params->data(), *ptp = camp + 9 * static_cast<size_t>(b.m);
   for (int k = 0; k < b.nobs; ++k) {
-    ceres::CostFunction *cf =
-        new ceres::AutoDiffCostFunction<BalResidual, 2, 9, 3>(
-            new BalResidual(b.obs[2 * k], b.obs[2 * k + 1]));
+    ceres::CostFunction *cf;
+    if (o.analytic)
+      cf = new BalAnalyticCost(b.obs[2 * k], b.obs[2 * k + 1]);
+    else
+      cf = new ceres::AutoDiffCostFunction<BalResidual, 2, 9, 3>(
+          new BalResidual(b.obs[2 * k], b.obs[2 * k + 1]));
     problem->AddResidualBlock(cf, nullptr,
                               camp + 9 * static_cast<size_t>(b.cam[k]),
                               ptp + 3 * static_cast<size_t>(b.pt[k]));
@@ -425,7 +477,9 @@ int main(int argc, char **argv) {
   ceres::Solver::Options sopts;
   sopts.minimizer_type = ceres::TRUST_REGION;
   sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  sopts.linear_solver_type = ceres::DENSE_SCHUR;
+  sopts.linear_solver_type =
+      o.iterative ? ceres::ITERATIVE_SCHUR : ceres::DENSE_SCHUR;
+  if (o.iterative) sopts.preconditioner_type = ceres::SCHUR_JACOBI;
   sopts.dense_linear_algebra_library_type =
       o.lapack ? ceres::LAPACK : ceres::EIGEN;
   sopts.linear_solver_ordering.reset(ordering);
@@ -445,15 +499,19 @@ int main(int argc, char **argv) {
   std::printf("Ceres using %d 3D pts, %d frames and %d image projections, %d "
               "variables\n",
               n, m, nobs, nvars);
-  std::printf("Ceres Solver %s, %s, Levenberg-Marquardt, DENSE_SCHUR (%s), "
-              "%d thread%s, autodiff, function_tolerance %g, "
+  std::printf("Ceres Solver %s, %s, Levenberg-Marquardt, %s, "
+              "%d thread%s, %s, function_tolerance %g, "
               "gradient_tolerance %g, parameter_tolerance %g\n",
               CERES_VERSION_STRING,
               o.bal ? "BAL problem"
                     : (o.manifold ? "fixed intrinsics, quaternion manifold"
                                   : "fixed intrinsics, local rotation"),
-              o.lapack ? "LAPACK" : "Eigen", o.threads,
-              o.threads == 1 ? "" : "s", o.ftol, o.gtol, o.ptol);
+              o.iterative ? "ITERATIVE_SCHUR (SCHUR_JACOBI)"
+                          : (o.lapack ? "DENSE_SCHUR (LAPACK)"
+                                      : "DENSE_SCHUR (Eigen)"),
+              o.threads, o.threads == 1 ? "" : "s",
+              o.analytic ? "analytic Jacobians" : "autodiff", o.ftol, o.gtol,
+              o.ptol);
   std::fflush(stdout);
 
   ceres::Solver::Summary summary;
@@ -484,5 +542,27 @@ int main(int argc, char **argv) {
               summary.linear_solver_time_in_seconds,
               summary.jacobian_evaluation_time_in_seconds,
               summary.residual_evaluation_time_in_seconds);
+  // Iteration 0 of summary.iterations is the evaluation at the start
+  // (Ceres counts it among the successful steps); the others are the
+  // steps, successful or not, one linear solve each.
+  double step_time = 0.0;
+  long cg = 0;
+  const int steps = static_cast<int>(summary.iterations.size()) - 1;
+  for (int k = 1; k <= steps; ++k) {
+    step_time += summary.iterations[k].iteration_time_in_seconds;
+    cg += summary.iterations[k].linear_solver_iterations;
+  }
+  struct rusage ru;
+  std::memset(&ru, 0, sizeof ru);
+  getrusage(RUSAGE_SELF, &ru);
+  const int nls = summary.num_linear_solves;
+  std::printf("Per iteration: %.4f s (elapsed / %d iter), %.4f s (elapsed / "
+              "%d lin. systems), %.4f s (Ceres' times of the %d steps), "
+              "%.1f CG iterations per step\n",
+              iters > 0 ? (t1 - t0) / iters : 0.0, iters,
+              nls > 0 ? (t1 - t0) / nls : 0.0, nls,
+              steps > 0 ? step_time / steps : 0.0, steps,
+              steps > 0 ? static_cast<double>(cg) / steps : 0.0);
+  std::printf("Peak memory: %ld kB (max RSS)\n", ru.ru_maxrss);
   return 0;
 }
