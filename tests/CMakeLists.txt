@@ -74,6 +74,31 @@ add_test(NAME test_euc_io_real COMMAND test_euc_io --real ${SBA_SHARED_DATA})
 set_tests_properties(test_euc_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
 target_link_libraries(test_euc_jacobians PRIVATE eucdemo)
+# Regression against real sequences: sba 1.6's six demo runs, and the
+# Oxford Model House converted by vgg2sba (a fixture), adjusted as is and
+# from a deterministic perturbation.  Skipped (77) without the data.
+add_executable(test_regression test_regression.c)
+target_link_libraries(test_regression PRIVATE eucdemo sba_static m)
+add_test(NAME test_regression_sba_demo
+         COMMAND test_regression --sba-demo ${SBA_SHARED_DATA}/sba-demo)
+set_tests_properties(test_regression_sba_demo PROPERTIES SKIP_RETURN_CODE 77
+                     TIMEOUT 300)
+if(EXISTS ${SBA_SHARED_DATA}/vgg-model-house/2D/house.nview-corners)
+  add_test(NAME vgg2sba_model_house
+           COMMAND vgg2sba ${SBA_SHARED_DATA}/vgg-model-house
+                   ${CMAKE_CURRENT_BINARY_DIR}/house)
+  set_tests_properties(vgg2sba_model_house PROPERTIES
+                       FIXTURES_SETUP model_house)
+  add_test(NAME test_regression_model_house
+           COMMAND test_regression --house ${CMAKE_CURRENT_BINARY_DIR}/house)
+  set_tests_properties(test_regression_model_house PROPERTIES
+                       FIXTURES_REQUIRED model_house SKIP_RETURN_CODE 77)
+else()
+  add_test(NAME test_regression_model_house
+           COMMAND test_regression --house ${CMAKE_CURRENT_BINARY_DIR}/absent)
+  set_tests_properties(test_regression_model_house PROPERTIES
+                       SKIP_RETURN_CODE 77)
+endif()
 # BAL problems: reader/writer (malformed files, round trips), the BAL camera
 # model (Jacobians vs finite differences), the Ladybug adjustment with the
 # compatible and the extended driver (skipped, code 77, without the file).
