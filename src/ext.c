@@ -153,6 +153,18 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
     return SBA_ERROR;
   }
 
+  /* a free point needs at least as many measured numbers as parameters */
+  for (i = 0; pb.pnp > 0 && i < pb.n; ++i) {
+    const int nobs = pb.idx.rowptr[i + 1] - pb.idx.rowptr[i];
+    if ((o.pt_fixed && o.pt_fixed[i]) || (double)nobs * pb.mnp >= pb.pnp)
+      continue;
+    fprintf(stderr,
+            "%s: point %d has %d observation%s (%d numbers) for its %d "
+            "parameters\n",
+            who, i, nobs, nobs == 1 ? "" : "s", nobs * pb.mnp, pb.pnp);
+    sbai_index_free(&pb);
+    return SBA_ERROR;
+  }
   for (j = 0, nfc = 0; j < pb.m; ++j) nfc += !(o.cam_fixed && o.cam_fixed[j]);
   for (i = 0, nfp = 0; i < pb.n; ++i) nfp += !(o.pt_fixed && o.pt_fixed[i]);
   nfree = (double)nfc * pb.cnp + (double)nfp * pb.pnp;

@@ -149,6 +149,31 @@ int main(void)
     ps.vmask = sc.vmask;
     CHECK(sba_ext_levmar(&ps, q, NULL, NULL) == SBA_ERROR,
           "both vmask and lists accepted");
+    /* point 0 keeps one observation: 2 numbers for 3 parameters */
+    ps.vmask = NULL;
+    for (i = 0, k = 0; i < sc.n; ++i) {
+      int first = 1;
+      ptr[i] = k;
+      for (j = 0; j < sc.m; ++j)
+        if (sc.vmask[i * sc.m + j] && (i > 0 || first)) {
+          cam[k++] = j;
+          first = 0;
+        }
+    }
+    ptr[sc.n] = k;
+    CHECK(sba_ext_levmar(&ps, q, NULL, NULL) == SBA_ERROR,
+          "a point with too few observations accepted");
+    {
+      struct sba_options of;
+      char *pf = calloc((size_t)sc.n, 1);
+      pf[0] = 1; /* fixed, it needs none */
+      sba_options_default(&of);
+      of.pt_fixed = pf;
+      of.itmax = 1;
+      CHECK(sba_ext_levmar(&ps, q, &of, NULL) >= 0,
+            "a fixed point with one observation refused");
+      free(pf);
+    }
     free(ptr);
     free(cam);
   }
