@@ -126,11 +126,13 @@ run() {
   timeout "$tmo" "$wrap" "$out.rusage" "$@" >"$out" 2>&1
   rc=$?
   set -e
-  wall="" kb=""
-  [ -f "$out.rusage" ] && read -r wall _ kb _ <"$out.rusage"
+  wall="" cpu="" kb=""
+  [ -f "$out.rusage" ] && read -r wall cpu kb _ <"$out.rusage"
   [ -z "$wall" ] || wall=$(awk -v w="$wall" 'BEGIN { printf "%.2f", w }')
   [ -z "$keep" ] || cp "$out" "$keep/$label.out"
-  echo "city.sh: $label: rc $rc, ${wall:-?} s, ${kb:-?} kB" >&2
+  [ -z "$cpu" ] || cpu=$(awk -v w="$cpu" 'BEGIN { printf "%.2f", w }')
+  echo "city.sh: $label: rc $rc, ${wall:-?} s wall, ${cpu:-?} s CPU," \
+    "${kb:-?} kB, load $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 }
 
 mb() { awk -v k="$1" 'BEGIN { printf "%.0f", k / 1024 }'; }
@@ -183,7 +185,7 @@ versus() {
   echo
   echo "$m cameras, $n points ($(head -1 "$f" | cut -d' ' -f3) observations), --itmax $itmax:"
   echo
-  echo "| program | threads | iterations | lin. systems | CG its. | time / LM step | time / lin. system | adjustment time | process wall | peak RSS | final error |"
+  echo "| program | threads | iterations | lin. systems | CG its. | time / LM step | time / lin. system | adjustment time | process wall / CPU | peak RSS | final error |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|"
   local th t ls it cg err brk
   for th in 1 2; do
@@ -194,7 +196,7 @@ versus() {
       continue
     fi
     IFS='|' read -r t ls it cg err brk < <(ours_fields "$out")
-    echo "| eucsbademo --solver pcg | $th | $it | $ls | $cg | $(div "$t" "$it") s | $(div "$t" "$ls") s | $t s | $wall s | $(mb "$kb") MB | $err |"
+    echo "| eucsbademo --solver pcg | $th | $it | $ls | $cg | $(div "$t" "$it") s | $(div "$t" "$ls") s | $t s | $wall / $cpu s | $(mb "$kb") MB | $err |"
     echo "city.sh: $name-pcg-t$th: $brk" >&2
     breakdown+=("$name, $th thread(s): $brk")
   done
@@ -205,7 +207,7 @@ versus() {
       echo "| Ceres ITERATIVE_SCHUR, analytic | 1 | $([ "$rc" = 124 ] && echo timeout || echo "failed ($rc)") | | | | | | ${wall:-} | $(mb "${kb:-0}") MB | |"
     else
       IFS='|' read -r t it ls cg err < <(ceres_fields "$out")
-      echo "| Ceres ITERATIVE_SCHUR, analytic | 1 | $it | $ls | $cg / step | $(div "$t" "$it") s | $(div "$t" "$ls") s | $t s | $wall s | $(mb "$kb") MB | $err |"
+      echo "| Ceres ITERATIVE_SCHUR, analytic | 1 | $it | $ls | $cg / step | $(div "$t" "$it") s | $(div "$t" "$ls") s | $t s | $wall / $cpu s | $(mb "$kb") MB | $err |"
       breakdown+=("$name, Ceres: $(grep '^Elapsed time:' "$out" | sed 's/^[^(]*(//; s/)$//')")
     fi
   fi
