@@ -2,7 +2,7 @@
 
 # eucdemo: the demo's camera models and file I/O, shared by the program and
 # by the tests of tests/.
-set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c)
+set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c text_file.c)
 
 add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
 target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -14,7 +14,7 @@ target_link_libraries(eucsbademo PRIVATE eucdemo)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
-add_executable(vgg2sba vgg2sba.c euc_io.c)
+add_executable(vgg2sba vgg2sba.c euc_io.c text_file.c)
 target_link_libraries(vgg2sba PRIVATE m)
 
 # Regression runs of eucsbademo on sba 1.6's demo sequences (when the shared

@@ -17,6 +17,7 @@
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
 #include "bal_io.h"
+#include "text_file.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -30,28 +31,6 @@
 /* ------------------------------------------------------------------------ */
 /* Messages */
 
-static int fail(char *err, size_t errsz, const char *path, int line,
-                const char *fmt, ...)
-{
-  va_list ap;
-  int k;
-
-  if (err == NULL || errsz == 0)
-    return -1;
-  if (line > 0)
-    k = snprintf(err, errsz, "%s:%d: ", path, line);
-  else
-    k = snprintf(err, errsz, "%s: ", path);
-  if (k < 0)
-    k = 0;
-  if ((size_t)k < errsz) {
-    va_start(ap, fmt);
-    vsnprintf(err + k, errsz - (size_t)k, fmt, ap);
-    va_end(ap);
-  }
-  err[errsz - 1] = '\0';
-  return -1;
-}
 
 static int is_hspace(char c)
 {
@@ -79,55 +58,16 @@ struct scan {
 static int read_whole(struct scan *sc, const char *path, char *err,
                       size_t errsz)
 {
-  FILE *f;
-  char *buf = NULL, *nb;
-  size_t len = 0, cap = 0, got;
-  int e;
+  char *buf;
+  size_t len;
 
   sc->path = path;
   sc->buf = sc->s = sc->end = NULL;
   sc->line = 1;
   sc->err = err;
   sc->errsz = errsz;
-  if (path == NULL)
-    return fail(err, errsz, "(null)", 0, "no file name given");
-  f = fopen(path, "rb");
-  if (f == NULL)
-    return fail(err, errsz, path, 0, "cannot open: %s", strerror(errno));
-  for (;;) {
-    if (cap - len < 2) {
-      size_t ncap = cap ? 2 * cap : (size_t)1 << 21;
-      if (ncap < cap) {
-        free(buf);
-        fclose(f);
-        return fail(err, errsz, path, 0, "file too large");
-      }
-      nb = realloc(buf, ncap);
-      if (nb == NULL) {
-        free(buf);
-        fclose(f);
-        return fail(err, errsz, path, 0, "out of memory reading the file");
-      }
-      buf = nb;
-      cap = ncap;
-    }
-    got = fread(buf + len, 1, cap - len - 1, f);
-    len += got;
-    if (got == 0)
-      break;
-  }
-  e = ferror(f);
-  fclose(f);
-  if (e) {
-    free(buf);
-    return fail(err, errsz, path, 0, "read error");
-  }
-  buf[len] = '\0';
-  if (memchr(buf, '\0', len) != NULL) {
-    free(buf);
-    return fail(err, errsz, path, 0,
-                "expected a text file, found a NUL byte (binary data?)");
-  }
+  if (textfile_read(path, (size_t)1 << 21, &buf, &len, err, errsz))
+    return -1;
   sc->buf = sc->s = buf;
   sc->end = buf + len;
   return 0;
@@ -262,41 +202,41 @@ static int read_header(struct scan *sc, long cnt[3])
     if (q > 0) {
       skip_hspace(sc);
       if (at_line_end(sc))
-        return fail(sc->err, sc->errsz, sc->path, sc->line,
+        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected the header 'ncams npoints nobs' on one line, "
                     "found %s after %d number%s",
                     found(sc, tb, sizeof tb), q, q > 1 ? "s" : "");
     }
     if (*sc->s == '\0')
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the header 'ncams npoints nobs', found the end "
                   "of the file");
     tok = sc->s;
     if (scan_long(sc, &cnt[q]) != 0)
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected %s (an integer >= 1) in the header, found %s",
                   what[q], found(sc, tb, sizeof tb));
     if (cnt[q] <= 0) {
       sc->s = tok;
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected %s >= 1 in the header, found %s", what[q],
                   found(sc, tb, sizeof tb));
     }
   }
   skip_hspace(sc);
   if (!at_line_end(sc))
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected the end of the header line 'ncams npoints nobs', "
                 "found %s", found(sc, tb, sizeof tb));
   if (cnt[1] > INT_MAX / 3 || cnt[0] > (INT_MAX - 3 * cnt[1]) / 9)
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected 9*ncams + 3*npoints below 2^31 parameters, found "
                 "%ld cameras and %ld points", cnt[0], cnt[1]);
   if (cnt[2] > INT_MAX / 2)
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected fewer than 2^30 observations, found %ld", cnt[2]);
   if ((double)cnt[2] > (double)cnt[0] * (double)cnt[1])
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected at most ncams*npoints = %.0f observations (a "
                 "camera sees a point once), found %ld",
                 (double)cnt[0] * (double)cnt[1], cnt[2]);
@@ -318,7 +258,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
     double v[2];
     skip_space(sc);
     if ((size_t)k >= cap && *sc->s != '\0') /* cannot be: see bal_read() */
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of the file, found more data than it "
                   "can hold");
     line[k] = sc->line;
@@ -327,7 +267,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
       if (q > 0) {
         skip_hspace(sc);
         if (at_line_end(sc))
-          return fail(sc->err, sc->errsz, sc->path, sc->line,
+          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected observation %d of %d as 'camera point x y' "
                       "on one line, found %s after %d number%s%s",
                       k + 1, nobs, found(sc, tb, sizeof tb), q,
@@ -335,7 +275,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
                       q == 1 ? " (fewer observation lines than the "
                                "header's count?)" : "");
       } else if (*sc->s == '\0') {
-        return fail(sc->err, sc->errsz, sc->path, sc->line,
+        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected observation %d of %d ('camera point x y'), "
                     "found the end of the file", k + 1, nobs);
       }
@@ -347,7 +287,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
           char *s0 = sc->s;
           int isnum = scan_double(sc, &dummy) == 0;
           sc->s = s0;
-          return fail(sc->err, sc->errsz, sc->path, sc->line,
+          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected %s of observation %d of %d (an integer "
                       "0..%ld), found %s%s", what[q], k + 1, nobs, lim - 1,
                       found(sc, tb, sizeof tb),
@@ -356,7 +296,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
         }
         if (idx[q] < 0 || idx[q] >= lim) {
           sc->s = tok;
-          return fail(sc->err, sc->errsz, sc->path, sc->line,
+          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected %s of observation %d in 0..%ld, found %s "
                       "(out of range)", what[q], k + 1, lim - 1,
                       found(sc, tb, sizeof tb));
@@ -365,14 +305,14 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
       }
       rc = scan_double(sc, &v[q - 2]);
       if (rc != 0)
-        return fail(sc->err, sc->errsz, sc->path, sc->line,
+        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected %s%s of observation %d, found %s",
                     rc == -2 ? "a finite number for " : "", what[q], k + 1,
                     found(sc, tb, sizeof tb));
     }
     skip_hspace(sc);
     if (!at_line_end(sc))
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of observation line %d ('camera point "
                   "x y'), found %s", k + 1, found(sc, tb, sizeof tb));
     cam[k] = (int)idx[0];
@@ -396,7 +336,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
     int rc;
     skip_space(sc);
     if (k >= cap && *sc->s != '\0') /* cannot be: see bal_read() */
-      return fail(sc->err, sc->errsz, sc->path, sc->line,
+      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of the file, found more data than it "
                   "can hold");
     rc = scan_double(sc, &p[k]);
@@ -410,7 +350,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
       snprintf(what, sizeof what, "coordinate %s of point %d (points 0..%d)",
                pname[(k - 9 * (size_t)m) % 3],
                (int)((k - 9 * (size_t)m) / 3), n - 1);
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected %s%s, found %s%s",
                 rc == -2 ? "a finite number for " : "", what,
                 found(sc, tb, sizeof tb),
@@ -418,7 +358,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
   }
   skip_space(sc);
   if (*sc->s != '\0')
-    return fail(sc->err, sc->errsz, sc->path, sc->line,
+    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected the end of the file after the last point (%d), "
                 "found %s (more data than the header's counts?)",
                 n - 1, found(sc, tb, sizeof tb));
@@ -440,7 +380,7 @@ static int reorder(struct scan *sc, struct bal_problem *bp, const int *cam,
     free(next);
     free(bycam);
     free(perm);
-    return fail(sc->err, sc->errsz, sc->path, 0, "out of memory");
+    return textfile_fail(sc->err, sc->errsz, sc->path, 0, "out of memory");
   }
   /* by camera: next[j] = where the next observation of camera j goes */
   memset(next, 0, sizeof(int) * ((size_t)m + 1));
@@ -471,7 +411,7 @@ static int reorder(struct scan *sc, struct bal_problem *bp, const int *cam,
         int f0 = perm[k - 1]; /* earlier in the file: the sorts are stable */
         int ln = line[f], ln0 = line[f0];
         free(perm);
-        return fail(sc->err, sc->errsz, sc->path, ln,
+        return textfile_fail(sc->err, sc->errsz, sc->path, ln,
                     "expected each (camera, point) pair once, found camera "
                     "%d point %d again (observation %d; first as observation "
                     "%d on line %d)", cam[f], i, f + 1, f0 + 1, ln0);
@@ -502,7 +442,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   size_t cap, rem, total;
 
   if (bp == NULL)
-    return fail(err, errsz, path ? path : "(null)", 0,
+    return textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "no problem structure given");
   memset(bp, 0, sizeof *bp);
   if (read_whole(&sc, path, err, errsz) != 0)
@@ -525,7 +465,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   line = malloc(sizeof(int) * cap);
   xy = malloc(2 * sizeof(double) * cap);
   if (!cam || !pt || !line || !xy) {
-    fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
+    textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
     goto done;
   }
   if (read_observations(&sc, m, n, nobs, cap, cam, pt, xy, line) != 0)
@@ -537,7 +477,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   cap = min_size(total, (rem + 1) / 2 + 1);
   bp->p = malloc(sizeof(double) * cap);
   if (bp->p == NULL) {
-    fail(err, errsz, path, 0, "out of memory for %lu parameters",
+    textfile_fail(err, errsz, path, 0, "out of memory for %lu parameters",
          (unsigned long)total);
     goto done;
   }
@@ -554,7 +494,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   bp->fileidx = malloc(sizeof(int) * (size_t)nobs);
   bp->x = malloc(2 * sizeof(double) * (size_t)nobs);
   if (!bp->rowptr || !bp->colidx || !bp->fileidx || !bp->x) {
-    fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
+    textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
     goto done;
   }
   if (reorder(&sc, bp, cam, pt, xy, line) != 0)
@@ -563,13 +503,13 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   if (!(flags & BAL_NO_VMASK)) {
     int i, k;
     if ((size_t)n > SIZE_MAX / (size_t)m) {
-      fail(err, errsz, path, 0, "the %d x %d visibility mask is too large "
+      textfile_fail(err, errsz, path, 0, "the %d x %d visibility mask is too large "
            "(read with BAL_NO_VMASK)", n, m);
       goto done;
     }
     bp->vmask = calloc((size_t)n * (size_t)m, 1);
     if (bp->vmask == NULL) {
-      fail(err, errsz, path, 0, "out of memory for the %d x %d visibility "
+      textfile_fail(err, errsz, path, 0, "out of memory for the %d x %d visibility "
            "mask (read with BAL_NO_VMASK)", n, m);
       goto done;
     }
@@ -621,29 +561,29 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   char b1[40], b2[40];
 
   if (path == NULL)
-    return fail(err, errsz, "(null)", 0, "no file name given");
+    return textfile_fail(err, errsz, "(null)", 0, "no file name given");
   if (bp == NULL || bp->m <= 0 || bp->n <= 0 || bp->nvis <= 0 ||
       bp->x == NULL || bp->rowptr == NULL || bp->colidx == NULL ||
       bp->fileidx == NULL || (p == NULL && bp->p == NULL))
-    return fail(err, errsz, path, 0, "nothing to write (empty problem)");
+    return textfile_fail(err, errsz, path, 0, "nothing to write (empty problem)");
   if (p == NULL)
     p = bp->p;
   total = 9 * (size_t)bp->m + 3 * (size_t)bp->n;
   for (k = 0; k < total; ++k)
     if (!isfinite(p[k]))
-      return fail(err, errsz, path, 0,
+      return textfile_fail(err, errsz, path, 0,
                   "refusing to write the non-finite parameter %lu (%s %d)",
                   (unsigned long)k, k < 9 * (size_t)bp->m ? "camera" : "point",
                   k < 9 * (size_t)bp->m ? (int)(k / 9)
                                         : (int)((k - 9 * (size_t)bp->m) / 3));
   for (k = 0; k < 2 * (size_t)bp->nvis; ++k)
     if (!isfinite(bp->x[k]))
-      return fail(err, errsz, path, 0,
+      return textfile_fail(err, errsz, path, 0,
                   "refusing to write the non-finite observation %lu",
                   (unsigned long)(k / 2));
   ptof = malloc(sizeof(int) * (size_t)bp->nvis);
   if (ptof == NULL)
-    return fail(err, errsz, path, 0, "out of memory");
+    return textfile_fail(err, errsz, path, 0, "out of memory");
   for (i = 0; i < bp->n; ++i)
     for (q = bp->rowptr[i]; q < bp->rowptr[i + 1]; ++q)
       ptof[q] = i;
@@ -651,7 +591,7 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   f = fopen(path, "w");
   if (f == NULL) {
     free(ptof);
-    return fail(err, errsz, path, 0, "cannot open for writing: %s",
+    return textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
                 strerror(errno));
   }
   if (fprintf(f, "%d %d %d\n", bp->m, bp->n, bp->nvis) < 0)
@@ -674,6 +614,6 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   if (fclose(f) != 0)
     bad = 1;
   if (bad)
-    return fail(err, errsz, path, 0, "write error: %s", strerror(errno));
+    return textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
   return 0;
 }

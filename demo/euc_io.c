@@ -9,6 +9,7 @@
  * and the error conventions.
  */
 #include "euc_io.h"
+#include "text_file.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -29,28 +30,6 @@
 /* ------------------------------------------------------------------------ */
 /* Error messages */
 
-static int fail(char *err, size_t errsz, const char *path, int line,
-                const char *fmt, ...)
-{
-  va_list ap;
-  int k;
-
-  if (err == NULL || errsz == 0)
-    return -1;
-  if (line > 0)
-    k = snprintf(err, errsz, "%s:%d: ", path, line);
-  else
-    k = snprintf(err, errsz, "%s: ", path);
-  if (k < 0)
-    k = 0;
-  if ((size_t)k < errsz) {
-    va_start(ap, fmt);
-    vsnprintf(err + k, errsz - (size_t)k, fmt, ap);
-    va_end(ap);
-  }
-  err[errsz - 1] = '\0';
-  return -1;
-}
 
 static int is_sp(char c)
 {
@@ -94,10 +73,8 @@ struct reader {
 static int reader_open(struct reader *r, const char *path, char *err,
                        size_t errsz)
 {
-  FILE *f;
-  char *buf = NULL, *nb;
-  size_t len = 0, cap = 0, got;
-  int e;
+  char *buf;
+  size_t len;
 
   r->path = path;
   r->buf = r->p = r->end = NULL;
@@ -105,45 +82,8 @@ static int reader_open(struct reader *r, const char *path, char *err,
   r->err = err;
   r->errsz = errsz;
 
-  if (path == NULL)
-    return fail(err, errsz, "(null)", 0, "no file name given");
-  f = fopen(path, "rb");
-  if (f == NULL)
-    return fail(err, errsz, path, 0, "cannot open: %s", strerror(errno));
-  for (;;) {
-    if (cap - len < 2) {
-      size_t ncap = cap ? cap * 2 : 65536;
-      if (ncap < cap) {
-        free(buf);
-        fclose(f);
-        return fail(err, errsz, path, 0, "file too large");
-      }
-      nb = realloc(buf, ncap);
-      if (nb == NULL) {
-        free(buf);
-        fclose(f);
-        return fail(err, errsz, path, 0, "out of memory reading the file");
-      }
-      buf = nb;
-      cap = ncap;
-    }
-    got = fread(buf + len, 1, cap - len - 1, f);
-    len += got;
-    if (got == 0)
-      break;
-  }
-  e = ferror(f);
-  fclose(f);
-  if (e) {
-    free(buf);
-    return fail(err, errsz, path, 0, "read error");
-  }
-  buf[len] = '\0';
-  if (memchr(buf, '\0', len) != NULL) {
-    free(buf);
-    return fail(err, errsz, path, 0,
-                "expected a text file, found a NUL byte (binary data?)");
-  }
+  if (textfile_read(path, 65536, &buf, &len, err, errsz))
+    return -1;
   r->buf = r->p = buf;
   r->end = buf + len;
   return 0;
@@ -247,17 +187,17 @@ static int scan_fail(struct reader *r, int code, const char *tok, int isint,
   vsnprintf(desc, sizeof desc, fmt, ap);
   va_end(ap);
   if (code == SCAN_END)
-    return fail(r->err, r->errsz, r->path, r->line,
+    return textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected %s (%s), found the end of the line", kind, desc);
   token_text(tok, t, sizeof t);
   if (code == SCAN_NONFINITE)
-    return fail(r->err, r->errsz, r->path, r->line,
+    return textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected a finite number (%s), found '%s'", desc, t);
   if (code == SCAN_RANGE)
-    return fail(r->err, r->errsz, r->path, r->line,
+    return textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected %s (%s), found '%s', which is out of range", kind,
                 desc, t);
-  return fail(r->err, r->errsz, r->path, r->line,
+  return textfile_fail(r->err, r->errsz, r->path, r->line,
               "expected %s (%s), found '%s'", kind, desc, t);
 }
 
@@ -320,13 +260,13 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
   };
 
   if (K == NULL)
-    return fail(err, errsz, path ? path : "(null)", 0, "no output matrix");
+    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output matrix");
   if (reader_open(&r, path, err, errsz) != 0)
     return -1;
   for (i = 0; i < 3; ++i) {
     s = next_line(&r);
     if (s == NULL) {
-      fail(err, errsz, path, r.line > 0 ? r.line : 1,
+      textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
            "expected row %d of the 3x3 calibration matrix, found the end "
            "of the file%s", i + 1, i == 0 ? " (empty file)" : "");
       reader_close(&r);
@@ -335,7 +275,7 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
     lastline = r.line;
     nt = count_tokens(s);
     if (nt != 3) {
-      fail(err, errsz, path, r.line,
+      textfile_fail(err, errsz, path, r.line,
            "expected 3 numbers (row %d of the 3x3 calibration matrix), "
            "found %ld", i + 1, nt);
       reader_close(&r);
@@ -351,7 +291,7 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
     }
   }
   if (next_line(&r) != NULL) {
-    fail(err, errsz, path, r.line,
+    textfile_fail(err, errsz, path, r.line,
          "expected the end of the file after the 3x3 calibration matrix, "
          "found more data");
     reader_close(&r);
@@ -359,11 +299,11 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
   }
   reader_close(&r);
   if (k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0)
-    return fail(err, errsz, path, lastline,
+    return textfile_fail(err, errsz, path, lastline,
                 "expected an upper triangular calibration matrix, found "
                 "K[1][0]=%g K[2][0]=%g K[2][1]=%g", k[3], k[6], k[7]);
   if (k[8] == 0.0 || k[0] == 0.0 || k[4] == 0.0)
-    return fail(err, errsz, path, lastline,
+    return textfile_fail(err, errsz, path, lastline,
                 "expected nonzero K[0][0], K[1][1] and K[2][2], found "
                 "%g, %g and %g", k[0], k[4], k[8]);
   if (k[8] != 1.0)
@@ -419,13 +359,13 @@ int eucio_read_cameras(const char *path, int expect_nparams,
   long nt;
 
   if (cams == NULL)
-    return fail(err, errsz, path ? path : "(null)", 0, "no output structure");
+    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
   cams->m = 0;
   cams->nparams = 0;
   cams->params = NULL;
   if (np != 0 && np != EUCIO_CAM_FIXED && np != EUCIO_CAM_VARK &&
       np != EUCIO_CAM_VARKD)
-    return fail(err, errsz, path ? path : "(null)", 0,
+    return textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "expected 0, 7, 12 or 17 numbers per camera to be asked "
                 "for, found %d", np);
   if (reader_open(&r, path, err, errsz) != 0)
@@ -438,7 +378,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     if (np == 0) {
       if (nt != EUCIO_CAM_FIXED && nt != EUCIO_CAM_VARK &&
           nt != EUCIO_CAM_VARKD) {
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "expected 7, 12 or 17 numbers for a camera (fixed intrinsics, "
              "varying intrinsics, varying intrinsics and distortion), "
              "found %ld", nt);
@@ -448,11 +388,11 @@ int eucio_read_cameras(const char *path, int expect_nparams,
       firstline = r.line;
     } else if (nt != np) {
       if (firstline > 0)
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "expected %d numbers for camera %d, like line %d (%s), "
              "found %ld", np, m, firstline, cam_kind(np), nt);
       else
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "expected %d numbers for camera %d (%s), found %ld",
              np, m, cam_kind(np), nt);
       goto bad;
@@ -460,11 +400,11 @@ int eucio_read_cameras(const char *path, int expect_nparams,
       firstline = r.line;
     }
     if (m == INT_MAX) {
-      fail(err, errsz, path, r.line, "too many cameras");
+      textfile_fail(err, errsz, path, r.line, "too many cameras");
       goto bad;
     }
     if (gvec_reserve(&v, (size_t)np) != 0) {
-      fail(err, errsz, path, r.line, "out of memory");
+      textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     c = (double *)v.a + v.n;
@@ -478,7 +418,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     c += np - 7; /* the quaternion */
     qn = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
     if (!(fabs(qn - 1.0) <= QUAT_TOL)) {
-      fail(err, errsz, path, r.line,
+      textfile_fail(err, errsz, path, r.line,
            "expected a unit quaternion for camera %d, found one of "
            "length %.6g", m, qn);
       goto bad;
@@ -490,7 +430,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     ++m;
   }
   if (m == 0) {
-    fail(err, errsz, path, r.line > 0 ? r.line : 1,
+    textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
          "expected camera lines, found none (empty file: no cameras)");
     goto bad;
   }
@@ -557,10 +497,10 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
   char *vmask = NULL;
 
   if (pts == NULL)
-    return fail(err, errsz, path ? path : "(null)", 0, "no output structure");
+    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
   memset(pts, 0, sizeof *pts);
   if (ncams < 0)
-    return fail(err, errsz, path ? path : "(null)", 0,
+    return textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "expected a number of cameras >= 0, found %d", ncams);
   if (reader_open(&r, path, err, errsz) != 0)
     return -1;
@@ -571,11 +511,11 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     int form, sorted = 1;
 
     if (n == INT_MAX) {
-      fail(err, errsz, path, r.line, "too many points");
+      textfile_fail(err, errsz, path, r.line, "too many points");
       goto bad;
     }
     if (gvec_reserve(&X, 3) != 0 || gvec_reserve(&cnt, 1) != 0) {
-      fail(err, errsz, path, r.line, "out of memory");
+      textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     P = (double *)X.a + X.n;
@@ -589,7 +529,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       goto bad;
     }
     if (nf <= 0) {
-      fail(err, errsz, path, r.line,
+      textfile_fail(err, errsz, path, r.line,
            "expected NFRAMES >= 1 for point %d, found %ld (a point seen "
            "by no camera)", n, nf);
       goto bad;
@@ -605,12 +545,12 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     }
     if (covform < 0 && form < 0) {
       if (rest % 3 == 0)
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld measurements (%ld numbers "
              "after NFRAMES; expected %lld, or 6 or 7 per measurement with "
              "covariances)", nf, rest / 3, rest, 3LL * nf);
       else
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld numbers after it, "
              "expected %lld (3 per measurement), or 6 or 7 per measurement "
              "with covariances (truncated line?)", nf, rest, 3LL * nf);
@@ -618,21 +558,21 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     }
     if (covform >= 0 && form != covform) {
       if (form >= 0 && covform == 0)
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "expected %s like line %d, found %s (or NFRAMES is %ld but the "
              "line has %ld measurements): all lines must use one "
              "covariance form", cov_name(covform), covline, cov_name(form),
              nf, rest / 3);
       else if (form >= 0)
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "expected %s like line %d, found %s: all lines must use one "
              "covariance form", cov_name(covform), covline, cov_name(form));
       else if (covform == 0 && rest % 3 == 0)
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld measurements",
              nf, rest / 3);
       else
-        fail(err, errsz, path, r.line,
+        textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld numbers after it, "
              "expected %lld (%d per measurement, with %s like line %d; "
              "truncated line?)", nf, rest, (long long)nf * (3 + covform),
@@ -647,7 +587,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     /* Parse this point's measurements into tmp, then sort and append. */
     tmp.n = 0;
     if (gvec_reserve(&tmp, (size_t)nf) != 0) {
-      fail(err, errsz, path, r.line, "out of memory");
+      textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     ms = tmp.a;
@@ -664,11 +604,11 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
          that an int */
       if (j < 0 || (ncams > 0 && j >= ncams) || j >= INT_MAX) {
         if (ncams > 0)
-          fail(err, errsz, path, r.line,
+          textfile_fail(err, errsz, path, r.line,
                "camera index %ld out of range 0..%d (measurement %d of "
                "point %d)", j, ncams - 1, k, n);
         else
-          fail(err, errsz, path, r.line,
+          textfile_fail(err, errsz, path, r.line,
                "camera index %ld out of range: expected 0..%d (measurement "
                "%d of point %d)", j, INT_MAX - 1, k, n);
         goto bad;
@@ -701,7 +641,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
         }
         if (!(me->c[0] > 0.0 && me->c[3] > 0.0 &&
               me->c[0] * me->c[3] - me->c[1] * me->c[2] > 0.0)) {
-          fail(err, errsz, path, r.line,
+          textfile_fail(err, errsz, path, r.line,
                "expected a positive definite covariance for measurement "
                "%d of point %d, found [%g %g; %g %g]", k, n,
                me->c[0], me->c[1], me->c[2], me->c[3]);
@@ -713,7 +653,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       qsort(ms, (size_t)nf, sizeof *ms, meas_cmp);
       for (k = 1; k < nf; ++k)
         if (ms[k].j == ms[k - 1].j) {
-          fail(err, errsz, path, r.line,
+          textfile_fail(err, errsz, path, r.line,
                "camera %d appears twice in point %d: expected each camera "
                "at most once per point", ms[k].j, n);
           goto bad;
@@ -722,7 +662,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     if (gvec_reserve(&x, 2 * (size_t)nf) != 0 ||
         gvec_reserve(&fr, (size_t)nf) != 0 ||
         (form > 0 && gvec_reserve(&cv, 4 * (size_t)nf) != 0)) {
-      fail(err, errsz, path, r.line, "out of memory");
+      textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     for (k = 0; k < nf; ++k) {
@@ -742,23 +682,23 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
   }
 
   if (n == 0) {
-    fail(err, errsz, path, r.line > 0 ? r.line : 1,
+    textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
          "expected point lines, found none (empty file: no points)");
     goto bad;
   }
   if (fr.n > (size_t)INT_MAX) {
-    fail(err, errsz, path, r.line, "too many measurements");
+    textfile_fail(err, errsz, path, r.line, "too many measurements");
     goto bad;
   }
   m = ncams > 0 ? ncams : maxj + 1;
   if ((size_t)n > SIZE_MAX / (size_t)m) {
-    fail(err, errsz, path, r.line, "too many points and cameras");
+    textfile_fail(err, errsz, path, r.line, "too many points and cameras");
     goto bad;
   }
   nm = (size_t)n * (size_t)m;
   vmask = calloc(nm, 1);
   if (vmask == NULL) {
-    fail(err, errsz, path, r.line, "out of memory");
+    textfile_fail(err, errsz, path, r.line, "out of memory");
     goto bad;
   }
   q = 0;
@@ -825,12 +765,12 @@ static FILE *open_out(const char *path, char *err, size_t errsz)
   FILE *f;
 
   if (path == NULL) {
-    fail(err, errsz, "(null)", 0, "no file name given");
+    textfile_fail(err, errsz, "(null)", 0, "no file name given");
     return NULL;
   }
   f = fopen(path, "w");
   if (f == NULL)
-    fail(err, errsz, path, 0, "cannot open for writing: %s",
+    textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
          strerror(errno));
   return f;
 }
@@ -841,11 +781,11 @@ static int close_out(FILE *f, const char *path, int failed, char *err,
   int e = ferror(f);
 
   if (fclose(f) != 0 && !failed && !e)
-    return fail(err, errsz, path, 0, "write error: %s", strerror(errno));
+    return textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
   if (failed)
     return -1;
   if (e)
-    return fail(err, errsz, path, 0, "write error");
+    return textfile_fail(err, errsz, path, 0, "write error");
   return 0;
 }
 
@@ -856,10 +796,10 @@ int eucio_write_calib(const char *path, const double K[9], int prec,
   int i;
 
   if (K == NULL)
-    return fail(err, errsz, path ? path : "(null)", 0, "no matrix given");
+    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no matrix given");
   for (i = 0; i < 9; ++i)
     if (!isfinite(K[i]))
-      return fail(err, errsz, path ? path : "(null)", 0,
+      return textfile_fail(err, errsz, path ? path : "(null)", 0,
                   "K[%d][%d] is not a finite number", i / 3, i % 3);
   f = open_out(path, err, errsz);
   if (f == NULL)
@@ -881,14 +821,14 @@ int eucio_write_cameras(const char *path, const double *params, int m,
 
   if (nparams != EUCIO_CAM_FIXED && nparams != EUCIO_CAM_VARK &&
       nparams != EUCIO_CAM_VARKD)
-    return fail(err, errsz, p, 0,
+    return textfile_fail(err, errsz, p, 0,
                 "expected 7, 12 or 17 numbers per camera, found %d", nparams);
   if (m <= 0 || params == NULL)
-    return fail(err, errsz, p, 0, "no cameras to write");
+    return textfile_fail(err, errsz, p, 0, "no cameras to write");
   for (i = 0; i < m; ++i)
     for (j = 0; j < nparams; ++j)
       if (!isfinite(params[(size_t)i * nparams + j]))
-        return fail(err, errsz, p, 0, "%s of camera %d is not a finite "
+        return textfile_fail(err, errsz, p, 0, "%s of camera %d is not a finite "
                     "number", cam_field(nparams, j), i);
   f = open_out(path, err, errsz);
   if (f == NULL)
@@ -916,30 +856,30 @@ int eucio_write_points(const char *path, int n, int m, const double *X,
   const char *p = path ? path : "(null)";
 
   if (n <= 0 || m <= 0 || X == NULL || vmask == NULL || x == NULL)
-    return fail(err, errsz, p, 0, "no points to write");
+    return textfile_fail(err, errsz, p, 0, "no points to write");
   /* Check first, so that a bad input leaves no half-written file. */
   q = 0;
   for (i = 0; i < n; ++i) {
     const char *vm = vmask + (size_t)i * m;
     for (k = 0; k < 3; ++k)
       if (!isfinite(X[3 * (size_t)i + k]))
-        return fail(err, errsz, p, 0, "coordinate %d of point %d is not a "
+        return textfile_fail(err, errsz, p, 0, "coordinate %d of point %d is not a "
                     "finite number", k, i);
     for (j = nf = 0; j < m; ++j)
       if (vm[j]) {
         if (!isfinite(x[2 * q]) || !isfinite(x[2 * q + 1]))
-          return fail(err, errsz, p, 0, "measurement of point %d in "
+          return textfile_fail(err, errsz, p, 0, "measurement of point %d in "
                       "camera %d is not a finite number", i, j);
         if (covx != NULL)
           for (k = 0; k < 4; ++k)
             if (!isfinite(covx[4 * q + k]))
-              return fail(err, errsz, p, 0, "covariance of point %d in "
+              return textfile_fail(err, errsz, p, 0, "covariance of point %d in "
                           "camera %d is not finite", i, j);
         ++q;
         ++nf;
       }
     if (nf == 0)
-      return fail(err, errsz, p, 0, "point %d is seen by no camera", i);
+      return textfile_fail(err, errsz, p, 0, "point %d is seen by no camera", i);
   }
 
   f = open_out(path, err, errsz);

@@ -24,7 +24,7 @@ set(SBA_FUZZERS "")
 sba_add_fuzzer(fuzz_drivers fuzz_drivers.c)
 target_link_libraries(fuzz_drivers PRIVATE sba_static m)
 
-set(_euc_io ${PROJECT_SOURCE_DIR}/demo/euc_io.c)
+set(_euc_io ${PROJECT_SOURCE_DIR}/demo/euc_io.c ${PROJECT_SOURCE_DIR}/demo/text_file.c)
 sba_add_fuzzer(fuzz_euc_calib fuzz_euc_io.c ${_euc_io})
 target_compile_definitions(fuzz_euc_calib PRIVATE FUZZ_READER=1)
 sba_add_fuzzer(fuzz_euc_cameras fuzz_euc_io.c ${_euc_io})
@@ -40,7 +40,8 @@ foreach(_f fuzz_euc_calib fuzz_euc_cameras fuzz_euc_points)
 endforeach()
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
-  sba_add_fuzzer(fuzz_bal fuzz_bal.c ${PROJECT_SOURCE_DIR}/demo/bal_io.c)
+  sba_add_fuzzer(fuzz_bal fuzz_bal.c ${PROJECT_SOURCE_DIR}/demo/bal_io.c
+                 ${PROJECT_SOURCE_DIR}/demo/text_file.c)
   target_link_libraries(fuzz_bal PRIVATE m)
   target_compile_definitions(fuzz_bal PRIVATE FUZZ_WRAP_CALLOC)
   target_link_options(fuzz_bal PRIVATE -Wl,--wrap=calloc)

@@ -1,0 +1,93 @@
+/*
+ * text_file.c: whole-file reading and error messages for the demo's
+ * readers (text_file.h).
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#include "text_file.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int textfile_fail(char *err, size_t errsz, const char *path, int line,
+                  const char *fmt, ...)
+{
+  va_list ap;
+  int k;
+
+  if (err == NULL || errsz == 0)
+    return -1;
+  if (line > 0)
+    k = snprintf(err, errsz, "%s:%d: ", path, line);
+  else
+    k = snprintf(err, errsz, "%s: ", path);
+  if (k < 0)
+    k = 0;
+  if ((size_t)k < errsz) {
+    va_start(ap, fmt);
+    vsnprintf(err + k, errsz - (size_t)k, fmt, ap);
+    va_end(ap);
+  }
+  err[errsz - 1] = '\0';
+  return -1;
+}
+
+int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
+                  char *err, size_t errsz)
+{
+  FILE *f;
+  char *buf = NULL, *nb;
+  size_t len = 0, cap = 0, got;
+  int e;
+
+  *bufp = NULL;
+  *lenp = 0;
+  if (path == NULL)
+    return textfile_fail(err, errsz, "(null)", 0, "no file name given");
+  f = fopen(path, "rb");
+  if (f == NULL)
+    return textfile_fail(err, errsz, path, 0, "cannot open: %s",
+                         strerror(errno));
+  for (;;) {
+    if (cap - len < 2) {
+      size_t ncap = cap ? 2 * cap : (initial > 2 ? initial : 2);
+      if (ncap < cap) {
+        free(buf);
+        fclose(f);
+        return textfile_fail(err, errsz, path, 0, "file too large");
+      }
+      nb = realloc(buf, ncap);
+      if (nb == NULL) {
+        free(buf);
+        fclose(f);
+        return textfile_fail(err, errsz, path, 0,
+                             "out of memory reading the file");
+      }
+      buf = nb;
+      cap = ncap;
+    }
+    got = fread(buf + len, 1, cap - len - 1, f);
+    len += got;
+    if (got == 0)
+      break;
+  }
+  e = ferror(f);
+  fclose(f);
+  if (e) {
+    free(buf);
+    return textfile_fail(err, errsz, path, 0, "read error");
+  }
+  buf[len] = '\0';
+  if (memchr(buf, '\0', len) != NULL) {
+    free(buf);
+    return textfile_fail(err, errsz, path, 0,
+                         "expected a text file, found a NUL byte (binary "
+                         "data?)");
+  }
+  *bufp = buf;
+  *lenp = len;
+  return 0;
+}

@@ -1,0 +1,30 @@
+/*
+ * text_file.h: what the demo's file readers (euc_io.c, bal_io.c) share:
+ * a whole text file read into memory, and error messages of the form
+ * "FILE:LINE: what was expected, what was found".
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#ifndef TEXT_FILE_H
+#define TEXT_FILE_H
+
+#include <stddef.h>
+
+/* Formats "path:line: message" (or "path: message" for line <= 0) into
+ * err (errsz bytes, always NUL-terminated; err may be NULL).  Returns -1,
+ * so that readers can write `return textfile_fail(...)`. */
+int textfile_fail(char *err, size_t errsz, const char *path, int line,
+                  const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+
+/* Reads the whole file into *buf (malloc'ed, NUL-terminated, *len bytes
+ * before the NUL; first allocation of initial bytes, doubled as needed).
+ * Refuses a file holding a NUL byte.  0, or -1 with err filled and *buf
+ * NULL. */
+int textfile_read(const char *path, size_t initial, char **buf, size_t *len,
+                  char *err, size_t errsz);
+
+#endif /* TEXT_FILE_H */
