@@ -96,11 +96,7 @@ double sbai_env_work(const struct sbai_env *e)
 }
 
 /* ---- the kernels (envkern.h), once per instruction set ---- */
-#if defined(__GNUC__)
-#define KINLINE static inline __attribute__((always_inline))
-#else
-#define KINLINE static inline
-#endif
+#define KINLINE SBAI_INLINE
 
 #ifndef ENV_HAVE_VEC
 /* plain C, one double at a time */

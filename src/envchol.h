@@ -24,14 +24,7 @@
 
 #include <stddef.h>
 
-/* OpenMP pragmas that vanish (without an unknown-pragma warning) in
-   builds without OpenMP */
-#ifdef _OPENMP
-#define SBAI_OMP_(x) _Pragma(#x)
-#define SBAI_OMP(x) SBAI_OMP_(x)
-#else
-#define SBAI_OMP(x)
-#endif
+#include "sba_internal.h" /* SBAI_OMP, SBAI_INLINE */
 
 struct sbai_env {
   int nb;         /* block columns */

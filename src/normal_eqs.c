@@ -36,20 +36,11 @@ void sbai_normal_free(struct sbai_normal *ne)
   memset(ne, 0, sizeof *ne);
 }
 
-#if defined(__GNUC__)
-#define KINLINE static inline __attribute__((always_inline))
-#else
-#define KINLINE static inline
-#endif
-#ifdef _OPENMP
-#define OMP_FOR _Pragma("omp parallel for schedule(static)")
-#else
-#define OMP_FOR
-#endif
+#define OMP_FOR SBAI_OMP(omp parallel for schedule(static))
 
 /* camera j: U_j = sum_i A_ij^T A_ij (upper triangle), eps_a_j = sum_i
    A_ij^T e_ij, over its measurements in increasing point order */
-KINLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
+SBAI_INLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
                          const double *e, struct sbai_normal *ne, int j,
                          const int cnp, const int pnp, const int mnp)
 {
@@ -74,7 +65,7 @@ KINLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
 
 /* point i: V_i = sum_j B_ij^T B_ij (upper triangle), eps_b_i = sum_j
    B_ij^T e_ij */
-KINLINE void point_pass(const struct sbai_problem *pb, const double *jac,
+SBAI_INLINE void point_pass(const struct sbai_problem *pb, const double *jac,
                         const double *e, struct sbai_normal *ne, int i,
                         const int cnp, const int pnp, const int mnp)
 {

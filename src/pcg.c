@@ -63,23 +63,13 @@ void sbai_pcg_free(struct sbai_pcg *w)
   memset(w, 0, sizeof *w);
 }
 
-#if defined(__GNUC__)
-#define KINLINE static inline __attribute__((always_inline))
-#else
-#define KINLINE static inline
-#endif
-#ifdef _OPENMP
-#define OMP_FOR _Pragma("omp parallel for schedule(static)")
-#define OMP_FOR_OR _Pragma("omp parallel for schedule(static) reduction(|:fail)")
-#else
-#define OMP_FOR
-#define OMP_FOR_OR
-#endif
+#define OMP_FOR SBAI_OMP(omp parallel for schedule(static))
+#define OMP_FOR_OR SBAI_OMP(omp parallel for schedule(static) reduction(| : fail))
 
 /* point i: t_i = V*_i^-1 (gb_i + sum_j B_ij^T (A_ij x_j)), x over all
    cameras (the fixed ones skipped); x == NULL: t_i = V*_i^-1 gb_i.  t may
    be gb: each point reads its own entries before writing them. */
-KINLINE void point_body(const struct sbai_problem *pb, const double *jac,
+SBAI_INLINE void point_body(const struct sbai_problem *pb, const double *jac,
                         const struct sbai_pcg *w, const double *x,
                         const double *gb, double *t, int i, const int cnp,
                         const int pnp, const int mnp)
@@ -117,7 +107,7 @@ KINLINE void point_body(const struct sbai_problem *pb, const double *jac,
    NULL, gb given): t = V*_i^-1 (gb_i + sum_j B_ij^T A_ij x_j), then
    y_j -= A_ij^T B_ij t for each free camera j seeing it.  One pass over the
    point's Jacobian blocks, which stay in cache between the two halves. */
-KINLINE void point_S(const struct sbai_problem *pb, const double *jac,
+SBAI_INLINE void point_S(const struct sbai_problem *pb, const double *jac,
                      const struct sbai_pcg *w, const double *x,
                      const double *gb, double *y, int i, const int cnp,
                      const int pnp, const int mnp)
@@ -170,7 +160,7 @@ KINLINE void point_S(const struct sbai_problem *pb, const double *jac,
 
 /* point i's share of the preconditioner: M_j -= W_ij V*_i^-1 W_ij^T
    (lower triangle), W_ij = A_ij^T B_ij, for each free camera j */
-KINLINE void point_M(const struct sbai_problem *pb, const double *jac,
+SBAI_INLINE void point_M(const struct sbai_problem *pb, const double *jac,
                      const struct sbai_pcg *w, double *Mp, int i,
                      const int cnp, const int pnp, const int mnp)
 {

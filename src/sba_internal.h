@@ -20,8 +20,20 @@
 
 #if defined(__GNUC__)
 #define SBA_PUBLIC __attribute__((visibility("default")))
+/* the small-block kernels, inlined so that constant block sizes unroll */
+#define SBAI_INLINE static inline __attribute__((always_inline))
 #else
 #define SBA_PUBLIC
+#define SBAI_INLINE static inline
+#endif
+
+/* OpenMP pragmas that vanish (without an unknown-pragma warning) in
+   builds without OpenMP */
+#ifdef _OPENMP
+#define SBAI_OMP_(x) _Pragma(#x)
+#define SBAI_OMP(x) SBAI_OMP_(x)
+#else
+#define SBAI_OMP(x)
 #endif
 
 /* callback types of the expert drivers */
