@@ -24,6 +24,10 @@
 #include "euc_io.h"
 #include "sba.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 static int nfail, nchecks;
 
 #define CHECK(cond, ...)                                                      \
@@ -176,6 +180,26 @@ static int sba_demo(const char *dir)
     else
       CHECK(ret <= 150, "%s: %d iterations, more than 150", runs[r].cams,
             ret);
+#ifdef _OPENMP
+    if (r == sizeof runs / sizeof runs[0] - 1 && omp_get_max_threads() > 1) {
+      /* the largest system (S of 54 x 11 active parameters, formed and
+         factored by several threads): the same bits with one thread */
+      const size_t np = (size_t)s.cams.m * s.cnp + (size_t)s.pts.n * 3;
+      const int nt = omp_get_max_threads();
+      double info1[SBA_INFOSZ];
+      struct scene s1;
+      if (scene_read(&s1, c, pt, NULL) == 0) {
+        omp_set_num_threads(1);
+        adjust(&s1, info1);
+        omp_set_num_threads(nt);
+        CHECK(memcmp(info, info1, sizeof info) == 0 &&
+                  memcmp(s.p, s1.p, np * sizeof(double)) == 0,
+              "%s: %d threads and 1 thread give different results",
+              runs[r].cams, nt);
+        scene_free(&s1);
+      }
+    }
+#endif
     scene_free(&s);
   }
   return 0;

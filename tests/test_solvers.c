@@ -13,6 +13,10 @@
 #include "sba_ext.h"
 #include "synth_scene.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 static int run(const synth_scene *sc, synth_adata *ad, int solver,
                int itmax, double eta, const double *p0, double *p,
                struct sba_result *r, int fixfirst)
@@ -99,6 +103,22 @@ int main(void)
          r[0].final_error, r[0].iterations, r[1].final_error,
          r[1].iterations, r[2].final_error, r[2].iterations,
          r[2].cg_iterations);
+
+#ifdef _OPENMP
+  /* the results do not depend on the number of threads, bit for bit */
+  for (s = 0; s < 3; ++s) {
+    double *p1 = malloc(len * sizeof(double));
+    struct sba_result r1, r2;
+    omp_set_num_threads(1);
+    run(&sc, &ad, solvers[s], 100, 0.1, p0, p1, &r1, 1);
+    omp_set_num_threads(2);
+    run(&sc, &ad, solvers[s], 100, 0.1, p0, p[s], &r2, 1);
+    CHECK(memcmp(p1, p[s], len * sizeof(double)) == 0 &&
+              memcmp(r1.info, r2.info, sizeof r1.info) == 0,
+          "%s: 1 and 2 threads give different results", names[s]);
+    free(p1);
+  }
+#endif
 
   /* free gauge (nothing fixed): PCG still solves the damped system */
   run(&sc, &ad, SBA_SOLVER_PCG, 100, 0.1, sc.pstart, p[2], &r[2], 0);
