@@ -208,7 +208,7 @@ versus() {
     else
       IFS='|' read -r t it ls cg err < <(ceres_fields "$out")
       echo "| Ceres ITERATIVE_SCHUR, analytic | 1 | $it | $ls | $cg / step | $(div "$t" "$it") s | $(div "$t" "$ls") s | $t s | $wall / $cpu s | $(mb "$kb") MB | $err |"
-      breakdown+=("$name, Ceres: $(grep '^Elapsed time:' "$out" | sed 's/^[^(]*(//; s/)$//')")
+      breakdown+=("$name, $(grep '^Elapsed time:' "$out" | sed 's/^[^(]*(//; s/)$//')")
     fi
   fi
 }
