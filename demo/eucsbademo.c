@@ -51,6 +51,7 @@ struct options {
   int solver;          /* --solver: SBA_SOLVER_* */
   int ext;             /* run sba_ext_levmar instead of the sba 1.6 driver */
   int opts_given, damping_given;
+  int nthreads;        /* --threads */
 };
 
 static const char *progname = "eucsbademo";
@@ -91,6 +92,8 @@ static void usage(FILE *f)
       "                       1e-4,1e-12,1e-12,1e-12,5e-7 by default)\n"
       "      --solver KIND    reduced camera system: auto (default), dense,\n"
       "                       sparse or pcg\n"
+      "      --threads N      at most N threads (default: OMP_NUM_THREADS,\n"
+      "                       else one per core)\n"
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
       "                       problem in FILE instead (motstr only)\n"
       "      --out-bal FILE   write the refined BAL problem to FILE\n"
@@ -163,6 +166,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->solver = SBA_SOLVER_AUTO;
   o->ext = 0;
   o->opts_given = o->damping_given = 0;
+  o->nthreads = 0;
 
   for (a = 1; a < argc; ++a) {
     const char *arg = argv[a];
@@ -221,7 +225,8 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--opts") || !strcmp(name, "--out-cams") ||
         !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
         !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
-        !strcmp(name, "--damping") || !strcmp(name, "--solver")) {
+        !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
+        !strcmp(name, "--threads")) {
       if (!val) {
         if (a + 1 >= argc)
           bad_usage("option '%s' needs a value", name);
@@ -276,6 +281,9 @@ static void parse_args(int argc, char **argv, struct options *o)
           bad_usage("--robust: bad scale in '%s' (a number > 0)", val);
       }
       o->ext = 1;
+    } else if (!strcmp(name, "--threads")) {
+      o->nthreads = parse_int(val, name, 1, 1024);
+      o->ext = 1;
     } else if (!strcmp(name, "--damping")) {
       if (!strcmp(val, "additive"))
         o->damping = SBA_DAMP_ADDITIVE;
@@ -322,8 +330,8 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!o->opts_given) o->opts[0] = 1e-4, o->opts[4] = 5e-7;
   }
   if (o->ext && o->simple)
-    bad_usage("--robust, --damping and --solver go with the expert driver, "
-              "not %s", "--simple");
+    bad_usage("--robust, --damping, --solver and --threads go with the "
+              "expert driver, not %s", "--simple");
   /* the extended driver prints the progress through its callback, with
      the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
      Jacobian check */
@@ -364,6 +372,7 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   so.robust_scale = o->robust_scale;
   so.damping = o->damping;
   so.linear_solver = o->solver;
+  so.nthreads = o->nthreads;
   if (pr->obs_ptr)
     nvis = pr->obs_ptr[pr->n];
   else

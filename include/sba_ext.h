@@ -67,7 +67,8 @@ struct sba_options {
   int verbose; /* 0 silent (default), 1 a line per iteration on stdout */
   int damping; /* SBA_DAMP_*; default SBA_DAMP_ADDITIVE */
   int robust;  /* SBA_ROBUST_*; default SBA_ROBUST_NONE */
-  double robust_scale;          /* c, in the units of x (pixels); default 1 */
+  double robust_scale;          /* c, in the units of x (pixels), or of the
+                                   whitened errors with covariances; default 1 */
   const double *robust_scales;  /* NULL, or one c per measurement */
   const char *cam_fixed;  /* NULL, or m flags: nonzero holds camera j fixed */
   const char *pt_fixed;   /* NULL, or n flags: nonzero holds point i fixed */
@@ -80,6 +81,10 @@ struct sba_options {
                         residual, eta_k = min(pcg_eta, sqrt(||g_k||/||g_0||));
                         default 0.1 */
   int pcg_maxit;     /* PCG: most CG iterations per step; default 500 */
+  int nthreads;      /* OpenMP threads of the adjustment: 0 (default) the
+                        OpenMP default (OMP_NUM_THREADS, else one per
+                        core); n >= 1 at most n.  Results do not depend on
+                        it.  Without OpenMP the library uses one. */
 };
 
 struct sba_result {

@@ -97,7 +97,7 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
     sbai_index_free(pb);
     return SBA_ERROR;
   }
-  if (sbai_weights_from_cov(pb, covx)) { /* it says what is wrong */
+  if (sbai_weights_from_cov(pb, covx, who)) { /* it says what is wrong */
     sbai_index_free(pb);
     return SBA_ERROR;
   }
@@ -119,7 +119,9 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
                        pb->rcsubs, pb->ncon, pb->pnp, pb->mnp, pb->adata,
                        pb->adata);
     }
-    ret = 0;
+    /* info as after zero iterations: the initial error, reason 3 */
+    ret = sbai_levmar(pb, p, &o, &res) == SBA_ERROR ? SBA_ERROR : 0;
+    if (ret == 0 && info) memcpy(info, res.info, sizeof res.info);
   } else {
     ret = sbai_levmar(pb, p, &o, &res);
     if (ret == SBA_ERROR)

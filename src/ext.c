@@ -75,6 +75,10 @@ int sbai_options_check(const char *who, const struct sba_options *o)
             who, o->pcg_eta);
     return SBA_ERROR;
   }
+  if (o->nthreads < 0) {
+    fprintf(stderr, "%s: nthreads = %d is negative\n", who, o->nthreads);
+    return SBA_ERROR;
+  }
   if (o->pcg_maxit < 1) {
     fprintf(stderr, "%s: pcg_maxit = %d: must be >= 1\n", who, o->pcg_maxit);
     return SBA_ERROR;
@@ -187,7 +191,7 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
       ret = 0;
   } else
     ret = 0;
-  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx)) ret = SBA_ERROR;
+  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx, who)) ret = SBA_ERROR;
   if (ret == 0) {
     ret = sbai_levmar(&pb, p, &o, &r);
     if (ret == SBA_ERROR)

@@ -39,6 +39,10 @@
 
 #include "sba_internal.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #define NU_MAX 1073741824.0 /* 2^30: ~30 consecutive rejections */
 
 struct lm_work {
@@ -185,11 +189,12 @@ static void whiten_block(const double *R, double *a, int mnp, int ncol)
     }
 }
 
-/* Jacobian at p (analytic or finite differences), whitened, robustly
-   weighted, masked and column-scaled as the options ask.  Returns 0,
-   SBA_ERROR (out of memory), or 7 for a non-finite entry. */
+/* Jacobian at p (analytic or finite differences, whose func calls are
+   added to *nfev), whitened, robustly weighted, masked and column-scaled
+   as the options ask.  Returns 0, SBA_ERROR (out of memory), or 7 for a
+   non-finite entry. */
 static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
-                    double *p, struct lm_work *w)
+                    double *p, struct lm_work *w, int *nfev)
 {
   const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
@@ -197,25 +202,33 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   int k, r, c;
   size_t q;
 
-  if (pb->fjac)
+  if (pb->fjac) {
     pb->fjac(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, w->jac,
              pb->adata);
-  else if (sbai_fdjac(pb, p, w->fdp, w->fdm, w->jac) < 0)
-    return SBA_ERROR;
-  if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
-  if (pb->wfac)
-    for (k = 0; k < pb->nvis; ++k) {
-      const double *R = pb->wfac + (size_t)k * mnp * mnp;
-      double *A = w->jac + (size_t)k * jstride;
-      whiten_block(R, A, mnp, cnp);
-      whiten_block(R, A + (size_t)mnp * cnp, mnp, pnp);
-    }
+  } else {
+    const int calls = sbai_fdjac(pb, p, w->fdp, w->fdm, w->jac);
+    if (calls < 0) return SBA_ERROR;
+    *nfev += calls;
+  }
+  /* the blocks of fixed cameras and points may be garbage (sba's
+     contract): zeroed, they take no part in anything, the finite check
+     included */
   for (k = 0; k < pb->nvis; ++k) {
     double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
-    if (o->cam_fixed && o->cam_fixed[pb->meas_cam[k]])
+    const int j = pb->meas_cam[k], i = pb->meas_pt[k];
+    if (j < pb->mcon || (o->cam_fixed && o->cam_fixed[j]))
       memset(A, 0, acnt * sizeof(double));
-    if (o->pt_fixed && o->pt_fixed[pb->meas_pt[k]])
+    if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
       memset(B, 0, bcnt * sizeof(double));
+  }
+  if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
+  for (k = 0; k < pb->nvis; ++k) {
+    double *A = w->jac + (size_t)k * jstride;
+    if (pb->wfac) {
+      const double *R = pb->wfac + (size_t)k * mnp * mnp;
+      whiten_block(R, A, mnp, cnp);
+      whiten_block(R, A + acnt, mnp, pnp);
+    }
     if (w->sw)
       for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
   }
@@ -273,8 +286,28 @@ static double grad_inf(const struct lm_work *w, size_t np)
   return s;
 }
 
+static int levmar(struct sbai_problem *pb, double *p,
+                  const struct sba_options *o, struct sba_result *res);
+
+/* o->nthreads bounds the threads of this call only: the calling thread's
+   OpenMP setting is restored afterwards */
 int sbai_levmar(struct sbai_problem *pb, double *p,
                 const struct sba_options *o, struct sba_result *res)
+{
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  int ret;
+  if (o->nthreads > 0 && o->nthreads < saved) omp_set_num_threads(o->nthreads);
+  ret = levmar(pb, p, o, res);
+  omp_set_num_threads(saved);
+  return ret;
+#else
+  return levmar(pb, p, o, res);
+#endif
+}
+
+static int levmar(struct sbai_problem *pb, double *p,
+                  const struct sba_options *o, struct sba_result *res)
 {
   const double eps1 = o->eps1, eps2 = o->eps2, eps3 = o->eps3;
   const double eps4 = o->eps4;
@@ -304,7 +337,7 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
     stop = 7;
     goto done;
   }
-  TIMED(tj, rc = jacobian(pb, o, p, &w));
+  TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
   if (rc == SBA_ERROR) goto nomem;
   ++njev;
   if (rc) {
@@ -389,7 +422,7 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
         mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
         nu = 2.0;
         if (!stop) {
-          TIMED(tj, rc = jacobian(pb, o, p, &w));
+          TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
           if (rc == SBA_ERROR) goto nomem;
           ++njev;
           if (rc) {

@@ -85,7 +85,8 @@ void sbai_index_free(struct sbai_problem *pb);
 /* From covx (nvis mnp x mnp covariances) compute wfac.  Returns 0, or
    SBA_ERROR (with a message on stderr) for a covariance that is not
    symmetric positive definite or when out of memory. */
-int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx);
+int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
+                          const char *who);
 
 /* ---- finite differences (fdjac.c) ---- */
 /* Approximates every Jacobian block at p by central differences of func,

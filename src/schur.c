@@ -25,7 +25,9 @@
  * point, V*_i^-1, the Y_ij and the W_ik^T of its cameras (active
  * parameters) go into a small buffer, and each pair j <= k of its cameras
  * gets S_jk -= Y_ij^T' W_ik^T (the product kernel of envchol.c, inner
- * dimension pnp).  W is read once, as it lies, and Y is never stored.
+ * dimension pnp).  Neither W nor Y is stored: each W_ij is formed from
+ * A_ij and B_ij where it is used (the back substitution applies
+ * B_ij^T A_ij directly).
  * With threads, each thread forms a fixed range of block columns (ranges of
  * equal work, found once) and runs over all the points, doing only the
  * pairs of its columns: every block is then the same sum in the same order

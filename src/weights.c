@@ -14,7 +14,8 @@
 
 #include "sba_internal.h"
 
-int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx)
+int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
+                          const char *who)
 {
   const int mnp = pb->mnp, sz = mnp * mnp;
   double *w, *L, tol;
@@ -26,7 +27,7 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx)
   w = malloc(((size_t)pb->nvis * sz + 1) * sizeof(double));
   L = malloc((size_t)sz * sizeof(double));
   if (!w || !L) {
-    fprintf(stderr, "sba: out of memory for the measurement weights\n");
+    fprintf(stderr, "%s: out of memory for the measurement weights\n", who);
     free(w);
     free(L);
     return SBA_ERROR;
@@ -45,9 +46,9 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx)
     memcpy(L, cv, (size_t)sz * sizeof(double));
     if (bad || sbai_chol_lower(L, mnp)) {
       fprintf(stderr,
-              "sba: the covariance of measurement %d (point %d, camera %d) "
+              "%s: the covariance of measurement %d (point %d, camera %d) "
               "is not symmetric positive definite\n",
-              k, pb->meas_pt[k], pb->meas_cam[k]);
+              who, k, pb->meas_pt[k], pb->meas_cam[k]);
       free(w);
       free(L);
       return SBA_ERROR;

@@ -46,6 +46,23 @@ static void problem(struct sba_problem *pr, const synth_scene *sc,
   pr->adata = ad;
 }
 
+/* the Jacobian with NaN in every block of camera 0 and point 0, which the
+   drivers must ignore when these are fixed (sba's contract) */
+static void nan_fixed_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
+                           int *rcsubs, double *jac, void *adata)
+{
+  int i, k, r;
+  synth_fjac_motstr(p, idx, rcidxs, rcsubs, jac, adata);
+  for (i = 0; i < idx->nr; ++i)
+    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
+      double *A = jac + (size_t)idx->val[k] * 18, *B = A + 12;
+      if (idx->colidx[k] == 0)
+        for (r = 0; r < 12; ++r) A[r] = NAN;
+      if (i == 0)
+        for (r = 0; r < 6; ++r) B[r] = NAN;
+    }
+}
+
 struct cbstate {
   int calls, stop_at, last;
 };
@@ -222,6 +239,21 @@ int main(void)
     free(cf);
     free(pf);
   }
+
+  /* 3b. garbage (NaN) in the Jacobian blocks of the fixed camera and point
+     changes nothing */
+  memcpy(p, p0, len * sizeof(double));
+  memcpy(q, p0, len * sizeof(double));
+  ret = sba_motstr_levmar_x(sc.n, 1, sc.m, 1, sc.vmask, p, 6, 3, sc.x, NULL, 2,
+                            synth_func_motstr, synth_fjac_motstr, &ad, 100, 0,
+                            NULL, info);
+  ret2 = sba_motstr_levmar_x(sc.n, 1, sc.m, 1, sc.vmask, q, 6, 3, sc.x, NULL,
+                             2, synth_func_motstr, nan_fixed_fjac, &ad, 100,
+                             0, NULL, r2.info);
+  CHECK(ret > 0 && ret == ret2 && r2.info[6] != 7 &&
+            memcmp(p, q, len * sizeof(double)) == 0,
+        "NaN in the fixed blocks: %d vs %d iterations, reason %g", ret, ret2,
+        r2.info[6]);
 
   /* 4. the callback sees each iteration and stops at the third */
   {
