@@ -46,7 +46,9 @@
 #define NU_MAX 1073741824.0 /* 2^30: ~30 consecutive rejections */
 
 struct lm_work {
-  double *e, *enew, *jac, *pnew, *dp;
+  double *e; /* residuals: current, then each trial's (g, in ne, is all
+                that is kept of the current ones once formed) */
+  double *jac, *pnew, *dp;
   double *fdp, *fdm; /* finite differences' scratch, or NULL */
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
@@ -58,7 +60,6 @@ struct lm_work {
 static void work_free(struct lm_work *w)
 {
   free(w->e);
-  free(w->enew);
   free(w->jac);
   free(w->pnew);
   free(w->dp);
@@ -79,7 +80,6 @@ static int work_alloc(const struct sbai_problem *pb,
   const size_t nj = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) + 1;
   memset(w, 0, sizeof *w);
   w->e = malloc(nx * sizeof(double));
-  w->enew = malloc(nx * sizeof(double));
   w->jac = malloc(nj * sizeof(double));
   w->pnew = malloc((pb->nparams + 1) * sizeof(double));
   w->dp = malloc((pb->nparams + 1) * sizeof(double));
@@ -93,7 +93,7 @@ static int work_alloc(const struct sbai_problem *pb,
   }
   if (o->damping == SBA_DAMP_MARQUARDT)
     w->dscale = malloc((pb->nparams + 1) * sizeof(double));
-  if (!w->e || !w->enew || !w->jac || !w->pnew || !w->dp ||
+  if (!w->e || !w->jac || !w->pnew || !w->dp ||
       (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
@@ -389,14 +389,14 @@ static int levmar(struct sbai_problem *pb, double *p,
           break;
         }
         for (q = 0; q < np; ++q) w.pnew[q] = p[q] + w.dp[q];
-        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.enew,
+        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.e,
                            pb->adata));
         ++nfev;
-        if (!all_finite(w.enew, nx)) {
+        if (!all_finite(w.e, nx)) {
           stop = 7;
           break;
         }
-        enew2 = residuals(pb, o, w.enew, w.enew, w.swnew, &sqnew);
+        enew2 = residuals(pb, o, w.e, w.e, w.swnew, &sqnew);
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
@@ -412,7 +412,6 @@ static int levmar(struct sbai_problem *pb, double *p,
         double *tmp;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2)) stop = 4;
         memcpy(p, w.pnew, np * sizeof(double));
-        tmp = w.e, w.e = w.enew, w.enew = tmp;
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
         sq = sqnew;
