@@ -22,6 +22,7 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
 {
   struct sbai_problem pb;
   double *ana = NULL, *fd = NULL, *hp = NULL, *hm = NULL;
+  int *cam_of = NULL, *pt_of = NULL; /* of each measurement */
   double worst = -1.0;
   int wpar = 0, wmeas = 0, i, k, c, r, nvis;
   size_t jstride, nj, nx;
@@ -44,17 +45,17 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
   fd = malloc(nj * sizeof(double));
   hp = malloc(nx * sizeof(double));
   hm = malloc(nx * sizeof(double));
-  pb.meas_cam = malloc(((size_t)nvis + 1) * sizeof(int));
-  pb.meas_pt = malloc(((size_t)nvis + 1) * sizeof(int));
-  if (!ana || !fd || !hp || !hm || !pb.meas_cam || !pb.meas_pt) {
+  cam_of = malloc(((size_t)nvis + 1) * sizeof(int));
+  pt_of = malloc(((size_t)nvis + 1) * sizeof(int));
+  if (!ana || !fd || !hp || !hm || !cam_of || !pt_of) {
     printf("%s: out of memory, nothing checked\n", who);
     goto out;
   }
   /* measurement val[k] is point i's view in camera colidx[k] */
   for (i = 0; i < pb.n; ++i)
     for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
-      pb.meas_cam[idx->val[k]] = idx->colidx[k];
-      pb.meas_pt[idx->val[k]] = i;
+      cam_of[idx->val[k]] = idx->colidx[k];
+      pt_of[idx->val[k]] = i;
     }
   fjac(p, idx, rcidxs, rcsubs, ana, jac_adata);
   if (sbai_fdjac(&pb, p, hp, hm, fd) < 0) {
@@ -68,7 +69,7 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
     double cw = -1.0, ca = 0.0, cf = 0.0;
     int cm = -1;
     for (k = 0; k < nvis; ++k) {
-      if (is_cam ? pb.meas_cam[k] < mcon : pb.meas_pt[k] < ncon) continue;
+      if (is_cam ? cam_of[k] < mcon : pt_of[k] < ncon) continue;
       for (r = 0; r < mnp; ++r) {
         const size_t q = (size_t)k * jstride + ofs + (size_t)r * ncol + col;
         const double scale = fmax(fmax(fabs(fd[q]), fabs(ana[q])), 1e-6);
@@ -99,8 +100,8 @@ out:
   free(fd);
   free(hp);
   free(hm);
-  free(pb.meas_cam);
-  free(pb.meas_pt);
+  free(cam_of);
+  free(pt_of);
 }
 
 SBA_PUBLIC void sba_motstr_chkjac_x(sbai_func_t func, sbai_fjac_t fjac,

@@ -18,18 +18,18 @@
 
 /* Shifts parameter c of each free block (nblk blocks of size bsz starting
    at p0, the first nfix fixed), evaluates func, restores, and writes column
-   c of the matching Jacobian blocks.  blk_of(k) is the block of
-   measurement k (camera or point), jofs the offset of the block type
-   (0 for A, mnp*cnp for B) and ncol its width. */
+   c of the matching Jacobian blocks: those of the cameras (is_cam) or of
+   the points, at offset jofs (0 for A, mnp*cnp for B) and width ncol in
+   each measurement's group (measurement idx.val[q] of entry q). */
 static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
-                      int nblk, int nfix, int bsz, int c, const int *blk_of,
+                      int nblk, int nfix, int bsz, int c, int is_cam,
                       size_t jofs, int ncol, double *hp, double *hm,
                       double *jac, double *delta, double *orig)
 {
   const int mnp = pb->mnp;
   const size_t jstride = (size_t)mnp * (pb->cnp + pb->pnp);
   struct sba_crsm *idx = (struct sba_crsm *)&pb->idx;
-  int b, k, r;
+  int b, i, q, r;
 
   for (b = nfix; b < nblk; ++b) {
     double *v = p0 + (size_t)b * bsz + c, d;
@@ -45,15 +45,16 @@ static void fd_column(const struct sbai_problem *pb, double *p, double *p0,
   /* restore the saved values: (v + d) - 2d + d need not be v */
   for (b = nfix; b < nblk; ++b) p0[(size_t)b * bsz + c] = orig[b];
 
-  for (k = 0; k < pb->nvis; ++k) {
-    double *J = jac + (size_t)k * jstride + jofs;
-    b = blk_of[k];
-    for (r = 0; r < mnp; ++r)
-      J[r * ncol + c] = b < nfix ? 0.0
-                                 : (hp[(size_t)k * mnp + r] -
-                                    hm[(size_t)k * mnp + r]) /
-                                       (2.0 * delta[b]);
-  }
+  for (i = 0; i < pb->idx.nr; ++i)
+    for (q = pb->idx.rowptr[i]; q < pb->idx.rowptr[i + 1]; ++q) {
+      const size_t k = (size_t)pb->idx.val[q]; /* the measurement */
+      double *J = jac + k * jstride + jofs;
+      b = is_cam ? pb->idx.colidx[q] : i;
+      for (r = 0; r < mnp; ++r)
+        J[r * ncol + c] = b < nfix ? 0.0
+                                   : (hp[k * mnp + r] - hm[k * mnp + r]) /
+                                         (2.0 * delta[b]);
+    }
 }
 
 int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
@@ -68,10 +69,10 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
 
   if (!delta) return SBA_ERROR;
   for (c = 0; c < cnp; ++c, calls += 2)
-    fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, pb->meas_cam, 0, cnp, hp,
+    fd_column(pb, p, p, pb->m, pb->mcon, cnp, c, 1, 0, cnp, hp,
               hm, jac, delta, orig);
   for (c = 0; c < pnp; ++c, calls += 2)
-    fd_column(pb, p, pts, pb->n, pb->ncon, pnp, c, pb->meas_pt,
+    fd_column(pb, p, pts, pb->n, pb->ncon, pnp, c, 0,
               (size_t)mnp * cnp, pnp, hp, hm, jac, delta, orig);
   free(delta);
   return calls;

@@ -23,14 +23,10 @@ void sbai_index_free(struct sbai_problem *pb)
   free(pb->idx.rowptr);
   free(pb->cam_ptr);
   free(pb->cam_meas);
-  free(pb->cam_pt);
-  free(pb->meas_cam);
-  free(pb->meas_pt);
   free(pb->rcidxs);
   free(pb->rcsubs);
   pb->idx.val = pb->idx.colidx = pb->idx.rowptr = NULL;
-  pb->cam_ptr = pb->cam_meas = pb->cam_pt = NULL;
-  pb->meas_cam = pb->meas_pt = NULL;
+  pb->cam_ptr = pb->cam_meas = NULL;
   pb->rcidxs = pb->rcsubs = NULL;
 }
 
@@ -45,11 +41,7 @@ static int finish(struct sbai_problem *pb)
 
   pb->idx.val = malloc((size_t)k * sizeof(int));
   pb->cam_meas = malloc((size_t)k * sizeof(int));
-  pb->cam_pt = malloc((size_t)k * sizeof(int));
-  pb->meas_cam = malloc((size_t)k * sizeof(int));
-  pb->meas_pt = malloc((size_t)k * sizeof(int));
-  if (!pb->idx.val || !pb->cam_meas || !pb->cam_pt || !pb->meas_cam ||
-      !pb->meas_pt)
+  if (!pb->idx.val || !pb->cam_meas)
     return SBA_ERROR;
 
   for (j = 0; j < m; ++j) pb->cam_ptr[j + 1] += pb->cam_ptr[j];
@@ -60,10 +52,7 @@ static int finish(struct sbai_problem *pb)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       j = colidx[k];
       pb->idx.val[k] = k; /* x is point-major: measurement k is entry k */
-      pb->meas_cam[k] = j;
-      pb->meas_pt[k] = i;
-      pb->cam_meas[pb->rcidxs[j]] = k;
-      pb->cam_pt[pb->rcidxs[j]++] = i;
+      pb->cam_meas[pb->rcidxs[j]++] = k;
     }
   return 0;
 }

@@ -199,7 +199,7 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const size_t acnt = (size_t)mnp * cnp, bcnt = (size_t)mnp * pnp;
-  int k, r, c;
+  int i, k, r, c;
   size_t q;
 
   if (pb->fjac) {
@@ -213,14 +213,15 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   /* the blocks of fixed cameras and points may be garbage (sba's
      contract): zeroed, they take no part in anything, the finite check
      included */
-  for (k = 0; k < pb->nvis; ++k) {
-    double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
-    const int j = pb->meas_cam[k], i = pb->meas_pt[k];
-    if (j < pb->mcon || (o->cam_fixed && o->cam_fixed[j]))
-      memset(A, 0, acnt * sizeof(double));
-    if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
-      memset(B, 0, bcnt * sizeof(double));
-  }
+  for (i = 0; i < pb->n; ++i) /* measurement k: point i, camera colidx[k] */
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+      const int j = pb->idx.colidx[k];
+      if (j < pb->mcon || (o->cam_fixed && o->cam_fixed[j]))
+        memset(A, 0, acnt * sizeof(double));
+      if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
+        memset(B, 0, bcnt * sizeof(double));
+    }
   if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
   for (k = 0; k < pb->nvis; ++k) {
     double *A = w->jac + (size_t)k * jstride;
@@ -235,26 +236,28 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   if (w->dscale) { /* Marquardt: unit-norm columns, D^-1/2 in dscale */
     double *ds = w->dscale, *dsb = ds + (size_t)pb->m * cnp;
     memset(ds, 0, pb->nparams * sizeof(double));
-    for (k = 0; k < pb->nvis; ++k) {
-      const double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
-      double *da = ds + (size_t)pb->meas_cam[k] * cnp;
-      double *db = dsb + (size_t)pb->meas_pt[k] * pnp;
-      for (r = 0; r < mnp; ++r) {
-        for (c = 0; c < cnp; ++c) da[c] += A[r * cnp + c] * A[r * cnp + c];
-        for (c = 0; c < pnp; ++c) db[c] += B[r * pnp + c] * B[r * pnp + c];
+    for (i = 0; i < pb->n; ++i)
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+        const double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+        double *da = ds + (size_t)pb->idx.colidx[k] * cnp;
+        double *db = dsb + (size_t)i * pnp;
+        for (r = 0; r < mnp; ++r) {
+          for (c = 0; c < cnp; ++c) da[c] += A[r * cnp + c] * A[r * cnp + c];
+          for (c = 0; c < pnp; ++c) db[c] += B[r * pnp + c] * B[r * pnp + c];
+        }
       }
-    }
     for (q = 0; q < pb->nparams; ++q)
       ds[q] = ds[q] > 0.0 ? 1.0 / sqrt(ds[q]) : 1.0;
-    for (k = 0; k < pb->nvis; ++k) {
-      double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
-      const double *da = ds + (size_t)pb->meas_cam[k] * cnp;
-      const double *db = dsb + (size_t)pb->meas_pt[k] * pnp;
-      for (r = 0; r < mnp; ++r) {
-        for (c = 0; c < cnp; ++c) A[r * cnp + c] *= da[c];
-        for (c = 0; c < pnp; ++c) B[r * pnp + c] *= db[c];
+    for (i = 0; i < pb->n; ++i)
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+        double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+        const double *da = ds + (size_t)pb->idx.colidx[k] * cnp;
+        const double *db = dsb + (size_t)i * pnp;
+        for (r = 0; r < mnp; ++r) {
+          for (c = 0; c < cnp; ++c) A[r * cnp + c] *= da[c];
+          for (c = 0; c < pnp; ++c) B[r * pnp + c] *= db[c];
+        }
       }
-    }
   }
   return 0;
 }

@@ -53,9 +53,9 @@ struct sbai_problem {
                           val = measurement index (0..nvis-1) */
   /* camera-major view of the same measurements: for camera j,
      cam_meas[cam_ptr[j]..cam_ptr[j+1]-1] are its measurement indices in
-     increasing point order, cam_pt[] the matching points */
-  int *cam_ptr, *cam_meas, *cam_pt;
-  int *meas_cam, *meas_pt; /* camera and point of each measurement */
+     increasing point order.  Measurement k is entry k of idx (val[k] ==
+     k): its camera is idx.colidx[k]. */
+  int *cam_ptr, *cam_meas;
 
   const double *x;  /* nvis*mnp measurements */
   double *wfac;     /* NULL, or nvis lower-triangular mnp x mnp factors
@@ -71,7 +71,7 @@ struct sbai_problem {
 };
 
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
-/* Fills idx, cam_ptr, cam_meas, cam_pt, meas_cam, meas_pt, rcidxs, rcsubs.
+/* Fills idx, cam_ptr, cam_meas, rcidxs, rcsubs.
    Returns 0, or SBA_ERROR when out of memory (nothing left allocated). */
 int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask);
 /* The same from point-major lists (sba_ext.h's obs_ptr, obs_cam), checked:

@@ -14,6 +14,18 @@
 
 #include "sba_internal.h"
 
+/* the point of measurement k (for messages): the row of idx holding k */
+static int point_of(const struct sbai_problem *pb, int k)
+{
+  int lo = 0, hi = pb->n; /* rowptr[lo] <= k < rowptr[hi] */
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    if (pb->idx.rowptr[mid] <= k) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
 int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
                           const char *who)
 {
@@ -48,7 +60,7 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
       fprintf(stderr,
               "%s: the covariance of measurement %d (point %d, camera %d) "
               "is not symmetric positive definite\n",
-              who, k, pb->meas_pt[k], pb->meas_cam[k]);
+              who, k, point_of(pb, k), pb->idx.colidx[k]);
       free(w);
       free(L);
       return SBA_ERROR;

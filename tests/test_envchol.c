@@ -413,7 +413,7 @@ static int rproblem_make(struct rproblem *P, int n, int m, int cnp, int pnp,
   }
   for (k = 0; k < nvis; ++k) {
     double *A = P->jac + (size_t)k * mnp * (cnp + pnp), *B = A + mnp * cnp;
-    j = P->pb.meas_cam[k];
+    j = P->pb.idx.colidx[k]; /* measurement k is entry k of idx */
     for (r = 0; r < mnp; ++r) {
       for (a = 0; a < cnp; ++a)
         A[r * cnp + a] = (inact[a] || (a == 0 && j % 3 == 1))
@@ -454,11 +454,13 @@ static int dense_step(const struct rproblem *P, double mu, double *dp)
     return -1;
   }
   for (k = 0; k < pb->nvis; ++k) {
-    const int j = pb->meas_cam[k], i = pb->meas_pt[k];
+    const int j = pb->idx.colidx[k]; /* measurement k: entry k of idx */
+    int i = 0;
     const double *A = P->jac + (size_t)k * mnp * (cnp + pnp);
     const double *B = A + mnp * cnp, *e = P->e + (size_t)k * mnp;
     int idx[64], nz = 0;
     double row[64];
+    while (pb->idx.rowptr[i + 1] <= k) ++i; /* the row holding k */
     for (r = 0; r < mnp; ++r) {
       nz = 0;
       for (a = 0; a < cnp; ++a)
