@@ -14,7 +14,8 @@ target_link_libraries(eucsbademo PRIVATE eucdemo)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
-add_executable(vgg2sba vgg2sba.c euc_io.c text_file.c)
+add_executable(vgg2sba vgg2sba.c euc_io.c text_file.c euc_camera.c)
+target_include_directories(vgg2sba PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vgg2sba PRIVATE m)
 
 # Regression runs of eucsbademo on sba 1.6's demo sequences (when the shared

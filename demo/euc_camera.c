@@ -149,6 +149,44 @@ void euc_quat_mult(const double a[4], const double b[4], double ab[4])
   ab[3] = a[0] * b[3] + b[0] * a[3] + a[1] * b[2] - a[2] * b[1];
 }
 
+void euc_rotmat_to_quat(const double R[9], double q[4])
+{
+  double tr = R[0] + R[4] + R[8], s, nrm;
+  int i;
+
+  if (tr > 0.0) {
+    s = 2.0 * sqrt(1.0 + tr);
+    q[0] = 0.25 * s;
+    q[1] = (R[7] - R[5]) / s;
+    q[2] = (R[2] - R[6]) / s;
+    q[3] = (R[3] - R[1]) / s;
+  } else if (R[0] > R[4] && R[0] > R[8]) {
+    s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
+    q[0] = (R[7] - R[5]) / s;
+    q[1] = 0.25 * s;
+    q[2] = (R[1] + R[3]) / s;
+    q[3] = (R[2] + R[6]) / s;
+  } else if (R[4] > R[8]) {
+    s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
+    q[0] = (R[2] - R[6]) / s;
+    q[1] = (R[1] + R[3]) / s;
+    q[2] = 0.25 * s;
+    q[3] = (R[5] + R[7]) / s;
+  } else {
+    s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
+    q[0] = (R[3] - R[1]) / s;
+    q[1] = (R[2] + R[6]) / s;
+    q[2] = (R[5] + R[7]) / s;
+    q[3] = 0.25 * s;
+  }
+  if (q[0] < 0.0)
+    for (i = 0; i < 4; ++i)
+      q[i] = -q[i];
+  nrm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (i = 0; i < 4; ++i)
+    q[i] /= nrm;
+}
+
 void euc_quat_to_rotmat(const double q[4], double R[9])
 {
   const double w = q[0], x = q[1], y = q[2], z = q[3];

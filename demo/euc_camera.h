@@ -82,6 +82,9 @@ void euc_quat_mult(const double a[4], const double b[4], double ab[4]);
 /* The rotation matrix (row-major) of the rotation X -> q (0,X) q^-1; q need
  * not be of unit length (it must be nonzero). */
 void euc_quat_to_rotmat(const double q[4], double R[9]);
+/* The unit quaternion (scalar part >= 0) of the rotation matrix R (row-
+ * major), inverse of euc_quat_to_rotmat. */
+void euc_rotmat_to_quat(const double R[9], double q[4]);
 /* The full rotation of a local parameter: q = qs * q0 with
  * qs = (sqrt(max(0, 1-|qv|^2)), qv), normalised to unit length, and with a
  * non-negative scalar part. */

@@ -49,6 +49,7 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
+#include "euc_camera.h"
 #include "euc_io.h"
 
 #include <errno.h>
@@ -347,59 +348,6 @@ static int rq3(const double M[9], double K[9], double R[9])
   return 0;
 }
 
-/* Rotation matrix to unit quaternion (w x y z, w >= 0), for the rotation
- * convention R(q) v = q v q^-1. */
-static void rot2quat(const double R[9], double q[4])
-{
-  double tr = R[0] + R[4] + R[8], s, nrm;
-  int i;
-
-  if (tr > 0.0) {
-    s = 2.0 * sqrt(1.0 + tr);
-    q[0] = 0.25 * s;
-    q[1] = (R[7] - R[5]) / s;
-    q[2] = (R[2] - R[6]) / s;
-    q[3] = (R[3] - R[1]) / s;
-  } else if (R[0] > R[4] && R[0] > R[8]) {
-    s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
-    q[0] = (R[7] - R[5]) / s;
-    q[1] = 0.25 * s;
-    q[2] = (R[1] + R[3]) / s;
-    q[3] = (R[2] + R[6]) / s;
-  } else if (R[4] > R[8]) {
-    s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
-    q[0] = (R[2] - R[6]) / s;
-    q[1] = (R[1] + R[3]) / s;
-    q[2] = 0.25 * s;
-    q[3] = (R[5] + R[7]) / s;
-  } else {
-    s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
-    q[0] = (R[3] - R[1]) / s;
-    q[1] = (R[2] + R[6]) / s;
-    q[2] = (R[5] + R[7]) / s;
-    q[3] = 0.25 * s;
-  }
-  if (q[0] < 0.0)
-    for (i = 0; i < 4; ++i)
-      q[i] = -q[i];
-  nrm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  for (i = 0; i < 4; ++i)
-    q[i] /= nrm;
-}
-
-static void quat2rot(const double q[4], double R[9])
-{
-  double w = q[0], x = q[1], y = q[2], z = q[3];
-  R[0] = 1 - 2 * (y * y + z * z);
-  R[1] = 2 * (x * y - w * z);
-  R[2] = 2 * (x * z + w * y);
-  R[3] = 2 * (x * y + w * z);
-  R[4] = 1 - 2 * (x * x + z * z);
-  R[5] = 2 * (y * z - w * x);
-  R[6] = 2 * (x * z - w * y);
-  R[7] = 2 * (y * z + w * x);
-  R[8] = 1 - 2 * (x * x + y * y);
-}
 
 /* The demo's camera model (no distortion): cam = fu u0 v0 ar s q(4) t(3). */
 static void project(const double cam[12], const double X[3], double uv[2],
@@ -408,7 +356,7 @@ static void project(const double cam[12], const double X[3], double uv[2],
   double R[9], Xc[3], xp, yp;
   int r;
 
-  quat2rot(cam + 5, R);
+  euc_quat_to_rotmat(cam + 5, R);
   for (r = 0; r < 3; ++r)
     Xc[r] = R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] +
             cam[9 + r];
@@ -590,7 +538,7 @@ int main(int argc, char **argv)
     c[2] = K[5];
     c[3] = K[4] / K[0];
     c[4] = K[1];
-    rot2quat(R, c + 5);
+    euc_rotmat_to_quat(R, c + 5);
     c[9] = t[0];
     c[10] = t[1];
     c[11] = t[2];
