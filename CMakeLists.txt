@@ -8,6 +8,7 @@ option(SBA_BUILD_DEMO "Build the eucsbademo program" ON)
 option(SBA_WERROR "Treat compiler warnings as errors" OFF)
 option(SBA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SBA_OPENMP "Use OpenMP threads in the reduced camera system (if found)" ON)
+option(SBA_CHOLMOD "Offer CHOLMOD's sparse Cholesky for the reduced camera system (if found: Debian libsuitesparse-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -48,6 +49,7 @@ set(SBA_SOURCES
   src/normal_eqs.c
   src/schur.c
   src/pcg.c
+  src/chm.c
   src/envchol.c
   src/fdjac.c
   src/lm.c
@@ -73,11 +75,28 @@ if(SBA_OPENMP AND OpenMP_C_FOUND)
   target_link_libraries(sba_objects PRIVATE OpenMP::OpenMP_C)
 endif()
 
+# CHOLMOD (optional): SBA_SOLVER_CHOLMOD in chm.c; without it that choice
+# falls back to the envelope Cholesky.
+set(SBA_CHOLMOD_LIBRARIES "")
+if(SBA_CHOLMOD)
+  find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+  find_library(CHOLMOD_LIBRARY cholmod)
+  find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+  if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
+    set(SBA_CHOLMOD_LIBRARIES ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+    target_compile_definitions(sba_objects PRIVATE SBA_HAVE_CHOLMOD)
+    target_include_directories(sba_objects PRIVATE ${CHOLMOD_INCLUDE_DIR})
+    message(STATUS "sba: CHOLMOD found (${CHOLMOD_LIBRARY})")
+  else()
+    message(STATUS "sba: CHOLMOD not found, SBA_SOLVER_CHOLMOD falls back")
+  endif()
+endif()
+
 add_library(sba SHARED $<TARGET_OBJECTS:sba_objects>)
 target_include_directories(sba PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sba PRIVATE ${SBA_LAPACK} m)
+target_link_libraries(sba PRIVATE ${SBA_CHOLMOD_LIBRARIES} ${SBA_LAPACK} m)
 if(SBA_OPENMP AND OpenMP_C_FOUND)
   target_link_libraries(sba PRIVATE OpenMP::OpenMP_C)
 endif()
@@ -92,7 +111,7 @@ set_target_properties(sba_static PROPERTIES OUTPUT_NAME sba)
 target_include_directories(sba_static PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sba_static PUBLIC ${SBA_LAPACK} m)
+target_link_libraries(sba_static PUBLIC ${SBA_CHOLMOD_LIBRARIES} ${SBA_LAPACK} m)
 if(SBA_OPENMP AND OpenMP_C_FOUND)
   target_link_libraries(sba_static PUBLIC OpenMP::OpenMP_C)
 endif()

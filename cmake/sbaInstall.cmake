@@ -62,7 +62,8 @@ install(FILES "${PROJECT_BINARY_DIR}/sbaConfig.cmake"
 
 # ---- pkg-config: sba.pc ----
 # Libs.private is what linking libsba.a needs: the LAPACK/BLAS that CMake
-# found (BLA_VENDOR), as -L/-l flags, then libm (and -fopenmp).
+# found (BLA_VENDOR) and CHOLMOD if used, as -L/-l flags, then libm (and
+# -fopenmp).
 if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
   set(SBA_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
 else()
@@ -75,7 +76,7 @@ else()
 endif()
 set(_pc_libs "")
 set(_pc_dirs "")
-foreach(_lib IN LISTS LAPACK_LIBRARIES LAPACK_LINKER_FLAGS)
+foreach(_lib IN LISTS SBA_CHOLMOD_LIBRARIES LAPACK_LIBRARIES LAPACK_LINKER_FLAGS)
   if(_lib MATCHES "^-")                  # already a flag (-lpthread, -fopenmp)
     list(APPEND _pc_libs "${_lib}")
   elseif(_lib MATCHES "^(.*)/lib([^/]+)\\.(so|a|dylib)(\\.[0-9.]+)?$")

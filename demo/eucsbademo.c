@@ -91,7 +91,7 @@ static void usage(FILE *f)
       "                       (with --bal: marquardt and --opts\n"
       "                       1e-4,1e-12,1e-12,1e-12,5e-7 by default)\n"
       "      --solver KIND    reduced camera system: auto (default), dense,\n"
-      "                       sparse or pcg\n"
+      "                       sparse (envelope), cholmod or pcg\n"
       "      --threads N      at most N threads (default: OMP_NUM_THREADS,\n"
       "                       else one per core)\n"
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
@@ -302,8 +302,11 @@ static void parse_args(int argc, char **argv, struct options *o)
         o->solver = SBA_SOLVER_SPARSE;
       else if (!strcmp(val, "pcg"))
         o->solver = SBA_SOLVER_PCG;
+      else if (!strcmp(val, "cholmod"))
+        o->solver = SBA_SOLVER_CHOLMOD;
       else
-        bad_usage("--solver: '%s' is none of auto, dense, sparse, pcg", val);
+        bad_usage("--solver: '%s' is none of auto, dense, sparse, pcg, "
+                  "cholmod", val);
       o->ext = 1;
     } else {
       o->outpts = val;
@@ -400,9 +403,10 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
     if (o->verbose)
       printf("solver %s%s, %.3f s: %.3f in projections, %.3f in Jacobians, "
              "%.3f forming, %.3f solving\n",
-             res.linear_solver == SBA_SOLVER_PCG      ? "pcg"
-             : res.linear_solver == SBA_SOLVER_DENSE ? "dense Cholesky"
-                                                      : "sparse Cholesky",
+             res.linear_solver == SBA_SOLVER_PCG       ? "pcg"
+             : res.linear_solver == SBA_SOLVER_DENSE   ? "dense Cholesky"
+             : res.linear_solver == SBA_SOLVER_CHOLMOD ? "CHOLMOD Cholesky"
+                                                       : "sparse Cholesky",
              cgtext, res.time_total,
              res.time_func, res.time_jac, res.time_normal, res.time_solve);
     if (o->robust != SBA_ROBUST_NONE)

@@ -43,6 +43,9 @@ extern "C" {
                                pairs sharing points, envelope Cholesky */
 #define SBA_SOLVER_PCG 3    /* conjugate gradients, S applied implicitly,
                                block-Jacobi preconditioner */
+#define SBA_SOLVER_CHOLMOD 4 /* S formed, CHOLMOD's sparse Cholesky on its
+                               block pattern with a fill-reducing ordering
+                               (SPARSE when built without CHOLMOD) */
 
 /* stop reason beyond sba's 1..7 */
 #define SBA_STOP_CALLBACK 8 /* the iteration callback asked to stop */

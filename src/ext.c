@@ -65,7 +65,8 @@ int sbai_options_check(const char *who, const struct sba_options *o)
             who, o->robust_scale);
     return SBA_ERROR;
   }
-  if (o->linear_solver < SBA_SOLVER_AUTO || o->linear_solver > SBA_SOLVER_PCG) {
+  if (o->linear_solver < SBA_SOLVER_AUTO ||
+      o->linear_solver > SBA_SOLVER_CHOLMOD) {
     fprintf(stderr, "%s: linear_solver = %d is not one of SBA_SOLVER_*\n",
             who, o->linear_solver);
     return SBA_ERROR;

@@ -105,6 +105,8 @@ static int work_alloc(const struct sbai_problem *pb,
                                          ? SBAI_SCHUR_DENSE
                                      : pb->solver == SBA_SOLVER_SPARSE
                                          ? SBAI_SCHUR_ENVELOPE
+                                     : pb->solver == SBA_SOLVER_CHOLMOD
+                                         ? SBAI_SCHUR_CHOLMOD
                                          : SBAI_SCHUR_AUTO))) {
     work_free(w);
     return SBA_ERROR;
@@ -476,9 +478,10 @@ done:
   res->time_normal = tn;
   res->time_solve = ts;
   res->time_total = now() - tstart;
-  res->linear_solver = pb->solver == SBA_SOLVER_PCG ? SBA_SOLVER_PCG
+  res->linear_solver = pb->solver == SBA_SOLVER_PCG    ? SBA_SOLVER_PCG
+                       : w.sc.chm                        ? SBA_SOLVER_CHOLMOD
                        : w.sc.solver == SBAI_SCHUR_DENSE ? SBA_SOLVER_DENSE
-                                                          : SBA_SOLVER_SPARSE;
+                                                         : SBA_SOLVER_SPARSE;
   res->cg_iterations = cgits;
   if (o->verbose > 0)
     printf("sba: stopped after %d iterations, reason %d, error %.6g "

@@ -135,11 +135,16 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
 enum sbai_schur_solver {
   SBAI_SCHUR_AUTO = 0,
   SBAI_SCHUR_DENSE = 1,
-  SBAI_SCHUR_ENVELOPE = 2
+  SBAI_SCHUR_ENVELOPE = 2,
+  SBAI_SCHUR_CHOLMOD = 3 /* formed as ENVELOPE, factored by CHOLMOD (chm.c);
+                            ENVELOPE when built without CHOLMOD */
 };
+struct sbai_chm; /* chm.c */
 struct sbai_env; /* envchol.h */
 struct sbai_schur {
   int solver;    /* SBAI_SCHUR_DENSE or SBAI_SCHUR_ENVELOPE, set by alloc */
+  struct sbai_chm *chm; /* non-NULL: S (envelope storage) is factored by
+                           CHOLMOD on its block pattern instead */
   int nfc;       /* free cameras */
   int nthreads;  /* OpenMP threads of the solves (1 without OpenMP) */
   int bs;        /* active camera parameters in the last solve */
@@ -178,6 +183,17 @@ int sbai_spd_inverse(double *a, int k);
 /* In-place lower Cholesky factor L of the SPD k x k matrix a (a = L L^T;
    the strict upper triangle is left as it was).  0 or -1. */
 int sbai_chol_lower(double *a, int k);
+
+/* ---- CHOLMOD on the block pattern of S (chm.c, SBA_HAVE_CHOLMOD) ---- */
+/* The block pattern of camera pairs sharing a free point; NULL when out
+   of memory. */
+struct sbai_chm *sbai_chm_alloc(const struct sbai_problem *pb, int nfc);
+void sbai_chm_free(struct sbai_chm *c);
+/* Solves S x = rhs in place, S in envelope storage with block size bs
+   (read, not changed).  0, 1 if S is not positive definite, SBA_ERROR
+   when out of memory. */
+int sbai_chm_solve(struct sbai_chm *c, const struct sbai_env *env, double *S,
+                   int bs, double *rhs);
 
 /* ---- conjugate gradients on the implicit reduced system (pcg.c) ---- */
 #define SBAI_PCG_MAXB 32 /* largest cnp, pnp, mnp the PCG solver takes */

@@ -198,6 +198,13 @@ int sbai_schur_alloc_solver(const struct sbai_problem *pb,
       sc->env = NULL;
       goto fail;
     }
+    if (solver == SBAI_SCHUR_CHOLMOD) { /* formed as the envelope */
+#ifdef SBA_HAVE_CHOLMOD
+      sc->chm = sbai_chm_alloc(pb, sc->nfc);
+      if (!sc->chm) goto fail;
+#endif
+      solver = SBAI_SCHUR_ENVELOPE;
+    }
     if (solver != SBAI_SCHUR_DENSE && solver != SBAI_SCHUR_ENVELOPE) {
       const double nb = sc->nfc;
       const double dense = nb * (nb + 1.0) * (nb + 2.0) / 6.0;
@@ -234,6 +241,9 @@ int sbai_schur_alloc(const struct sbai_problem *pb, struct sbai_schur *sc)
 
 void sbai_schur_free(struct sbai_schur *sc)
 {
+#ifdef SBA_HAVE_CHOLMOD
+  sbai_chm_free(sc->chm);
+#endif
   if (sc->env) sbai_env_free(sc->env);
   free(sc->env);
   free(sc->act);
@@ -527,6 +537,11 @@ static int solve_motstr(const struct sbai_problem *pb,
 
   /* S x = rhs */
   if (nfc > 0 && bs > 0) {
+#ifdef SBA_HAVE_CHOLMOD
+    if (sc->chm) {
+      if (sbai_chm_solve(sc->chm, sc->env, sc->S, bs, sc->rhs)) return 1;
+    } else
+#endif
     if (sc->solver == SBAI_SCHUR_ENVELOPE) {
       const double work = sbai_env_work(sc->env) * bs * bs * bs;
       if (sbai_env_factor(sc->env, bs, sc->S,

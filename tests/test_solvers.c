@@ -1,7 +1,7 @@
 /*
  * test_solvers.c: the three ways of solving the reduced camera system
  * (sba_ext.h: dense Cholesky, envelope Cholesky, PCG on the implicit
- * Schur complement) give the same LM step, each to its tolerance, and the
+ * Schur complement, CHOLMOD's sparse Cholesky) give the same LM step, each to its tolerance, and the
  * same minimum; the step also equals the dense augmented normal equations
  * solved independently (synth_dense_lm_step, long double).
  */
@@ -50,13 +50,13 @@ int main(void)
   synth_scene sc;
   synth_params sp;
   synth_adata ad;
-  struct sba_result r[3];
-  double *p0, *p[3], *pd, err0, dp2, mu, stepn;
+  struct sba_result r[4];
+  double *p0, *p[4], *pd, err0, dp2, mu, stepn;
   size_t len;
   int s, ok;
-  const int solvers[3] = {SBA_SOLVER_DENSE, SBA_SOLVER_SPARSE,
-                          SBA_SOLVER_PCG};
-  const char *names[3] = {"dense", "sparse", "pcg"};
+  const int solvers[4] = {SBA_SOLVER_DENSE, SBA_SOLVER_SPARSE,
+                          SBA_SOLVER_PCG, SBA_SOLVER_CHOLMOD};
+  const char *names[4] = {"dense", "sparse", "pcg", "cholmod"};
 
   synth_begin("test_solvers");
   synth_default_params(&sp, 80, 12, 21);
@@ -67,7 +67,7 @@ int main(void)
   len = synth_plen(&sc, SYNTH_MOTSTR);
   p0 = malloc(len * sizeof(double));
   pd = malloc(len * sizeof(double));
-  for (s = 0; s < 3; ++s) p[s] = malloc(len * sizeof(double));
+  for (s = 0; s < 4; ++s) p[s] = malloc(len * sizeof(double));
   synth_start(&sc, SYNTH_MOTSTR, 1, 0, 1, p0);
 
   /* one step, first camera fixed (mcon = 1 in the dense reference) */
@@ -75,14 +75,22 @@ int main(void)
                            pd, &err0, &dp2, &mu);
   CHECK(ok == 0, "dense reference step failed");
   stepn = synth_dist(pd, p0, len);
-  for (s = 0; s < 3; ++s) {
+  for (s = 0; s < 4; ++s) {
     int ret = run(&sc, &ad, solvers[s], 1, 1e-13, p0, p[s], &r[s], 1);
     double d = synth_dist(p[s], pd, len) / stepn;
     CHECK(ret == 1 && r[s].info[9] == 1,
           "%s: one step expected, got %d iterations, %g systems", names[s],
           ret, r[s].info[9]);
-    CHECK(r[s].linear_solver == solvers[s], "%s: solver %d used", names[s],
-          r[s].linear_solver);
+    /* CHOLMOD is optional at build time: SPARSE stands in without it */
+    CHECK(r[s].linear_solver == solvers[s] ||
+              (solvers[s] == SBA_SOLVER_CHOLMOD &&
+               r[s].linear_solver == SBA_SOLVER_SPARSE),
+          "%s: solver %d used", names[s], r[s].linear_solver);
+    if (solvers[s] == SBA_SOLVER_CHOLMOD)
+      printf("test_solvers: cholmod %s\n",
+             r[s].linear_solver == SBA_SOLVER_CHOLMOD
+                 ? "built in"
+                 : "not built in: the envelope Cholesky stood in");
     CHECK(d <= (s == 2 ? 1e-7 : 1e-9),
           "%s: step differs from the dense normal equations by %.3g "
           "relative", names[s], d);
@@ -92,8 +100,8 @@ int main(void)
   CHECK(r[2].cg_iterations > 0, "pcg: no CG iteration counted");
 
   /* full runs reach the same minimum (PCG with its forcing sequence) */
-  for (s = 0; s < 3; ++s) run(&sc, &ad, solvers[s], 100, 0.1, p0, p[s], &r[s], 1);
-  for (s = 1; s < 3; ++s)
+  for (s = 0; s < 4; ++s) run(&sc, &ad, solvers[s], 100, 0.1, p0, p[s], &r[s], 1);
+  for (s = 1; s < 4; ++s)
     CHECK(fabs(r[s].final_error - r[0].final_error) <=
               1e-7 * r[0].final_error,
           "%s: minimum %.12g vs dense %.12g", names[s], r[s].final_error,
@@ -106,7 +114,7 @@ int main(void)
 
 #ifdef _OPENMP
   /* the results do not depend on the number of threads, bit for bit */
-  for (s = 0; s < 3; ++s) {
+  for (s = 0; s < 4; ++s) {
     double *p1 = malloc(len * sizeof(double));
     struct sba_result r1, r2;
     omp_set_num_threads(1);
@@ -129,7 +137,7 @@ int main(void)
 
   free(p0);
   free(pd);
-  for (s = 0; s < 3; ++s) free(p[s]);
+  for (s = 0; s < 4; ++s) free(p[s]);
   synth_free_scene(&sc);
   return synth_finish("test_solvers");
 }
