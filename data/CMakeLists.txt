@@ -3,6 +3,15 @@
 add_executable(gen_city ${PROJECT_SOURCE_DIR}/data/gen_city.c)
 target_link_libraries(gen_city m)
 
+# gen_synthetic: the bundled small scene (synth-*.txt), in the demo's
+# formats, with the demo's readers, writers and quaternion helpers.
+add_executable(gen_synthetic ${PROJECT_SOURCE_DIR}/data/gen_synthetic.c
+  ${PROJECT_SOURCE_DIR}/demo/euc_io.c ${PROJECT_SOURCE_DIR}/demo/text_file.c
+  ${PROJECT_SOURCE_DIR}/demo/euc_camera.c)
+target_include_directories(gen_synthetic PRIVATE ${PROJECT_SOURCE_DIR}/demo
+                                                 ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(gen_synthetic m)
+
 # gen_city_small: a toy problem, then a check that the body matches the
 # header "ncams npoints nobs": nobs lines "cam point x y" with indices in
 # range, then exactly 9 ncams + 3 npoints single numbers, and nobs >= 2
@@ -20,4 +29,14 @@ awk 'NR == 1 { c = $1; p = $2; o = $3; if (NF != 3) bad++; next }
              exit 1 }
            printf "ok: %d cameras, %d points, %d observations\n", c, p, o }' "$2"
 ]=] sh $<TARGET_FILE:gen_city> ${CMAKE_CURRENT_BINARY_DIR}/city-20.txt)
+  # the committed synth-*.txt are what the generator writes
+  add_test(NAME gen_synthetic_reproducible
+    COMMAND sh -c [=[
+"$1" "$2/synth" > /dev/null || exit 1
+for f in cams pts calib true-cams true-pts; do
+  cmp "$2/synth-$f.txt" "$3/synth-$f.txt" || exit 1
+done
+echo "ok: synth-*.txt reproduced byte for byte"
+]=] sh $<TARGET_FILE:gen_synthetic> ${CMAKE_CURRENT_BINARY_DIR}
+       ${PROJECT_SOURCE_DIR}/data)
 endif()

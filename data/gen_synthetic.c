@@ -29,6 +29,7 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
+#include "euc_camera.h"
 #include "euc_io.h"
 
 #include <math.h>
@@ -89,67 +90,8 @@ static void cross3(const double a[3], const double b[3], double c[3])
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* unit quaternion (w x y z) of the rotation R(q) v = q v q^-1 */
-static void quat2rot(const double q[4], double R[9])
-{
-  double w = q[0], x = q[1], y = q[2], z = q[3];
-  R[0] = 1 - 2 * (y * y + z * z);
-  R[1] = 2 * (x * y - w * z);
-  R[2] = 2 * (x * z + w * y);
-  R[3] = 2 * (x * y + w * z);
-  R[4] = 1 - 2 * (x * x + z * z);
-  R[5] = 2 * (y * z - w * x);
-  R[6] = 2 * (x * z - w * y);
-  R[7] = 2 * (y * z + w * x);
-  R[8] = 1 - 2 * (x * x + y * y);
-}
 
-static void rot2quat(const double R[9], double q[4])
-{
-  double tr = R[0] + R[4] + R[8], s, n;
-  int i;
 
-  if (tr > 0.0) {
-    s = 2.0 * sqrt(1.0 + tr);
-    q[0] = 0.25 * s;
-    q[1] = (R[7] - R[5]) / s;
-    q[2] = (R[2] - R[6]) / s;
-    q[3] = (R[3] - R[1]) / s;
-  } else if (R[0] > R[4] && R[0] > R[8]) {
-    s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
-    q[0] = (R[7] - R[5]) / s;
-    q[1] = 0.25 * s;
-    q[2] = (R[1] + R[3]) / s;
-    q[3] = (R[2] + R[6]) / s;
-  } else if (R[4] > R[8]) {
-    s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
-    q[0] = (R[2] - R[6]) / s;
-    q[1] = (R[1] + R[3]) / s;
-    q[2] = 0.25 * s;
-    q[3] = (R[5] + R[7]) / s;
-  } else {
-    s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
-    q[0] = (R[3] - R[1]) / s;
-    q[1] = (R[2] + R[6]) / s;
-    q[2] = (R[5] + R[7]) / s;
-    q[3] = 0.25 * s;
-  }
-  if (q[0] < 0.0)
-    for (i = 0; i < 4; ++i)
-      q[i] = -q[i];
-  n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  for (i = 0; i < 4; ++i)
-    q[i] /= n;
-}
-
-/* ab = a * b (Hamilton product) */
-static void quat_mul(const double a[4], const double b[4], double ab[4])
-{
-  ab[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-  ab[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-  ab[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-  ab[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-}
 
 /* cam = q(4) t(3); gives the pixel and the depth of X */
 static void project(const double cam[7], const double X[3], double uv[2],
@@ -158,7 +100,7 @@ static void project(const double cam[7], const double X[3], double uv[2],
   double R[9], Xc[3];
   int r;
 
-  quat2rot(cam, R);
+  euc_quat_to_rotmat(cam, R);
   for (r = 0; r < 3; ++r)
     Xc[r] = R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] +
             cam[4 + r];
@@ -216,7 +158,7 @@ int main(int argc, char **argv)
       R[3 + k] = ya[k];
       R[6 + k] = za[k];
     }
-    rot2quat(R, c);
+    euc_rotmat_to_quat(R, c);
     for (k = 0; k < 3; ++k)
       c[4 + k] = -(R[3 * k] * C[0] + R[3 * k + 1] * C[1] +
                    R[3 * k + 2] * C[2]);
@@ -265,7 +207,7 @@ int main(int argc, char **argv)
     dq[0] = cos(0.5 * a);
     for (k = 0; k < 3; ++k)
       dq[1 + k] = a > 0.0 ? sin(0.5 * a) * w[k] / a : 0.0;
-    quat_mul(dq, cams + 7 * j, q);
+    euc_quat_mult(dq, cams + 7 * j, q);
     if (q[0] < 0.0)
       for (k = 0; k < 4; ++k)
         q[k] = -q[k];
