@@ -538,7 +538,9 @@ static int solve_motstr(const struct sbai_problem *pb,
   /* S x = rhs */
   if (nfc > 0 && bs > 0) {
 #ifdef SBA_HAVE_CHOLMOD
-    if (sc->chm) {
+    if (sc->chm) { /* CHOLMOD out of memory too counts as a failed step:
+                      the damping rises and the run ends (reason 6) if
+                      it persists */
       if (sbai_chm_solve(sc->chm, sc->env, sc->S, bs, sc->rhs)) return 1;
     } else
 #endif
