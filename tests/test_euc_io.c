@@ -19,18 +19,7 @@
 #include <string.h>
 #include <time.h>
 
-static int nfail = 0;
-
-#define CHECK(cond, ...)                                                     \
-  do {                                                                       \
-    if (!(cond)) {                                                           \
-      ++nfail;                                                               \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__,      \
-              #cond);                                                        \
-      fprintf(stderr, __VA_ARGS__);                                          \
-      fputc('\n', stderr);                                                   \
-    }                                                                        \
-  } while (0)
+#include "check.h"
 
 static int write_file(const char *path, const char *text, size_t len)
 {

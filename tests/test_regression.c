@@ -28,18 +28,7 @@
 #include <omp.h>
 #endif
 
-static int nfail, nchecks;
-
-#define CHECK(cond, ...)                                                      \
-  do {                                                                        \
-    ++nchecks;                                                                \
-    if (!(cond)) {                                                            \
-      ++nfail;                                                                \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                             \
-      printf(__VA_ARGS__);                                                    \
-      printf("\n");                                                           \
-    }                                                                         \
-  } while (0)
+#include "check.h"
 
 struct scene {
   struct eucio_cameras cams;
