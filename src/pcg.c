@@ -1,7 +1,8 @@
 /*
  * pcg.c: the reduced camera system solved by preconditioned conjugate
  * gradients with S applied implicitly, never formed (sba paper eq. 21;
- * Triggs et al. section 6 on iterative methods for the reduced system):
+ * Triggs et al. section 7 on iterative methods, conjugate gradients and
+ * preconditioning):
  *
  *   S x = U* x - W V*^-1 W^T x,
  *   W^T x |_i = sum_j B_ij^T (A_ij x_j),   W t |_j = sum_i A_ij^T (B_ij t_i),
@@ -17,9 +18,11 @@
  * sequence (inexact Newton) and computes the gain ratio from the model's
  * actual reduction, 2 g^T dp - ||J dp||^2.
  *
- * The point loops run over points and the camera loops over cameras
- * (through the camera-major view of index.c), each output written by one
- * thread in a fixed order: results do not depend on the thread count.
+ * Each product is one pass over the points (their Jacobian blocks read
+ * once, in storage order), the camera sums accumulated in partial arrays of
+ * fixed chunks of points and added in chunk order; the per-camera and
+ * per-point loops write each output from one thread: results do not depend
+ * on the thread count.
  */
 #include <math.h>
 #include <stdlib.h>
