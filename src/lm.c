@@ -215,19 +215,18 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   /* the blocks of fixed cameras and points may be garbage (sba's
      contract): zeroed, they take no part in anything, the finite check
      included */
-  for (i = 0; (pb->mcon || pb->ncon || o->cam_fixed || o->pt_fixed) &&
-              i < pb->n;
-       ++i) /* measurement k: point i, camera colidx[k] */
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
-      const int j = pb->idx.colidx[k];
-      if (j < pb->mcon || (o->cam_fixed && o->cam_fixed[j]))
-        memset(A, 0, acnt * sizeof(double));
-      if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
-        memset(B, 0, bcnt * sizeof(double));
-    }
+  if (pb->mcon || pb->ncon || o->cam_fixed || o->pt_fixed)
+    for (i = 0; i < pb->n; ++i) /* measurement k: point i, camera colidx[k] */
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+        double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
+        const int j = pb->idx.colidx[k];
+        if (j < pb->mcon || (o->cam_fixed && o->cam_fixed[j]))
+          memset(A, 0, acnt * sizeof(double));
+        if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
+          memset(B, 0, bcnt * sizeof(double));
+      }
   if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
-  for (k = 0; (pb->wfac || w->sw) && k < pb->nvis; ++k) {
+  for (k = 0; (pb->wfac || w->sw) && k < pb->nvis; ++k) { /* else: none */
     double *A = w->jac + (size_t)k * jstride;
     if (pb->wfac) {
       const double *R = pb->wfac + (size_t)k * mnp * mnp;
