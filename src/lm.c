@@ -226,16 +226,17 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
           memset(B, 0, bcnt * sizeof(double));
       }
   if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
-  for (k = 0; (pb->wfac || w->sw) && k < pb->nvis; ++k) { /* else: none */
-    double *A = w->jac + (size_t)k * jstride;
-    if (pb->wfac) {
-      const double *R = pb->wfac + (size_t)k * mnp * mnp;
-      whiten_block(R, A, mnp, cnp);
-      whiten_block(R, A + acnt, mnp, pnp);
+  if (pb->wfac || w->sw)
+    for (k = 0; k < pb->nvis; ++k) {
+      double *A = w->jac + (size_t)k * jstride;
+      if (pb->wfac) {
+        const double *R = pb->wfac + (size_t)k * mnp * mnp;
+        whiten_block(R, A, mnp, cnp);
+        whiten_block(R, A + acnt, mnp, pnp);
+      }
+      if (w->sw)
+        for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
     }
-    if (w->sw)
-      for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
-  }
   if (w->dscale) { /* Marquardt: unit-norm columns, D^-1/2 in dscale */
     double *ds = w->dscale, *dsb = ds + (size_t)pb->m * cnp;
     memset(ds, 0, pb->nparams * sizeof(double));
