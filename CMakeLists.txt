@@ -42,6 +42,7 @@ include(cmake/sbaHardening.cmake)   # options SBA_FUZZ, SBA_TSAN
 
 set(SBA_SOURCES
   src/crsm.c
+  src/msg.c
   src/index.c
   src/weights.c
   src/linsolve.c

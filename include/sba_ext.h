@@ -47,8 +47,30 @@ extern "C" {
                                block pattern with a fill-reducing ordering
                                (SPARSE when built without CHOLMOD) */
 
-/* stop reason beyond sba's 1..7 */
-#define SBA_STOP_CALLBACK 8 /* the iteration callback asked to stop */
+/* Why the adjustment stopped: sba 1.6's reasons 1..7 (info[6]) and ours,
+   8.  sba_stop_text() gives a short text for each. */
+enum sba_stop_reason {
+  SBA_STOP_SMALL_GRADIENT = 1, /* ||J^T e||_inf <= eps1 */
+  SBA_STOP_SMALL_DP = 2,       /* ||dp|| <= eps2 ||p|| */
+  SBA_STOP_ITMAX = 3,          /* itmax iterations */
+  SBA_STOP_SMALL_REDUCTION = 4, /* ||e|| fell by less than eps4 ||e|| */
+  SBA_STOP_SMALL_ERROR = 5,    /* ||e|| <= eps3 */
+  SBA_STOP_DAMPING = 6,        /* the damping cannot grow further: no step
+                                  lowers the cost */
+  SBA_STOP_NONFINITE = 7,      /* a prediction or Jacobian is not finite */
+  SBA_STOP_CALLBACK = 8        /* the iteration callback asked to stop */
+};
+
+/* A short text (no newline) for reason r of enum sba_stop_reason, or
+   "unknown stop reason" for any other value; never NULL, static. */
+extern const char *sba_stop_text(int r);
+
+/* Levels of the messages the library writes (sba_options.message). */
+enum sba_message_level {
+  SBA_MSG_ERROR = 0, /* why a call failed (bad argument, out of memory) */
+  SBA_MSG_INFO = 1,  /* verbose >= 1: the progress of the adjustment */
+  SBA_MSG_DEBUG = 2  /* verbose >= 2: every step tried */
+};
 
 /* What the iteration callback sees after each iteration. */
 struct sba_iteration {
@@ -88,6 +110,14 @@ struct sba_options {
                         OpenMP default (OMP_NUM_THREADS, else one per
                         core); n >= 1 at most n.  Results do not depend on
                         it.  Without OpenMP the library uses one. */
+  /* Where the library's messages go: NULL (default) writes errors
+     (SBA_MSG_ERROR) to stderr and the verbose lines to stdout, as sba
+     1.6's drivers do; otherwise each message, one line of text without
+     its newline, is passed here with its level (enum sba_message_level)
+     and nothing is printed.  Verbose levels above `verbose` are never
+     produced. */
+  void (*message)(int level, const char *text, void *msgdata);
+  void *msgdata;
 };
 
 struct sba_result {

@@ -42,7 +42,32 @@ typedef void (*sbai_func_t)(double *p, struct sba_crsm *idxij, int *rcidxs,
 typedef void (*sbai_fjac_t)(double *p, struct sba_crsm *idxij, int *rcidxs,
                             int *rcsubs, double *jac, void *adata);
 
+/* ---- messages (msg.c) ---- */
+/* Where a call's messages go (sba_options.message) and what it is named
+   in them.  Library code writes nothing but through these. */
+struct sbai_log {
+  const char *who; /* the public function: the prefix of error lines */
+  void (*fn)(int level, const char *text, void *data); /* NULL: stdio */
+  void *data;
+  int verbose; /* sbai_say writes levels 1 .. verbose */
+};
+/* lg for the call who with options o (NULL: defaults, verbose 0) */
+void sbai_log_init(struct sbai_log *lg, const char *who,
+                   const struct sba_options *o);
+/* "who: " and the message, at SBA_MSG_ERROR (default: a line on stderr) */
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+void sbai_error(const struct sbai_log *lg, const char *fmt, ...);
+/* the message as formatted, at level >= 1 when level <= verbose (default:
+   a line on stdout) */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+void sbai_say(const struct sbai_log *lg, int level, const char *fmt, ...);
+
 struct sbai_problem {
+  struct sbai_log log; /* the call's messages */
   int n, m;          /* points, cameras */
   int ncon, mcon;    /* the first ncon points, mcon cameras are fixed */
   int cnp, pnp, mnp; /* cnp == 0: structure only; pnp == 0: motion only */
