@@ -49,8 +49,15 @@ set(SBA_SOURCES
   src/smallmat.c
   src/normal_eqs.c
   src/schur.c
-  src/pcg.c
-  src/chm.c
+  src/schur_store.c
+  src/ordering.c
+  src/solver.c
+  src/solver_direct.c
+  src/solver_dense.c
+  src/solver_envelope.c
+  src/solver_cholmod.c
+  src/solver_pcg.c
+  src/solver_blockdiag.c
   src/envchol.c
   src/fdjac.c
   src/lm.c

@@ -82,6 +82,7 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
   int ret;
 
   if (compat_options(who, opts, itmax, verbose, &o)) return SBA_ERROR;
+  sbai_log_init(&pb->log, who, &o);
   pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
   if (sbai_index_from_mask(pb, vmask)) {
     fprintf(stderr, "%s: out of memory\n", who);
@@ -147,6 +148,7 @@ static void setup(struct sbai_problem *pb, int n, int ncon, int m, int mcon,
   pb->pnp = pnp;
   pb->mnp = mnp;
   pb->x = x;
+  pb->direct_only = 1; /* exact steps, as sba 1.6's */
 }
 
 /* ---- expert drivers ---- */

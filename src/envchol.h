@@ -70,16 +70,15 @@ void sbai_env_solve(const struct sbai_env *e, int bs, const double *r,
    this machine.  rank: c (nr x ncol, row stride ldc) -= a^T b for a and b
    of l rows of stride w (l small: pnp); upper != 0: c is a diagonal block,
    only its upper triangle (j >= i) is needed (some elements below it may
-   be updated too).  rankcol: the same for the blocks
-   c_q = s + (off + J[q] * jstride), q = 0 .. nq-1, with a_q = a + q * astride
-   and one b, the last block diagonal (upper).  Every element is summed in
-   the same order, t = 0 .. l-1, by both. */
+   be updated too).  rankcol: the same for the blocks c[q] (row stride
+   ldc[q]), q = 0 .. nq-1, with a_q = a + q * astride and one b, the last
+   block diagonal (upper).  Every element is summed in the same order,
+   t = 0 .. l-1, by both. */
 typedef void (*sbai_env_rank_fn)(double *c, int ldc, const double *a,
                                  const double *b, int l, int nr, int ncol,
                                  int w, int upper);
-typedef void (*sbai_env_rankcol_fn)(double *s, ptrdiff_t off,
-                                    ptrdiff_t jstride, const int *J, int nq,
-                                    int ldc, const double *a, size_t astride,
+typedef void (*sbai_env_rankcol_fn)(double *const *c, const int *ldc, int nq,
+                                    const double *a, size_t astride,
                                     const double *b, int l, int nr, int ncol,
                                     int w);
 sbai_env_rank_fn sbai_env_rank_kernel(void);

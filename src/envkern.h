@@ -138,18 +138,18 @@ KATTR static void KN(rank)(double *c, int ldc, const double *a,
   }
 }
 
-/* One block column's share of a point: for q = 0 .. nq-1, block
-   c_q = s + (off + J[q] * jstride) (row stride ldc) -= a_q^T b with
-   a_q = a + q * astride; the last block (q = nq-1) is the diagonal one
-   (upper triangle only).  a_q, b: l rows of stride w; c_q: nr x ncol. */
-KATTR static void KN(rankcol)(double *s, ptrdiff_t off, ptrdiff_t jstride,
-                              const int *J, int nq, int ldc, const double *a,
-                              size_t astride, const double *b, int l, int nr,
-                              int ncol, int w)
+/* One block column's share of a point: for q = 0 .. nq-1, block c[q]
+   (row stride ldc[q]) -= a_q^T b with a_q = a + q * astride; the last
+   block (q = nq-1) is the diagonal one (upper triangle only).  a_q, b: l
+   rows of stride w; c[q]: nr x ncol. */
+KATTR static void KN(rankcol)(double *const *c, const int *ldc, int nq,
+                              const double *a, size_t astride,
+                              const double *b, int l, int nr, int ncol,
+                              int w)
 {
   const int nv = ncol / VW;
   int q, v;
-#define KN_RANKCOL(NV)                                                    \
+#define KN_RANKCOL(NV)                                                     \
   {                                                                        \
     VT b0[NV], b1[NV], b2[NV];                                             \
     for (v = 0; v < NV; ++v) {                                             \
@@ -158,10 +158,8 @@ KATTR static void KN(rankcol)(double *s, ptrdiff_t off, ptrdiff_t jstride,
       b2[v] = VLOAD(b + 2 * w + v * VW);                                   \
     }                                                                      \
     for (q = 0; q < nq - 1; ++q)                                           \
-      KN(rank3)(s + (off + J[q] * jstride), ldc, a + q * astride, w, nr, b0, \
-                b1, b2, NV, 0);                                            \
-    KN(rank3)(s + (off + J[q] * jstride), ldc, a + q * astride, w, nr, b0,   \
-              b1, b2, NV, 1);                                              \
+      KN(rank3)(c[q], ldc[q], a + q * astride, w, nr, b0, b1, b2, NV, 0);  \
+    KN(rank3)(c[q], ldc[q], a + q * astride, w, nr, b0, b1, b2, NV, 1);    \
     return;                                                                \
   }
   if (nq <= 0) return;
@@ -179,6 +177,5 @@ KATTR static void KN(rankcol)(double *s, ptrdiff_t off, ptrdiff_t jstride,
     }
 #undef KN_RANKCOL
   for (q = 0; q < nq; ++q)
-    KN(rank)(s + (off + J[q] * jstride), ldc, a + q * astride, b, l, nr, ncol,
-             w, q == nq - 1);
+    KN(rank)(c[q], ldc[q], a + q * astride, b, l, nr, ncol, w, q == nq - 1);
 }

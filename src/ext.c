@@ -87,18 +87,6 @@ int sbai_options_check(const char *who, const struct sba_options *o)
   return 0;
 }
 
-/* the solver AUTO stands for, and PCG only where it applies */
-static int choose_solver(const struct sbai_problem *pb, int want)
-{
-  const int pcg_ok = pb->cnp > 0 && pb->pnp > 0 &&
-                     pb->cnp <= SBAI_PCG_MAXB && pb->pnp <= SBAI_PCG_MAXB &&
-                     pb->mnp <= SBAI_PCG_MAXB;
-  if (want == SBA_SOLVER_AUTO && (double)pb->m * pb->cnp > 3000.0)
-    want = SBA_SOLVER_PCG;
-  if (want == SBA_SOLVER_PCG && !pcg_ok) want = SBA_SOLVER_AUTO;
-  return want; /* AUTO left: schur.c picks dense or envelope */
-}
-
 SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
                               const struct sba_options *opt,
                               struct sba_result *res)
@@ -148,7 +136,7 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
   pb.x = prob->x;
   pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
   pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
-  pb.solver = choose_solver(&pb, o.linear_solver);
+  sbai_log_init(&pb.log, who, &o);
   if (prob->vmask) {
     if (sbai_index_from_mask(&pb, prob->vmask)) {
       fprintf(stderr, "%s: out of memory\n", who);

@@ -38,6 +38,7 @@
 #include <time.h>
 
 #include "sba_internal.h"
+#include "solver.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -53,8 +54,7 @@ struct lm_work {
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
   struct sbai_normal ne;
-  struct sbai_schur sc;
-  struct sbai_pcg pcg;
+  struct sbai_solver solver; /* of the reduced camera system */
 };
 
 static void work_free(struct lm_work *w)
@@ -69,8 +69,7 @@ static void work_free(struct lm_work *w)
   free(w->swnew);
   free(w->dscale);
   sbai_normal_free(&w->ne);
-  sbai_schur_free(&w->sc);
-  sbai_pcg_free(&w->pcg);
+  sbai_solver_close(&w->solver);
 }
 
 static int work_alloc(const struct sbai_problem *pb,
@@ -97,17 +96,7 @@ static int work_alloc(const struct sbai_problem *pb,
       (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
-      sbai_normal_alloc(pb, &w->ne) ||
-      (pb->solver == SBA_SOLVER_PCG
-           ? sbai_pcg_alloc(pb, &w->pcg)
-           : sbai_schur_alloc_solver(pb, &w->sc,
-                                     pb->solver == SBA_SOLVER_DENSE
-                                         ? SBAI_SCHUR_DENSE
-                                     : pb->solver == SBA_SOLVER_SPARSE
-                                         ? SBAI_SCHUR_ENVELOPE
-                                     : pb->solver == SBA_SOLVER_CHOLMOD
-                                         ? SBAI_SCHUR_CHOLMOD
-                                         : SBAI_SCHUR_AUTO))) {
+      sbai_normal_alloc(pb, &w->ne) || sbai_solver_open(&w->solver, pb, o)) {
     work_free(w);
     return SBA_ERROR;
   }
@@ -193,8 +182,8 @@ static void whiten_block(const double *R, double *a, int mnp, int ncol)
 
 /* Jacobian at p (analytic or finite differences, whose func calls are
    added to *nfev), whitened, robustly weighted, masked and column-scaled
-   as the options ask.  Returns 0, SBA_ERROR (out of memory), or 7 for a
-   non-finite entry. */
+   as the options ask.  Returns 0, SBA_ERROR (out of memory), or
+   SBA_STOP_NONFINITE for a non-finite entry. */
 static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
                     double *p, struct lm_work *w, int *nfev)
 {
@@ -225,7 +214,8 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
         if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
           memset(B, 0, bcnt * sizeof(double));
       }
-  if (!all_finite(w->jac, (size_t)pb->nvis * jstride)) return 7;
+  if (!all_finite(w->jac, (size_t)pb->nvis * jstride))
+    return SBA_STOP_NONFINITE;
   if (pb->wfac || w->sw)
     for (k = 0; k < pb->nvis; ++k) {
       double *A = w->jac + (size_t)k * jstride;
@@ -296,21 +286,21 @@ static double grad_inf(const struct lm_work *w, size_t np)
 static int levmar(struct sbai_problem *pb, double *p,
                   const struct sba_options *o, struct sba_result *res);
 
-/* o->nthreads bounds the threads of this call only: the calling thread's
-   OpenMP setting is restored afterwards */
+/* The one place the threads of a call are decided: o->nthreads (0: the
+   OpenMP default of the calling thread), kept in pb->nthreads for every
+   parallel region of the call, which names it; the caller's OpenMP
+   settings are not changed. */
 int sbai_levmar(struct sbai_problem *pb, double *p,
                 const struct sba_options *o, struct sba_result *res)
 {
 #ifdef _OPENMP
-  const int saved = omp_get_max_threads();
-  int ret;
-  if (o->nthreads > 0 && o->nthreads < saved) omp_set_num_threads(o->nthreads);
-  ret = levmar(pb, p, o, res);
-  omp_set_num_threads(saved);
-  return ret;
+  const int nmax = omp_get_max_threads();
+  pb->nthreads = o->nthreads > 0 && o->nthreads < nmax ? o->nthreads : nmax;
 #else
-  return levmar(pb, p, o, res);
+  pb->nthreads = 1;
 #endif
+  if (pb->nthreads < 1) pb->nthreads = 1;
+  return levmar(pb, p, o, res);
 }
 
 static int levmar(struct sbai_problem *pb, double *p,
@@ -326,8 +316,10 @@ static int levmar(struct sbai_problem *pb, double *p,
   double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
   double gnorm = 0.0, gnorm0 = 1.0;
-  int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail;
+  int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail, st;
   long cgits = 0;
+  struct sbai_solve_in in;
+  struct sbai_solve_out out;
   size_t q;
 
 #define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
@@ -341,7 +333,7 @@ static int levmar(struct sbai_problem *pb, double *p,
   e2init = e2 = residuals(pb, o, w.e, w.e, w.sw, &sq);
   sqinit = sq;
   if (!rc) {
-    stop = 7;
+    stop = SBA_STOP_NONFINITE;
     goto done;
   }
   TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
@@ -357,42 +349,34 @@ static int levmar(struct sbai_problem *pb, double *p,
   if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
   mu = o->tau * w.ne.diagmax;
   p2 = sq_norm(p, np);
-  if (o->verbose > 0)
-    printf("sba: initial error %.6g, ||J^T e||_inf %.6g, mu %.6g\n", e2, ginf,
+  sbai_say(&pb->log, SBA_MSG_INFO,
+           "sba: initial error %.6g, ||J^T e||_inf %.6g, mu %.6g", e2, ginf,
            mu);
-  if (ginf <= eps1) stop = 1;
-  else if (e2 <= eps3 * eps3) stop = 5;
+  if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
+  else if (e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
 
   while (!stop) {
     int accepted = 0;
     if (k >= o->itmax) {
-      stop = 3;
+      stop = SBA_STOP_ITMAX;
       break;
     }
     ++k;
     for (;;) { /* until a step is accepted or a stop test holds */
       ++nlss;
-      if (pb->solver == SBA_SOLVER_PCG) {
-        /* forcing sequence: solve more exactly as the gradient vanishes */
-        double eta = sqrt(gnorm / gnorm0), jdp2 = 0.0;
-        if (eta > o->pcg_eta || !isfinite(eta)) eta = o->pcg_eta;
-        TIMED(ts, fail = sbai_pcg_solve(pb, w.jac, &w.ne, mu, eta,
-                                        o->pcg_maxit, &w.pcg, w.dp, &jdp2));
-        cgits += w.pcg.iters;
-        /* the model's actual reduction, the solve being inexact */
-        for (dL = -jdp2, q = 0; q < np; ++q) dL += 2.0 * w.dp[q] * w.ne.g[q];
-      } else {
-        TIMED(ts, fail = sbai_schur_solve(pb, &w.ne, mu, &w.sc, w.dp));
-        /* dp' of the scaled problem: rho's denominator; dp = D^-1/2 dp' */
-        for (dL = 0.0, q = 0; !fail && q < np; ++q)
-          dL += w.dp[q] * (mu * w.dp[q] + w.ne.g[q]);
-      }
+      in.mu = mu, in.gnorm = gnorm, in.gnorm0 = gnorm0;
+      TIMED(ts, st = w.solver.type->solve(w.solver.state, pb, &w.ne, &in,
+                                            w.dp, &out));
+      if (st == SBAI_FATAL) goto nomem;
+      fail = st != SBAI_OK;
+      cgits += out.iters;
+      dL = out.dL; /* of the scaled problem: dp = D^-1/2 dp' */
       if (!fail) {
         if (w.dscale)
           for (q = 0; q < np; ++q) w.dp[q] *= w.dscale[q];
         dp2 = sq_norm(w.dp, np);
         if (dp2 <= eps2 * eps2 * p2) {
-          stop = 2;
+          stop = SBA_STOP_SMALL_DP;
           break;
         }
         for (q = 0; q < np; ++q) w.pnew[q] = p[q] + w.dp[q];
@@ -400,7 +384,7 @@ static int levmar(struct sbai_problem *pb, double *p,
                            pb->adata));
         ++nfev;
         if (!all_finite(w.e, nx)) {
-          stop = 7;
+          stop = SBA_STOP_NONFINITE;
           break;
         }
         enew2 = residuals(pb, o, w.e, w.e, w.swnew, &sqnew);
@@ -409,15 +393,16 @@ static int levmar(struct sbai_problem *pb, double *p,
            cannot be verified: such a step counts as rejected */
         accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
       }
-      if (o->verbose > 1)
-        printf("sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)\n",
+      sbai_say(&pb->log, SBA_MSG_DEBUG,
+               "sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)",
                mu,
                fail ? "augmented system not positive definite"
                     : accepted ? "accepted" : "rejected",
                fail ? 0.0 : e2 - enew2, fail ? 0.0 : dL);
       if (accepted) {
         double *tmp;
-        if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2)) stop = 4;
+        if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2))
+          stop = SBA_STOP_SMALL_REDUCTION;
         memcpy(p, w.pnew, np * sizeof(double));
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
@@ -438,22 +423,23 @@ static int levmar(struct sbai_problem *pb, double *p,
           TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
           ginf = grad_inf(&w, np);
           gnorm = sqrt(sq_norm(w.ne.g, np));
-          if (ginf <= eps1) stop = 1;
+          if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
         }
         break;
       }
       mu *= nu;
       nu *= 2.0;
       if (nu > NU_MAX || !isfinite(mu)) {
-        stop = 6;
+        stop = SBA_STOP_DAMPING;
         break;
       }
     }
-    if (o->verbose > 0)
-      printf("sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g%s\n", k,
-             e2, mu, dp2,
-             pb->solver == SBA_SOLVER_PCG ? " (PCG)" : "");
-    if (!stop && e2 <= eps3 * eps3) stop = 5;
+    sbai_say(&pb->log, SBA_MSG_INFO,
+             "sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g%s%s%s", k,
+             e2, mu, dp2, w.solver.type->iterative ? " (" : "",
+             w.solver.type->iterative ? w.solver.type->name : "",
+             w.solver.type->iterative ? ")" : "");
+    if (!stop && e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
     if (!stop && o->callback) {
       struct sba_iteration it;
       it.iteration = k, it.error = e2, it.mu = mu, it.dp_norm2 = dp2;
@@ -480,14 +466,11 @@ done:
   res->time_normal = tn;
   res->time_solve = ts;
   res->time_total = now() - tstart;
-  res->linear_solver = pb->solver == SBA_SOLVER_PCG    ? SBA_SOLVER_PCG
-                       : w.sc.chm                        ? SBA_SOLVER_CHOLMOD
-                       : w.sc.solver == SBAI_SCHUR_DENSE ? SBA_SOLVER_DENSE
-                                                         : SBA_SOLVER_SPARSE;
+  res->linear_solver = w.solver.type->id;
   res->cg_iterations = cgits;
-  if (o->verbose > 0)
-    printf("sba: stopped after %d iterations, reason %d, error %.6g "
-           "(initial %.6g)\n",
+  sbai_say(&pb->log, SBA_MSG_INFO,
+           "sba: stopped after %d iterations, reason %d, error %.6g "
+           "(initial %.6g)",
            k, stop, e2, e2init);
   work_free(&w);
   return k;

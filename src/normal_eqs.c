@@ -36,7 +36,7 @@ void sbai_normal_free(struct sbai_normal *ne)
   memset(ne, 0, sizeof *ne);
 }
 
-#define OMP_FOR SBAI_OMP(omp parallel for schedule(static))
+#define OMP_FOR SBAI_OMP(omp parallel for schedule(static) num_threads(pb->nthreads))
 
 /* camera j: U_j = sum_i A_ij^T A_ij (upper triangle), eps_a_j = sum_i
    A_ij^T e_ij, over its measurements in increasing point order */
@@ -108,10 +108,8 @@ SBAI_INLINE void point_pass(const struct sbai_problem *pb, const double *jac,
         point_pass(pb, jac, e, ne, i, CNP, PNP, MNP);                         \
     }                                                                         \
   }
-DEFINE_PASSES(_6, 6, 3, 2)
-DEFINE_PASSES(_9, 9, 3, 2)
-DEFINE_PASSES(_11, 11, 3, 2)
-DEFINE_PASSES(_16, 16, 3, 2)
+#define PASSES_FOR(a, b, C, P, M) DEFINE_PASSES(_##C##_##P##_##M, C, P, M)
+SBAI_BLOCK_SIZES(PASSES_FOR, ~, ~)
 DEFINE_PASSES(_gen, pb->cnp, pb->pnp, pb->mnp)
 
 /* copy the upper triangle of the k x k block a into its lower one and
@@ -140,11 +138,11 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
   memset(ne->g, 0, pb->nparams * sizeof(double));
 
   ne->jac = jac;
-  if (pnp == 3 && mnp == 2 && cnp == 6) passes_6(pb, jac, e, ne);
-  else if (pnp == 3 && mnp == 2 && cnp == 9) passes_9(pb, jac, e, ne);
-  else if (pnp == 3 && mnp == 2 && cnp == 11) passes_11(pb, jac, e, ne);
-  else if (pnp == 3 && mnp == 2 && cnp == 16) passes_16(pb, jac, e, ne);
-  else passes_gen(pb, jac, e, ne);
+#define PASSES_IF(a, b, C, P, M)                                              \
+  if (cnp == C && pnp == P && mnp == M) passes_##C##_##P##_##M(pb, jac, e, ne); \
+  else
+  SBAI_BLOCK_SIZES(PASSES_IF, ~, ~)
+  passes_gen(pb, jac, e, ne);
 
   ne->diagmax = 0.0;
   for (j = pb->mcon; cnp && j < pb->m; ++j)

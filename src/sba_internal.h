@@ -91,8 +91,10 @@ struct sbai_problem {
   sbai_fjac_t fjac; /* NULL: finite differences */
   void *adata;
   int *rcidxs, *rcsubs; /* scratch for the callbacks, max(n, m) each */
-  int solver; /* SBA_SOLVER_PCG, or the Schur complement factored (any
-                 other value; schur.c chooses dense or envelope) */
+  int direct_only; /* the compatible drivers: SBA_SOLVER_AUTO means exact
+                      (Cholesky) solves, as sba 1.6's */
+  int nthreads;    /* OpenMP threads of this call, >= 1 (set once, by
+                      sbai_levmar, from sba_options.nthreads) */
 };
 
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
@@ -152,93 +154,17 @@ void sbai_normal_free(struct sbai_normal *ne);
 void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
                        const double *e, struct sbai_normal *ne);
 
-/* ---- the reduced camera system (schur.c: paper eqs. 18-23) ---- */
-/* How the reduced camera system S is factored: dense Cholesky (LAPACK
-   dpotrf/dpotrs), or the block envelope (profile) Cholesky of envchol.c,
-   whose work and storage follow the camera pairs that share points.
-   AUTO picks the envelope unless it is nearly dense and large. */
-enum sbai_schur_solver {
-  SBAI_SCHUR_AUTO = 0,
-  SBAI_SCHUR_DENSE = 1,
-  SBAI_SCHUR_ENVELOPE = 2,
-  SBAI_SCHUR_CHOLMOD = 3 /* formed as ENVELOPE, factored by CHOLMOD (chm.c);
-                            ENVELOPE when built without CHOLMOD */
-};
-struct sbai_chm; /* chm.c */
-struct sbai_env; /* envchol.h */
-struct sbai_schur {
-  int solver;    /* SBAI_SCHUR_DENSE or SBAI_SCHUR_ENVELOPE, set by alloc */
-  struct sbai_chm *chm; /* non-NULL: S (envelope storage) is factored by
-                           CHOLMOD on its block pattern instead */
-  int nfc;       /* free cameras */
-  int nthreads;  /* OpenMP threads of the solves (1 without OpenMP) */
-  int bs;        /* active camera parameters in the last solve */
-  int maxq;      /* most free cameras seeing one point */
-  int *act;      /* cnp: their indices (the others have zero Jacobians) */
-  int *krange;   /* nthreads + 1: the block columns each thread forms */
-  struct sbai_env *env; /* the envelope of S (both solvers) */
-  double *Vinv;  /* n blocks pnp x pnp: (V_i + mu I)^-1 */
-  double *S;     /* envelope storage, or dense (nfc*bs)^2 */
-  double *rhs;   /* nfc*cnp */
-  double *tmp;   /* per thread scratch */
-  size_t tmpsz;  /* doubles of scratch per thread */
-};
-int sbai_schur_alloc(const struct sbai_problem *pb, struct sbai_schur *sc);
-/* the same with the solver chosen (enum sbai_schur_solver) */
-int sbai_schur_alloc_solver(const struct sbai_problem *pb,
-                            struct sbai_schur *sc, int solver);
-/* Solve with nt threads from now on (alloc takes omp_get_max_threads(),
-   or 1 for small problems).  0, or SBA_ERROR (out of memory: sc as it
-   was). */
-int sbai_schur_threads(const struct sbai_problem *pb, struct sbai_schur *sc,
-                       int nt);
-void sbai_schur_free(struct sbai_schur *sc);
-/* Solves (J^T W J + mu I) dp = g over the free parameters; dp is zero at
-   the fixed ones.  Returns 0, or 1 when the augmented system is not
-   numerically positive definite (a rejected step to the caller). */
-int sbai_schur_solve(const struct sbai_problem *pb,
-                     const struct sbai_normal *ne, double mu,
-                     struct sbai_schur *sc, double *dp);
+/* ---- the reduced camera system ----
+   solver.h: the interface of its solvers; schur.h: the elimination of the
+   points; schur_store.h: the storage of S; smallmat.h: small kernels. */
 
-/* ---- small dense kernels (smallmat.c) ---- */
-/* In-place inverse of the symmetric positive definite k x k matrix a
-   (row-major, both triangles read and written).  0, or -1 if a is not
-   numerically positive definite. */
-int sbai_spd_inverse(double *a, int k);
-/* In-place lower Cholesky factor L of the SPD k x k matrix a (a = L L^T;
-   the strict upper triangle is left as it was).  0 or -1. */
-int sbai_chol_lower(double *a, int k);
-
-/* ---- CHOLMOD on the block pattern of S (chm.c, SBA_HAVE_CHOLMOD) ---- */
-/* The block pattern of camera pairs sharing a free point; NULL when out
-   of memory. */
-struct sbai_chm *sbai_chm_alloc(const struct sbai_problem *pb, int nfc);
-void sbai_chm_free(struct sbai_chm *c);
-/* Solves S x = rhs in place, S in envelope storage with block size bs
-   (read, not changed).  0, 1 if S is not positive definite, SBA_ERROR
-   when out of memory. */
-int sbai_chm_solve(struct sbai_chm *c, const struct sbai_env *env, double *S,
-                   int bs, double *rhs);
-
-/* ---- conjugate gradients on the implicit reduced system (pcg.c) ---- */
-#define SBAI_PCG_MAXB 32 /* largest cnp, pnp, mnp the PCG solver takes */
-struct sbai_pcg {
-  double *Vinv; /* n blocks pnp x pnp: (V_i + mu I)^-1 */
-  double *M;    /* m blocks cnp x cnp: Cholesky factors of S_jj */
-  double *t;    /* n*pnp point vector */
-  double *vec;  /* 5 camera vectors of m*cnp: b, r, z, d, q */
-  double *part; /* nchunk partial sums of camera vectors or blocks */
-  int nchunk;   /* fixed ranges of points accumulated separately */
-  int iters;    /* CG iterations of the last solve */
-};
-int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w);
-void sbai_pcg_free(struct sbai_pcg *w);
-/* Solves (J^T J + mu I) dp = g approximately: CG on the reduced camera
-   system to the relative residual eta (at most maxit iterations), the
-   points exactly.  jac: the whitened blocks that built ne (ne->W is not
-   used).  *jdp2 = ||J dp||^2.  0, or 1 when not positive definite. */
-int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
-                   const struct sbai_normal *ne, double mu, double eta,
-                   int maxit, struct sbai_pcg *w, double *dp, double *jdp2);
+/* The block sizes (cnp, pnp, mnp) for which the inner loops of the
+   normal equations (normal_eqs.c) and of PCG (solver_pcg.c) are compiled
+   with constants, so that the small products unroll: BAL's cameras (9),
+   and the Euclidean demo's with fixed, varying, varying and distorted
+   intrinsics (6, 11, 16), with 3D points and 2D measurements.  X(a, b, C,
+   P, M) is expanded for each; a and b are passed through. */
+#define SBAI_BLOCK_SIZES(X, a, b)                                             \
+  X(a, b, 9, 3, 2) X(a, b, 6, 3, 2) X(a, b, 11, 3, 2) X(a, b, 16, 3, 2)
 
 #endif /* SBA_INTERNAL_H */

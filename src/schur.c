@@ -1,11 +1,16 @@
 /*
- * schur.c: the augmented normal equations solved through the reduced
- * camera system, paper eqs. 18-23.
+ * schur.c: the elimination of the points from the augmented normal
+ * equations and the back substitution, paper eqs. 18-23 (Triggs et al.,
+ * section 6.1, the reduced camera system):
  *
  *   V*_i = V_i + mu I,  Y_ij = W_ij V*_i^-1,
  *   S = U* - W V*^-1 W^T:  S_jk = delta_jk U*_j - sum_i Y_ij W_ik^T   (21)
  *   S da = eps_a - sum_i Y_ij eps_b_i                                  (21)
  *   db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j)                       (23)
+ *
+ * Used by the Cholesky solvers (solver_dense.c, solver_envelope.c,
+ * solver_cholmod.c), which own the storage of S (schur_store.h) and factor
+ * it; this file only writes blocks.
  *
  * Inactive camera parameters: a parameter c whose Jacobian column is zero
  * for every measurement of every free camera (U_j(c,c) == 0 for all free
@@ -13,30 +18,22 @@
  * W and U, so its equation is (U_j(c,c) + mu) da_c = eps_a_c: it is solved
  * so and left out of S, which then has bs <= cnp parameters per camera.
  *
- * S is block sparse: S_jk != 0 only for cameras j, k that share a free
- * point.  Its blocks are kept by the block envelope of envchol.h (block
- * column k from the first camera sharing a point with k down to k; found
- * once in sbai_schur_alloc) and factored there by the envelope Cholesky of
- * envchol.c, or, when the envelope is nearly full and large, densely by
- * LAPACK's dpotrf.  Both are addressed block by block in O(1), row-major
- * (for LAPACK: its lower triangle, column-major).
+ * The cameras may be ordered in S by a permutation of the solver's
+ * (perm[J] = the block of free camera J); each point's cameras are then
+ * sorted by block before its pairs are formed.
  *
  * S is formed in one pass over the points, in increasing order: for each
  * point, V*_i^-1, the Y_ij and the W_ik^T of its cameras (active
  * parameters) go into a small buffer, and each pair j <= k of its cameras
- * gets S_jk -= Y_ij^T' W_ik^T (the product kernel of envchol.c, inner
+ * gets S_jk -= Y_ij^T' W_ik^T (the product kernels of envchol.c, inner
  * dimension pnp).  Neither W nor Y is stored: each W_ij is formed from
  * A_ij and B_ij where it is used (the back substitution applies
- * B_ij^T A_ij directly).
- * With threads, each thread forms a fixed range of block columns (ranges of
- * equal work, found once) and runs over all the points, doing only the
- * pairs of its columns: every block is then the same sum in the same order
- * (increasing points) whatever the number of threads, and so is everything
- * else (the factorization: envchol.c; the back substitution: one point at
- * a time), so results do not depend on the number of threads.
- *
- * Motion only (pnp == 0) makes S block diagonal, structure only (cnp == 0)
- * leaves only the V*_i: both are solved block by block.
+ * B_ij^T A_ij directly).  With threads, each thread forms a fixed range of
+ * block columns (ranges of equal work, found once) and runs over all the
+ * points, doing only the pairs of its columns: every block is then the
+ * same sum in the same order (increasing points) whatever the number of
+ * threads, and so is the back substitution (one point at a time), so
+ * results do not depend on the number of threads.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -48,9 +45,8 @@
 #include <omp.h>
 #endif
 
-#include "envchol.h"
-#include "lapack.h"
-#include "sba_internal.h"
+#include "schur.h"
+#include "smallmat.h"
 
 /* room for one W_ij, or for the mnp numbers A_ij da_j */
 #define SCHUR_WLEN(pb)                                                        \
@@ -58,47 +54,12 @@
        ? (size_t)(pb)->cnp * (pb)->pnp                                        \
        : (size_t)(pb)->mnp)
 
-
 /* below this many multiply-adds per solve in forming S (about 1 ms on
    one core), threads are not worth starting */
 #define SCHUR_MIN_PARALLEL 5.0e6
 
-/* and below this many in the factorization (about 0.1 ms) */
-#define SCHUR_MIN_PARALLEL_FACTOR 2.0e6
-
-/* AUTO takes the envelope when its factorization work is at most this
-   fraction of the dense one, or when S is not large (nc <= this): on this
-   project's machine (2-core Xeon, AVX2, reference BLAS) the envelope
-   factorization of a full 864 x 864 S takes 8.2 ms, dpotrf 60 ms; only an
-   optimized BLAS on a large, nearly full S can make LAPACK worth it */
-#define SCHUR_ENV_FRACTION 0.7
-#define SCHUR_ENV_SMALL 3000
-
-/* the envelope of S: first[K] = the first free camera sharing a free
-   point with free camera K (K itself if none); and the most free cameras
-   of a point */
-static int make_envelope(const struct sbai_problem *pb, int nfc,
-                         struct sbai_env *env, int *maxq)
-{
-  int *first = malloc(((size_t)nfc + 1) * sizeof(int)), i, k, K, rc;
-  if (!first) return SBA_ERROR;
-  *maxq = 0;
-  for (K = 0; K < nfc; ++K) first[K] = K;
-  for (i = pb->ncon; i < pb->n; ++i) {
-    int f = -1, q = 0;
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const int fj = pb->idx.colidx[k] - pb->mcon; /* increasing */
-      if (fj < 0) continue;
-      if (f < 0) f = fj;
-      if (f < first[fj]) first[fj] = f;
-      ++q;
-    }
-    if (q > *maxq) *maxq = q;
-  }
-  rc = sbai_env_alloc(env, nfc, first);
-  free(first);
-  return rc;
-}
+/* the block of free camera J in S */
+#define BLK(sc, J) ((sc)->perm ? (sc)->perm[J] : (J))
 
 /* the pairs of free cameras j <= k seeing a free point, summed over the
    points: the blocks S_jk gets from them */
@@ -114,21 +75,62 @@ static double pair_count(const struct sbai_problem *pb)
   return pairs;
 }
 
-/* krange[0..nt]: nt ranges of block columns of about equal forming work
-   (pairs j <= k of each free point, counted in column k) */
-static void make_ranges(const struct sbai_problem *pb, int nfc, int nt,
-                        int *krange)
+/* the first[] of the envelope of S in the order of perm (NULL: camera
+   order): first[K] = the first block sharing a free point with block K;
+   and the most free cameras of a point.  SBA_ERROR when out of memory. */
+int sbai_schur_envelope(const struct sbai_problem *pb, const int *perm,
+                        int **first_out, int *maxq)
 {
+  const int nfc = pb->m - pb->mcon;
+  int *first = malloc(((size_t)nfc + 1) * sizeof(int)), i, k, K;
+  if (!first) return SBA_ERROR;
+  *maxq = 0;
+  for (K = 0; K < nfc; ++K) first[K] = K;
+  for (i = pb->ncon; i < pb->n; ++i) {
+    int f = nfc, q = 0;
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const int J = pb->idx.colidx[k] - pb->mcon;
+      if (J < 0) continue;
+      K = perm ? perm[J] : J;
+      if (K < f) f = K;
+      ++q;
+    }
+    for (k = pb->idx.rowptr[i]; q && k < pb->idx.rowptr[i + 1]; ++k) {
+      const int J = pb->idx.colidx[k] - pb->mcon;
+      if (J < 0) continue;
+      K = perm ? perm[J] : J;
+      if (f < first[K]) first[K] = f;
+    }
+    if (q > *maxq) *maxq = q;
+  }
+  *first_out = first;
+  return 0;
+}
+
+/* krange[0..nt]: nt ranges of block columns of about equal forming work
+   (pairs j <= k of each free point, counted in the column of k) */
+static void make_ranges(const struct sbai_problem *pb,
+                        const struct sbai_schur *sc, int nt, int *krange)
+{
+  const int nfc = sc->nfc;
   double *work = calloc((size_t)nfc + 1, sizeof(double)), tot = 0.0, acc;
-  int i, k, q, K, t;
-  if (!work) { /* no balancing: even ranges */
+  int *blk = malloc(((size_t)sc->maxq + 1) * sizeof(int));
+  int i, k, q, K, t, a, b;
+  if (!work || !blk) { /* no balancing: even ranges */
+    free(work);
+    free(blk);
     for (t = 0; t <= nt; ++t) krange[t] = (int)((long)nfc * t / nt);
     return;
   }
-  for (i = pb->ncon; i < pb->n; ++i)
+  for (i = pb->ncon; i < pb->n; ++i) {
     for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k)
       if (pb->idx.colidx[k] >= pb->mcon)
-        work[pb->idx.colidx[k] - pb->mcon] += ++q; /* pairs (j <= k) */
+        blk[q++] = BLK(sc, pb->idx.colidx[k] - pb->mcon);
+    for (a = 1; a < q; ++a) /* sorted: the pairs of block K are its rank */
+      for (b = a; b > 0 && blk[b - 1] > blk[b]; --b)
+        K = blk[b], blk[b] = blk[b - 1], blk[b - 1] = K;
+    for (a = 0; a < q; ++a) work[blk[a]] += a + 1;
+  }
   for (K = 0; K < nfc; ++K) tot += (work[K] += 1.0);
   krange[0] = 0;
   for (K = 0, t = 1, acc = 0.0; K < nfc && t < nt; ++K) {
@@ -137,276 +139,137 @@ static void make_ranges(const struct sbai_problem *pb, int nfc, int nt,
   }
   while (t <= nt) krange[t++] = nfc;
   free(work);
+  free(blk);
 }
 
-int sbai_schur_threads(const struct sbai_problem *pb, struct sbai_schur *sc,
-                       int nt)
+int sbai_schur_init(struct sbai_schur *sc, const struct sbai_problem *pb,
+                    const int *perm, int maxq)
 {
   const size_t cnp = (size_t)pb->cnp, pnp = (size_t)pb->pnp;
   const size_t wmax = (size_t)sbai_env_width(pb->cnp);
-  int *kr;
-  double *tmp;
-  if (nt < 1 || !cnp || !pnp) nt = 1; /* mot, str: block by block */
-  kr = malloc(((size_t)nt + 1) * sizeof(int));
-  /* per thread: the Y_ij and W_ik^T of a point, V*_i^-1, a residual */
-  sc->tmpsz = 2 * (size_t)sc->maxq * pnp * wmax + pnp * pnp + pnp + 8 +
-              SCHUR_WLEN(pb); /* the last: one W_ij (w_block), or A da */
-  tmp = malloc((size_t)nt * sc->tmpsz * sizeof(double));
-  if (!kr || !tmp) {
-    free(kr);
-    free(tmp);
-    return SBA_ERROR;
-  }
-  free(sc->krange);
-  free(sc->tmp);
-  sc->krange = kr;
-  sc->tmp = tmp;
-  sc->nthreads = nt;
-  if (nt > 1)
-    make_ranges(pb, sc->nfc, nt, kr);
-  else
-    kr[0] = 0, kr[1] = sc->nfc;
-  return 0;
-}
-
-int sbai_schur_alloc_solver(const struct sbai_problem *pb,
-                            struct sbai_schur *sc, int solver)
-{
-  const size_t cnp = (size_t)pb->cnp, pnp = (size_t)pb->pnp;
-  const size_t wmax = (size_t)sbai_env_width(pb->cnp);
-  size_t nc, len;
-  int nt = 1;
+  const int nfc = pb->m - pb->mcon;
+  size_t nc = (size_t)nfc * cnp, q;
+  int nt = pb->nthreads > 1 ? pb->nthreads : 1, J;
 
   memset(sc, 0, sizeof *sc);
-  sc->nfc = cnp ? pb->m - pb->mcon : 0;
-  nc = (size_t)sc->nfc * cnp;
+  sc->nfc = nfc;
   sc->bs = (int)cnp;
-#ifdef _OPENMP
-  nt = omp_get_max_threads();
-#endif
+  sc->maxq = maxq;
+  if (pair_count(pb) * (double)(cnp * cnp * pnp) < SCHUR_MIN_PARALLEL)
+    nt = 1; /* small problems: no threads */
+  sc->nthreads = nt;
   sc->act = malloc((cnp + 1) * sizeof(int));
   sc->rhs = malloc((nc + 1) * sizeof(double));
-  if (cnp && pnp)
-    sc->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
-  if (!sc->act || !sc->rhs || (cnp && pnp && !sc->Vinv)) goto fail;
-
-  if (cnp && pnp) {
-    sc->env = malloc(sizeof *sc->env);
-    if (!sc->env) goto fail;
-    if (make_envelope(pb, sc->nfc, sc->env, &sc->maxq)) {
-      free(sc->env);
-      sc->env = NULL;
-      goto fail;
-    }
-    if (solver == SBAI_SCHUR_CHOLMOD) { /* formed as the envelope */
-#ifdef SBA_HAVE_CHOLMOD
-      sc->chm = sbai_chm_alloc(pb, sc->nfc);
-      if (!sc->chm) goto fail;
-#endif
-      solver = SBAI_SCHUR_ENVELOPE;
-    }
-    if (solver != SBAI_SCHUR_DENSE && solver != SBAI_SCHUR_ENVELOPE) {
-      const double nb = sc->nfc;
-      const double dense = nb * (nb + 1.0) * (nb + 2.0) / 6.0;
-      solver = (sbai_env_work(sc->env) <= SCHUR_ENV_FRACTION * dense ||
-                nc <= SCHUR_ENV_SMALL)
-                   ? SBAI_SCHUR_ENVELOPE
-                   : SBAI_SCHUR_DENSE;
-    }
-    sc->solver = solver;
-    len = solver == SBAI_SCHUR_ENVELOPE ? sbai_env_blocks(sc->env) * cnp * wmax
-                                        : nc * nc;
-    sc->S = malloc((len + 1) * sizeof(double));
-    if (!sc->S) goto fail;
-    /* small problems: no threads */
-    if (pair_count(pb) * (double)(cnp * cnp * pnp) < SCHUR_MIN_PARALLEL)
-      nt = 1;
-  } else if (cnp) {
-    sc->S = malloc((cnp * cnp + 1) * sizeof(double)); /* one block */
-    sc->solver = SBAI_SCHUR_DENSE;
-    if (!sc->S) goto fail;
+  sc->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
+  sc->krange = malloc(((size_t)nt + 1) * sizeof(int));
+  /* per thread: the Y_ij and W_ik^T of a point, V*_i^-1, a residual, one
+     W_ij (or A da); the block pointers, row strides and sorted cameras */
+  sc->tmpsz = 2 * (size_t)maxq * pnp * wmax + pnp * pnp + pnp + 8 +
+              SCHUR_WLEN(pb);
+  sc->tmp = malloc((size_t)nt * sc->tmpsz * sizeof(double));
+  sc->cptr = malloc(((size_t)nt * maxq + 1) * sizeof(double *));
+  sc->iscr = malloc(((size_t)nt * 3 * maxq + 1) * sizeof(int));
+  if (perm) {
+    sc->perm = malloc(((size_t)nfc + 1) * sizeof(int));
+    sc->iperm = malloc(((size_t)nfc + 1) * sizeof(int));
   }
-  if (sbai_schur_threads(pb, sc, nt)) goto fail;
+  if (!sc->act || !sc->rhs || !sc->Vinv || !sc->krange || !sc->tmp ||
+      !sc->cptr || !sc->iscr || (perm && (!sc->perm || !sc->iperm))) {
+    sbai_schur_free(sc);
+    return SBA_ERROR;
+  }
+  if (perm) {
+    memcpy(sc->perm, perm, (size_t)nfc * sizeof(int));
+    for (J = 0; J < nfc; ++J) sc->iperm[perm[J]] = J;
+  }
+  for (q = 0; q < cnp; ++q) sc->act[q] = (int)q;
+  if (nt > 1)
+    make_ranges(pb, sc, nt, sc->krange);
+  else
+    sc->krange[0] = 0, sc->krange[1] = nfc;
   return 0;
-
-fail:
-  sbai_schur_free(sc);
-  return SBA_ERROR;
-}
-
-int sbai_schur_alloc(const struct sbai_problem *pb, struct sbai_schur *sc)
-{
-  return sbai_schur_alloc_solver(pb, sc, SBAI_SCHUR_AUTO);
 }
 
 void sbai_schur_free(struct sbai_schur *sc)
 {
-#ifdef SBA_HAVE_CHOLMOD
-  sbai_chm_free(sc->chm);
-#endif
-  if (sc->env) sbai_env_free(sc->env);
-  free(sc->env);
   free(sc->act);
+  free(sc->perm);
+  free(sc->iperm);
   free(sc->krange);
   free(sc->Vinv);
-  free(sc->S);
   free(sc->rhs);
   free(sc->tmp);
+  free(sc->cptr);
+  free(sc->iscr);
   memset(sc, 0, sizeof *sc);
 }
 
-/* y (p) = a x for a (p x q) row-major */
-static void matvec(double *y, const double *a, const double *x, int p, int q)
+int sbai_schur_active(struct sbai_schur *sc, const struct sbai_problem *pb,
+                      const struct sbai_normal *ne)
 {
-  int r, c;
-  for (r = 0; r < p; ++r) {
-    double s = 0.0;
-    for (c = 0; c < q; ++c) s += a[r * q + c] * x[c];
-    y[r] = s;
+  const int cnp = pb->cnp;
+  const size_t ucnt = (size_t)cnp * cnp;
+  int a, j, bs;
+  for (a = 0, bs = 0; a < cnp; ++a) {
+    for (j = pb->mcon; j < pb->m; ++j)
+      if (ne->U[(size_t)j * ucnt + (size_t)a * (cnp + 1)] != 0.0) break;
+    if (j < pb->m) sc->act[bs++] = a;
   }
+  return sc->bs = bs;
 }
 
-/* solve the k x k SPD system a x = b in place of b; a (row-major) is
-   destroyed.  0 or -1 */
-static int spd_solve_small(double *a, double *b, int k)
-{
-  int r, t;
-  if (sbai_chol_lower(a, k)) return -1;
-  for (r = 0; r < k; ++r) { /* L y = b */
-    double s = b[r];
-    for (t = 0; t < r; ++t) s -= a[r * k + t] * b[t];
-    b[r] = s / a[r * k + r];
-  }
-  for (r = k - 1; r >= 0; --r) { /* L^T x = y */
-    double s = b[r];
-    for (t = r + 1; t < k; ++t) s -= a[t * k + r] * b[t];
-    b[r] = s / a[r * k + r];
-  }
-  return 0;
-}
-
-/* in-place inverse of the SPD 3 x 3 a (row-major), by a = L D L^T (L unit
-   lower) and X = L^-1: a^-1 = X^T D^-1 X.  0 or -1 */
-static int spd_inverse3(double *a)
-{
-  double r0, r1, r2, l10, l20, l21, e21, d, x10, x20, x21;
-  if (!((d = a[0]) > 0.0)) return -1;
-  r0 = 1.0 / d;
-  l10 = a[3] * r0;
-  l20 = a[6] * r0;
-  if (!((d = a[4] - l10 * a[3]) > 0.0)) return -1;
-  r1 = 1.0 / d;
-  e21 = a[7] - l20 * a[3];
-  l21 = e21 * r1;
-  if (!((d = a[8] - l20 * a[6] - l21 * e21) > 0.0)) return -1;
-  r2 = 1.0 / d;
-  x10 = -l10;
-  x21 = -l21;
-  x20 = l21 * l10 - l20;
-  a[0] = r0 + x10 * x10 * r1 + x20 * x20 * r2;
-  a[1] = a[3] = x10 * r1 + x20 * x21 * r2;
-  a[2] = a[6] = x20 * r2;
-  a[4] = r1 + x21 * x21 * r2;
-  a[5] = a[7] = x21 * r2;
-  a[8] = r2;
-  return 0;
-}
-
-/* vi := (V_i + mu I)^-1; 0 or -1 */
-static int vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
+int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
                          double mu, double *vi)
 {
   const size_t vcnt = (size_t)pnp * pnp;
   int a;
   memcpy(vi, ne->V + (size_t)i * vcnt, vcnt * sizeof(double));
   for (a = 0; a < pnp; ++a) vi[a * pnp + a] += mu;
-  return pnp == 3 ? spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
-}
-
-/* W_ij = A_ij^T B_ij of measurement k (cnp x pnp, row-major), from the
-   whitened Jacobian blocks (normal_eqs.c stores no W) */
-static const double *w_block(const struct sbai_problem *pb,
-                             const struct sbai_normal *ne, int k, double *w)
-{
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const double *A = ne->jac + (size_t)k * mnp * (cnp + pnp);
-  const double *B = A + (size_t)mnp * cnp;
-  int r, c, t;
-  if (mnp == 2) {
-    for (r = 0; r < cnp; ++r) {
-      const double a0 = A[r], a1 = A[cnp + r];
-      for (c = 0; c < pnp; ++c) w[r * pnp + c] = a0 * B[c] + a1 * B[pnp + c];
-    }
-    return w;
-  }
-  for (r = 0; r < cnp; ++r)
-    for (c = 0; c < pnp; ++c) {
-      double v = 0.0;
-      for (t = 0; t < mnp; ++t) v += A[t * cnp + r] * B[t * pnp + c];
-      w[r * pnp + c] = v;
-    }
-  return w;
+  return pnp == 3 ? sbai_spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
 }
 
 /* the scratch of the calling thread */
-static double *thread_tmp(const struct sbai_schur *sc)
+static int thread_id(void)
 {
 #ifdef _OPENMP
-  return sc->tmp + (size_t)omp_get_thread_num() * sc->tmpsz;
+  return omp_get_thread_num();
 #else
-  return sc->tmp;
+  return 0;
 #endif
 }
 
-/* block (J, K), J <= K, of S and its row stride */
-static double *sblock(const struct sbai_schur *sc, int bs, int J, int K,
-                      int *ld)
-{
-  if (sc->solver == SBAI_SCHUR_ENVELOPE) {
-    *ld = sbai_env_width(bs);
-    return sbai_env_block(sc->env, sc->S, bs, J, K);
-  }
-  *ld = sc->nfc * bs; /* dense, row-major: LAPACK's lower column-major */
-  return sc->S + (size_t)J * bs * (size_t)*ld + (size_t)K * bs;
-}
-
-/* S and rhs, block columns K0 .. K1-1 (sbai_schur's comment).  0, or 1
+/* S and rhs, block columns K0 .. K1-1 (the file's comment).  0, or 1
    when some V*_i is not positive definite. */
 static int form_columns(const struct sbai_problem *pb,
                         const struct sbai_normal *ne, double mu,
-                        struct sbai_schur *sc, int K0, int K1,
-                        sbai_env_rankcol_fn rankcol)
+                        struct sbai_schur *sc, const struct sbai_store *st,
+                        int K0, int K1, sbai_env_rankcol_fn rankcol)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mcon = pb->mcon;
-  const int bs = sc->bs, w = sbai_env_width(bs);
-  const int ncol = sc->solver == SBAI_SCHUR_ENVELOPE ? w : bs;
+  const int bs = sc->bs, w = sbai_env_width(bs), ncol = st ? st->ncol : 0;
   const size_t ucnt = (size_t)cnp * cnp;
   const size_t ycnt = (size_t)pnp * w;
   const double *ga = ne->g, *gb = ne->g + (size_t)pb->m * cnp;
-  const int *act = sc->act;
-  double *ybuf = thread_tmp(sc), *wbuf = ybuf + (size_t)sc->maxq * ycnt;
+  const int *act = sc->act, tid = thread_id();
+  double *ybuf = sc->tmp + (size_t)tid * sc->tmpsz;
+  double *wbuf = ybuf + (size_t)sc->maxq * ycnt;
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
-  double *wblk = thread_tmp(sc) + sc->tmpsz - SCHUR_WLEN(pb);
-  int K, i, a, b, ld = sc->solver == SBAI_SCHUR_ENVELOPE ? w : sc->nfc * bs;
+  double *wblk = ybuf + sc->tmpsz - SCHUR_WLEN(pb);
+  double **cptr = sc->cptr + (size_t)tid * sc->maxq;
+  int *ldc = sc->iscr + (size_t)tid * 3 * sc->maxq;
+  int *blk = ldc + sc->maxq, *meas = blk + sc->maxq;
+  int K, i, a, b, ld;
 
   /* the padding of the rows of Y_ij^T, W_ik^T stays zero */
   memset(ybuf, 0, 2 * (size_t)sc->maxq * ycnt * sizeof(double));
 
   /* S_KK := U*_k, the rest of the columns 0; rhs_K := eps_a_k */
-  for (K = K0; K < K1; ++K) {
-    const int k = K + mcon;
+  for (K = K0; st && K < K1; ++K) {
+    const int k = (sc->iperm ? sc->iperm[K] : K) + mcon;
     const double *Uk = ne->U + (size_t)k * ucnt, *gak = ga + (size_t)k * cnp;
     double *c, *rhs = sc->rhs + (size_t)K * bs;
-    if (sc->solver == SBAI_SCHUR_ENVELOPE) {
-      c = sblock(sc, bs, sc->env->first[K], K, &ld);
-      memset(c, 0,
-             (size_t)(K - sc->env->first[K] + 1) * bs * w * sizeof(double));
-    } else { /* dense: from the top */
-      c = sblock(sc, bs, 0, K, &ld);
-      for (a = 0; a < (K + 1) * bs; ++a)
-        memset(c + (size_t)a * ld, 0, (size_t)bs * sizeof(double));
-    }
-    c = sblock(sc, bs, K, K, &ld);
+    sbai_store_zero_col(st, K);
+    c = sbai_store_block(st, K, K, &ld);
     for (a = 0; a < bs; ++a) {
       for (b = 0; b < bs; ++b)
         c[(size_t)a * ld + b] = Uk[(size_t)act[a] * cnp + act[b]];
@@ -419,18 +282,27 @@ static int form_columns(const struct sbai_problem *pb,
     const int l0 = pb->idx.rowptr[i], l1 = pb->idx.rowptr[i + 1];
     const int *cam = pb->idx.colidx;
     const double *gbi = gb + (size_t)i * pnp;
-    int lf = l0, q, qk, nq, t, s;
-    while (lf < l1 && cam[lf] < mcon) ++lf; /* the first free camera */
-    if (lf == l1 || cam[lf] - mcon >= K1 || cam[l1 - 1] - mcon < K0)
+    int q, qk, nq, nall, t, s;
+    /* the point's free cameras by block: blk[q], measurement meas[q] */
+    for (t = l0, nall = 0; t < l1; ++t) {
+      if (cam[t] < mcon) continue;
+      blk[nall] = BLK(sc, cam[t] - mcon);
+      meas[nall] = t;
+      for (q = nall++; q > 0 && blk[q - 1] > blk[q]; --q) {
+        s = blk[q], blk[q] = blk[q - 1], blk[q - 1] = s;
+        s = meas[q], meas[q] = meas[q - 1], meas[q - 1] = s;
+      }
+    }
+    if (nall == 0 || blk[0] >= K1 || blk[nall - 1] < K0)
       continue; /* no pair in these columns */
-    if (vstar_inverse(ne, i, pnp, mu, vi)) return 1;
-    if (cam[lf] - mcon >= K0) /* one thread keeps it: the first camera's */
+    if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) return 1;
+    if (blk[0] >= K0) /* one thread keeps it: the first camera's */
       memcpy(sc->Vinv + (size_t)i * pnp * pnp, vi,
              (size_t)pnp * pnp * sizeof(double));
     /* W_ij^T and Y_ij^T = V*_i^-1 W_ij^T for the cameras j < K1, active
        parameters, rows padded with zeros to w */
-    for (q = 0; lf + q < l1 && cam[lf + q] - mcon < K1; ++q) {
-      const int l = lf + q, J = cam[l] - mcon;
+    for (q = 0; q < nall && blk[q] < K1; ++q) {
+      const int l = meas[q], J = blk[q];
       const double *Wl;
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
       if (pnp == 3 && pb->mnp == 2) { /* the same, unrolled, W_ij's row of
@@ -456,9 +328,10 @@ static int form_columns(const struct sbai_problem *pb,
           y2[a] = u2;
           if (keep) rhs[a] -= u0 * gbi[0] + u1 * gbi[1] + u2 * gbi[2];
         }
-        continue; /* the padding: zeroed once, below */
+        continue; /* the padding: zeroed once, above */
       }
-      Wl = w_block(pb, ne, l, wblk);
+      Wl = sbai_w_block(ne->jac + (size_t)l * pb->mnp * (cnp + pnp), cnp,
+                        pnp, pb->mnp, wblk);
       for (t = 0; t < pnp; ++t) {
         double *wtt = wt + (size_t)t * w;
         for (b = 0; b < bs; ++b) wtt[b] = Wl[(size_t)act[b] * pnp + t];
@@ -484,83 +357,48 @@ static int form_columns(const struct sbai_problem *pb,
     }
     nq = q;
     /* S_jk -= Y_ij^T' W_ik^T, j <= k, k in K0 .. K1-1 */
-    for (qk = 0; qk < nq; ++qk) {
-      const int K = cam[lf + qk] - mcon;
-      ptrdiff_t off, jstride;
+    for (qk = 0; st && qk < nq; ++qk) {
+      K = blk[qk];
       if (K < K0) continue;
-      if (sc->solver == SBAI_SCHUR_ENVELOPE) { /* sbai_env_block */
-        jstride = (ptrdiff_t)bs * w;
-        off = ((ptrdiff_t)sc->env->bstart[K] - sc->env->first[K] - mcon) *
-              jstride;
-      } else { /* sblock */
-        jstride = (ptrdiff_t)bs * ld;
-        off = (ptrdiff_t)K * bs - (ptrdiff_t)mcon * jstride;
-      }
-      rankcol(sc->S, off, jstride, cam + lf, qk + 1, ld, ybuf, ycnt,
-              wbuf + (size_t)qk * ycnt, pnp, bs, ncol, w);
+      for (q = 0; q <= qk; ++q) cptr[q] = sbai_store_block(st, blk[q], K,
+                                                          &ldc[q]);
+      rankcol(cptr, ldc, qk + 1, ybuf, ycnt, wbuf + (size_t)qk * ycnt, pnp,
+              bs, ncol, w);
     }
   }
   return 0;
 }
 
-/* motion and structure: everything but the final check */
-static int solve_motstr(const struct sbai_problem *pb,
-                        const struct sbai_normal *ne, double mu,
-                        struct sbai_schur *sc, double *dp)
+int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
+                         const struct sbai_normal *ne, double mu,
+                         const struct sbai_store *st)
+{
+  const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
+  const int nt = sc->nthreads;
+  int t, bad = 0;
+  SBAI_OMP(omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
+           reduction(| : bad))
+  for (t = 0; t < nt; ++t)
+    bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t], sc->krange[t + 1],
+                        rankcol);
+  return bad;
+}
+
+int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
+                    const struct sbai_normal *ne, double mu, double *dp)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, m = pb->m, n = pb->n;
-  const int mcon = pb->mcon, ncon = pb->ncon, nfc = sc->nfc;
+  const int mcon = pb->mcon, ncon = pb->ncon, bs = sc->bs;
   const int nt = sc->nthreads, mnp = pb->mnp;
   const size_t ucnt = (size_t)cnp * cnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
   double *da = dp, *db = dp + (size_t)m * cnp;
   const int *act = sc->act;
-  const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
-  int i, j, a, bs, t, bad = 0;
+  int i, j, a, bad = 0;
 
-  /* the active camera parameters */
-  for (a = 0, bs = 0; a < cnp; ++a) {
-    for (j = mcon; j < m; ++j)
-      if (ne->U[(size_t)j * ucnt + (size_t)a * (cnp + 1)] != 0.0) break;
-    if (j < m) sc->act[bs++] = a;
-  }
-  sc->bs = bs;
-
-  /* S and its right-hand side, each thread its columns */
-  SBAI_OMP(omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
-           reduction(| : bad))
-  for (t = 0; t < nt; ++t)
-    bad |= form_columns(pb, ne, mu, sc, sc->krange[t], sc->krange[t + 1],
-                        rankcol);
-  if (bad) return 1;
-
-  /* S x = rhs */
-  if (nfc > 0 && bs > 0) {
-#ifdef SBA_HAVE_CHOLMOD
-    if (sc->chm) { /* CHOLMOD out of memory too counts as a failed step:
-                      the damping rises and the run ends (reason 6) if
-                      it persists */
-      if (sbai_chm_solve(sc->chm, sc->env, sc->S, bs, sc->rhs)) return 1;
-    } else
-#endif
-    if (sc->solver == SBAI_SCHUR_ENVELOPE) {
-      const double work = sbai_env_work(sc->env) * bs * bs * bs;
-      if (sbai_env_factor(sc->env, bs, sc->S,
-                          work >= SCHUR_MIN_PARALLEL_FACTOR ? nt : 1))
-        return 1;
-      sbai_env_solve(sc->env, bs, sc->S, sc->rhs);
-    } else {
-      const int ncn = nfc * bs, one = 1;
-      int info = 0;
-      dpotrf_("L", &ncn, sc->S, &ncn, &info, 1);
-      if (info != 0) return 1;
-      dpotrs_("L", &ncn, &one, sc->S, &ncn, sc->rhs, &ncn, &info, 1);
-      if (info != 0) return 1;
-    }
-  }
   for (j = mcon; j < m; ++j) {
-    const double *x = sc->rhs + (size_t)(j - mcon) * bs;
+    const double *x = sc->rhs + (size_t)BLK(sc, j - mcon) * bs;
     const double *Uj = ne->U + (size_t)j * ucnt;
     double *daj = da + (size_t)j * cnp;
     int c;
@@ -569,18 +407,19 @@ static int solve_motstr(const struct sbai_problem *pb,
     for (a = 0; a < bs; ++a) daj[act[a]] = x[a];
   }
 
-  /* back substitution, eq. 23 */
+  /* eq. 23 */
   SBAI_OMP(omp parallel for schedule(dynamic, 256) num_threads(nt)
-           if (nt > 1) reduction(| : bad) private(a))
+           if (nt > 1) reduction(| : bad))
   for (i = ncon; i < n; ++i) {
-    double *vi = thread_tmp(sc), *r = vi + (size_t)pnp * pnp;
-    double *u = thread_tmp(sc) + sc->tmpsz - SCHUR_WLEN(pb);
-    int k, b;
+    double *vi = sc->tmp + (size_t)thread_id() * sc->tmpsz;
+    double *r = vi + (size_t)pnp * pnp;
+    double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
+    int k;
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
       if (pb->idx.colidx[k] >= mcon) break;
     if (k < pb->idx.rowptr[i + 1]) { /* V*_i^-1 kept by form_columns */
       vi = sc->Vinv + (size_t)i * pnp * pnp;
-    } else if (vstar_inverse(ne, i, pnp, mu, vi)) {
+    } else if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) {
       bad |= 1;
       continue;
     }
@@ -588,59 +427,12 @@ static int solve_motstr(const struct sbai_problem *pb,
     /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const int jj = pb->idx.colidx[k];
-      const double *A = ne->jac + (size_t)k * jstride, *B, *daj;
-      int t;
+      const double *A = ne->jac + (size_t)k * jstride;
       if (jj < mcon) continue;
-      B = A + (size_t)mnp * cnp;
-      daj = da + (size_t)jj * cnp;
-      for (t = 0; t < mnp; ++t) {
-        double v = 0.0;
-        for (a = 0; a < cnp; ++a) v += A[t * cnp + a] * daj[a];
-        u[t] = v;
-      }
-      for (b = 0; b < pnp; ++b) {
-        double v = 0.0;
-        for (t = 0; t < mnp; ++t) v += B[t * pnp + b] * u[t];
-        r[b] -= v;
-      }
+      sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,
+                    cnp, pnp, mnp);
     }
-    matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);
+    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);
   }
   return bad;
-}
-
-int sbai_schur_solve(const struct sbai_problem *pb,
-                     const struct sbai_normal *ne, double mu,
-                     struct sbai_schur *sc, double *dp)
-{
-  const int cnp = pb->cnp, pnp = pb->pnp, m = pb->m, n = pb->n;
-  const int mcon = pb->mcon, ncon = pb->ncon;
-  const size_t ucnt = (size_t)cnp * cnp;
-  const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
-  double *da = dp, *db = dp + (size_t)m * cnp;
-  int i, j, a;
-  size_t q;
-
-  memset(dp, 0, pb->nparams * sizeof(double));
-
-  if (!cnp) { /* structure only: db_i = V*_i^-1 eps_b_i */
-    for (i = ncon; i < n; ++i) {
-      if (vstar_inverse(ne, i, pnp, mu, sc->tmp)) return 1;
-      matvec(db + (size_t)i * pnp, sc->tmp, gb + (size_t)i * pnp, pnp, pnp);
-    }
-  } else if (!pnp) { /* motion only: S = U*, block diagonal */
-    for (j = mcon; j < m; ++j) {
-      memcpy(sc->S, ne->U + (size_t)j * ucnt, ucnt * sizeof(double));
-      for (a = 0; a < cnp; ++a) sc->S[a * cnp + a] += mu;
-      memcpy(da + (size_t)j * cnp, ga + (size_t)j * cnp,
-             (size_t)cnp * sizeof(double));
-      if (spd_solve_small(sc->S, da + (size_t)j * cnp, cnp)) return 1;
-    }
-  } else if (solve_motstr(pb, ne, mu, sc, dp)) {
-    return 1;
-  }
-
-  for (q = 0; q < pb->nparams; ++q)
-    if (!isfinite(dp[q])) return 1;
-  return 0;
 }

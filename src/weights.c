@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sba_internal.h"
+#include "smallmat.h"
 
 /* the point of measurement k (for messages): the row of idx holding k */
 static int point_of(const struct sbai_problem *pb, int k)

@@ -43,6 +43,9 @@ sba_add_test(test_crsm test_crsm.c)
 # The envelope Cholesky and the reduced camera system (schur.c) against
 # LAPACK and the dense augmented normal equations.
 sba_add_test(test_envchol test_envchol.c)
+if(SBA_CHOLMOD_LIBRARIES) # the CHOLMOD solver is tested too
+  target_compile_definitions(test_envchol PRIVATE SBA_HAVE_CHOLMOD)
+endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
 

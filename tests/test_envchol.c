@@ -28,6 +28,8 @@
 #include "envchol.h"
 #include "lapack.h"
 #include "sba_internal.h"
+#include "schur.h"
+#include "solver.h"
 
 static int failures = 0, checks = 0;
 
@@ -319,7 +321,8 @@ static void test_rankcol(unsigned long long *rs)
     const int joff = irand(rs, 0, 3); /* J[q] - joff >= 0 */
     double a[6 * 4 * 20], b[4 * 20], s[8 * (20 * 22 + 5) + 30], s0[sizeof s
                                                                  / sizeof *s];
-    int J[6], q, i, j, t, used[8] = {0}, ok = 1;
+    int J[6], q, i, j, t, used[8] = {0}, ok = 1, ldcs[6];
+    double *cp[6];
     const size_t astride = (size_t)l * w;
     for (q = 0; q < nq; ++q) { /* distinct blocks */
       do J[q] = irand(rs, 0, 7); while (used[J[q]]);
@@ -330,8 +333,11 @@ static void test_rankcol(unsigned long long *rs)
       a[i] = (i % w) < bs ? urand(rs) - 0.5 : 0.0;
     for (i = 0; i < l * w; ++i) b[i] = (i % w) < bs ? urand(rs) - 0.5 : 0.0;
     for (i = 0; i < (int)(sizeof s / sizeof *s); ++i) s[i] = s0[i] = urand(rs);
-    rankcol(s, -joff * jstride, jstride, J, nq, ldc, a, astride, b, l, bs,
-            ncol, w);
+    for (q = 0; q < nq; ++q) {
+      cp[q] = s + (J[q] - joff) * jstride;
+      ldcs[q] = ldc;
+    }
+    rankcol(cp, ldcs, nq, a, astride, b, l, bs, ncol, w);
     for (q = 0; q < nq; ++q) {
       const ptrdiff_t o = (J[q] - joff) * jstride;
       for (i = 0; i < bs; ++i)
@@ -498,8 +504,88 @@ static double reldiff(const double *x, const double *y, size_t len)
   return den > 0.0 ? sqrt(num / den) : sqrt(num);
 }
 
+/* a Cholesky solver of the test's own: the envelope storage of S in a
+   given camera order (perm), factored by envchol.c, or dense storage
+   factored by LAPACK */
+struct tsolver {
+  struct sbai_schur sc;
+  struct sbai_store st;
+};
+
+static int t_layout(void *fs, int bs)
+{
+  return sbai_store_layout(&((struct tsolver *)fs)->st, bs, NULL);
+}
+
+static const struct sbai_store *t_store(void *fs)
+{
+  return &((struct tsolver *)fs)->st;
+}
+
+static int t_factor_solve(void *fs, double *rhs, int nt)
+{
+  struct tsolver *t = fs;
+  if (t->st.kind == SBAI_STORE_ENVELOPE) {
+    if (sbai_env_factor(&t->st.env, t->st.bs, t->st.val, nt))
+      return SBAI_NOT_PD;
+    sbai_env_solve(&t->st.env, t->st.bs, t->st.val, rhs);
+  } else {
+    const int n = t->st.nb * t->st.bs, one = 1;
+    int info = 0;
+    dpotrf_("L", &n, t->st.val, &n, &info, 1);
+    if (info) return SBAI_NOT_PD;
+    dpotrs_("L", &n, &one, t->st.val, &n, rhs, &n, &info, 1);
+  }
+  return SBAI_OK;
+}
+
+static const struct sbai_direct_ops t_ops = {t_layout, t_store,
+                                             t_factor_solve};
+
+/* a random permutation of 0..k-1 */
+static void random_perm(int *perm, int k, unsigned long long *rs)
+{
+  int a, b, t;
+  for (a = 0; a < k; ++a) perm[a] = a;
+  for (a = k - 1; a > 0; --a) {
+    b = irand(rs, 0, a);
+    t = perm[a], perm[a] = perm[b], perm[b] = t;
+  }
+}
+
+/* one step through the test's solver with storage kind and camera order
+   perm (NULL: camera order); the status */
+static int own_step(struct rproblem *P, const struct sbai_normal *ne,
+                    double mu, int kind, const int *perm, double *dp)
+{
+  struct tsolver t;
+  struct sbai_solve_in in;
+  struct sbai_solve_out out;
+  int *first = NULL, maxq = 0, rc = SBAI_FATAL;
+  memset(&t, 0, sizeof t);
+  in.mu = mu, in.gnorm = in.gnorm0 = 1.0;
+  if (sbai_schur_envelope(&P->pb, perm, &first, &maxq)) return SBAI_FATAL;
+  if (!(kind == SBAI_STORE_ENVELOPE
+            ? sbai_store_envelope(&t.st, P->pb.m - P->pb.mcon, first,
+                                  P->pb.cnp)
+            : sbai_store_dense(&t.st, P->pb.m - P->pb.mcon, P->pb.cnp)) &&
+      !sbai_schur_init(&t.sc, &P->pb, perm, maxq))
+    rc = sbai_direct_solve(&t.sc, &t_ops, &t, &P->pb, ne, &in, dp, &out);
+  free(first);
+  sbai_schur_free(&t.sc);
+  sbai_store_free(&t.st);
+  return rc;
+}
+
 static void test_schur(unsigned long long *rs)
 {
+  static const struct sbai_solver_type *const types[] = {
+      &sbai_solver_dense, &sbai_solver_envelope,
+#ifdef SBA_HAVE_CHOLMOD
+      &sbai_solver_cholmod,
+#endif
+      &sbai_solver_pcg, &sbai_solver_blockdiag};
+  const int ntypes = (int)(sizeof types / sizeof *types);
   int trial;
   for (trial = 0; trial < 40; ++trial) {
     const int mode = trial % 8 == 6 ? 1 : trial % 8 == 7 ? 2 : 0; /* 0
@@ -512,9 +598,9 @@ static void test_schur(unsigned long long *rs)
     const double density = urand(rs) * 0.5;
     struct rproblem P;
     struct sbai_normal ne;
-    struct sbai_schur sc;
+    struct sba_options o;
     double *dref = NULL, *dp = NULL, *dp1 = NULL, mu;
-    int solver, nt, rc;
+    int ty, nt, rc, perm[16];
     size_t np;
     if (rproblem_make(&P, n, m, cnp, pnp, ncon, mcon, density, rs)) {
       CHECK(0, "out of memory in the test");
@@ -529,6 +615,7 @@ static void test_schur(unsigned long long *rs)
       CHECK(0, "out of memory in the test");
       goto next;
     }
+    P.pb.nthreads = 1;
     sbai_normal_build(&P.pb, P.jac, P.e, &ne);
     mu = (0.01 + urand(rs)) * (ne.diagmax > 0.0 ? ne.diagmax : 1.0);
     if (dense_step(&P, mu, dref)) {
@@ -536,36 +623,59 @@ static void test_schur(unsigned long long *rs)
       sbai_normal_free(&ne);
       goto next;
     }
-    for (solver = SBAI_SCHUR_DENSE; solver <= SBAI_SCHUR_ENVELOPE; ++solver)
+    sba_options_default(&o);
+    o.pcg_eta = 1e-13; /* PCG to round-off */
+    o.pcg_maxit = 1000;
+    for (ty = 0; ty < ntypes; ++ty)
       for (nt = 1; nt <= 3; ++nt) {
-        if (sbai_schur_alloc_solver(&P.pb, &sc, solver)) {
+        const struct sbai_solver_type *T = types[ty];
+        const int blockdiag = T == &sbai_solver_blockdiag;
+        const double tol = T == &sbai_solver_pcg ? 1e-8 : 1e-10;
+        struct sbai_solve_in in;
+        struct sbai_solve_out out;
+        void *state = NULL;
+        if (blockdiag != (mode != 0)) continue; /* the solvers that apply */
+        if (T == &sbai_solver_pcg && (cnp > 32 || pnp > 32)) continue;
+        P.pb.nthreads = nt;
+        if (T->alloc(&state, &P.pb, &o)) {
           CHECK(0, "out of memory in the test");
           continue;
         }
-        if (sbai_schur_threads(&P.pb, &sc, nt)) {
-          CHECK(0, "out of memory in the test");
-          sbai_schur_free(&sc);
-          continue;
-        }
-        rc = sbai_schur_solve(&P.pb, &ne, mu, &sc, dp);
-        CHECK(rc == 0, "trial %d: solve failed", trial);
-        CHECK(rc || reldiff(dp, dref, np) <= 1e-10,
+        in.mu = mu, in.gnorm = in.gnorm0 = 1.0;
+        rc = T->solve(state, &P.pb, &ne, &in, dp, &out);
+        CHECK(rc == SBAI_OK, "trial %d: %s solve failed (%d)", trial, T->name,
+              rc);
+        CHECK(rc || reldiff(dp, dref, np) <= tol,
               "trial %d (mode %d, m %d n %d cnp %d pnp %d mcon %d ncon %d, "
-              "solver %d, %d threads): dp differs from the dense normal "
+              "%s, %d threads): dp differs from the dense normal "
               "equations' by %.3g", trial, mode, m, n, cnp, pnp, mcon, ncon,
-              solver, nt, reldiff(dp, dref, np));
+              T->name, nt, reldiff(dp, dref, np));
         if (nt == 1) memcpy(dp1, dp, np * sizeof(double));
         if (nt > 1)
           CHECK(memcmp(dp, dp1, np * sizeof(double)) == 0,
-                "trial %d: %d threads give another dp (solver %d)", trial, nt,
-                solver);
+                "trial %d: %d threads give another dp (%s)", trial, nt,
+                T->name);
         /* not PD: mu so negative that V* or S cannot be PD */
         if (nt == 1 && (trial & 1)) {
-          rc = sbai_schur_solve(&P.pb, &ne, -2.0 * ne.diagmax - 1.0, &sc, dp);
-          CHECK(rc == 1, "trial %d: indefinite system not reported", trial);
+          in.mu = -2.0 * ne.diagmax - 1.0;
+          rc = T->solve(state, &P.pb, &ne, &in, dp, &out);
+          CHECK(rc == SBAI_NOT_PD, "trial %d: indefinite system not reported "
+                "by %s (%d)", trial, T->name, rc);
         }
-        sbai_schur_free(&sc);
+        T->free(state);
       }
+    /* S in a random camera order, envelope and dense storage */
+    if (mode == 0) {
+      int kind;
+      P.pb.nthreads = 1 + trial % 3;
+      random_perm(perm, m - mcon, rs);
+      for (kind = SBAI_STORE_DENSE; kind <= SBAI_STORE_ENVELOPE; ++kind) {
+        rc = own_step(&P, &ne, mu, kind, perm, dp);
+        CHECK(rc == SBAI_OK && reldiff(dp, dref, np) <= 1e-10,
+              "trial %d: S in a random camera order (storage %d): rc %d, "
+              "dp differs by %.3g", trial, kind, rc, reldiff(dp, dref, np));
+      }
+    }
     sbai_normal_free(&ne);
   next:
     free(dref);

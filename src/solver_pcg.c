@@ -1,5 +1,5 @@
 /*
- * pcg.c: the reduced camera system solved by preconditioned conjugate
+ * solver_pcg.c: the reduced camera system solved by preconditioned conjugate
  * gradients with S applied implicitly, never formed (sba paper eq. 21;
  * Triggs et al. section 7 on iterative methods, conjugate gradients and
  * preconditioning):
@@ -28,15 +28,53 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sba_internal.h"
+#include "smallmat.h"
+#include "solver.h"
 
 #define PCG_NCHUNK 16 /* fixed point ranges of the accumulations */
+#define PCG_MAXB 32   /* largest cnp, pnp, mnp the PCG solver takes */
 
-int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w)
+struct sbai_pcg {
+  double *Vinv; /* n blocks pnp x pnp: (V_i + mu I)^-1 */
+  double *M;    /* m blocks cnp x cnp: Cholesky factors of S_jj */
+  double *t;    /* n*pnp point vector */
+  double *vec;  /* 5 camera vectors of m*cnp: b, r, z, d, q */
+  double *part; /* nchunk partial sums of camera vectors or blocks */
+  int nchunk;   /* fixed ranges of points accumulated separately */
+  int nt;       /* OpenMP threads */
+  double eta_max; /* the forcing sequence's largest relative residual */
+  int maxit;    /* most CG iterations per solve */
+};
+
+int sbai_pcg_applies(const struct sbai_problem *pb)
+{
+  return pb->cnp > 0 && pb->pnp > 0 && pb->cnp <= PCG_MAXB &&
+         pb->pnp <= PCG_MAXB && pb->mnp <= PCG_MAXB;
+}
+
+static void pcg_free(void *state)
+{
+  struct sbai_pcg *w = state;
+  if (!w) return;
+  free(w->Vinv);
+  free(w->M);
+  free(w->t);
+  free(w->vec);
+  free(w->part);
+  free(w);
+}
+
+static int pcg_alloc(void **state, const struct sbai_problem *pb,
+                     const struct sba_options *o)
 {
   const size_t nc = (size_t)pb->m * pb->cnp, cnp = (size_t)pb->cnp;
   const size_t pnp = (size_t)pb->pnp;
-  memset(w, 0, sizeof *w);
+  struct sbai_pcg *w = calloc(1, sizeof *w);
+  *state = w;
+  if (!w) return SBA_ERROR;
+  w->nt = pb->nthreads > 1 ? pb->nthreads : 1;
+  w->eta_max = o->pcg_eta;
+  w->maxit = o->pcg_maxit;
   w->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
   w->M = malloc(((size_t)pb->m * cnp * cnp + 1) * sizeof(double));
   w->t = malloc(((size_t)pb->n * pnp + 1) * sizeof(double));
@@ -50,60 +88,50 @@ int sbai_pcg_alloc(const struct sbai_problem *pb, struct sbai_pcg *w)
   w->part = malloc(((size_t)w->nchunk * pb->m * cnp * (cnp > 1 ? cnp : 1) + 1) *
                    sizeof(double));
   if (!w->Vinv || !w->M || !w->t || !w->vec || !w->part) {
-    sbai_pcg_free(w);
+    pcg_free(w);
+    *state = NULL;
     return SBA_ERROR;
   }
   return 0;
 }
 
-void sbai_pcg_free(struct sbai_pcg *w)
-{
-  free(w->Vinv);
-  free(w->M);
-  free(w->t);
-  free(w->vec);
-  free(w->part);
-  memset(w, 0, sizeof *w);
-}
+#define OMP_FOR SBAI_OMP(omp parallel for schedule(static) num_threads(w->nt))
+#define OMP_FOR_OR                                                            \
+  SBAI_OMP(omp parallel for schedule(static) num_threads(w->nt)               \
+           reduction(| : fail))
 
-#define OMP_FOR SBAI_OMP(omp parallel for schedule(static))
-#define OMP_FOR_OR SBAI_OMP(omp parallel for schedule(static) reduction(| : fail))
+/* s = gb_i + sum_j B_ij^T (A_ij x_j) over the free cameras of point i
+   (x == NULL: gb_i; gb == NULL: 0) */
+SBAI_INLINE void point_s(const struct sbai_problem *pb, const double *jac,
+                         const double *x, const double *gb, double *s, int i,
+                         const int cnp, const int pnp, const int mnp)
+{
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  double u[PCG_MAXB];
+  int k, c;
+  for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
+  if (x)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const int j = pb->idx.colidx[k];
+      const double *A = jac + (size_t)k * jstride;
+      if (j < pb->mcon) continue;
+      sbai_btax(s, A, A + mnp * cnp, x + (size_t)j * cnp, u, cnp, pnp, mnp,
+                0);
+    }
+}
 
 /* point i: t_i = V*_i^-1 (gb_i + sum_j B_ij^T (A_ij x_j)), x over all
    cameras (the fixed ones skipped); x == NULL: t_i = V*_i^-1 gb_i.  t may
    be gb: each point reads its own entries before writing them. */
 SBAI_INLINE void point_body(const struct sbai_problem *pb, const double *jac,
-                        const struct sbai_pcg *w, const double *x,
-                        const double *gb, double *t, int i, const int cnp,
-                        const int pnp, const int mnp)
+                            const struct sbai_pcg *w, const double *x,
+                            const double *gb, double *t, int i, const int cnp,
+                            const int pnp, const int mnp)
 {
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double s[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
-  const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
-  int k, r, c;
-  for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
-  if (x)
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const int j = pb->idx.colidx[k];
-      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-      const double *xj = x + (size_t)j * cnp;
-      if (j < pb->mcon) continue;
-      for (r = 0; r < mnp; ++r) {
-        double v = 0.0;
-        for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
-        u[r] = v;
-      }
-      for (c = 0; c < pnp; ++c) {
-        double v = 0.0;
-        for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
-        s[c] += v;
-      }
-    }
-  for (r = 0; r < pnp; ++r) {
-    double v = 0.0;
-    for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
-    t[(size_t)i * pnp + r] = v;
-  }
+  double s[PCG_MAXB];
+  point_s(pb, jac, x, gb, s, i, cnp, pnp, mnp);
+  sbai_matvec(t + (size_t)i * pnp, w->Vinv + (size_t)i * pnp * pnp, s, pnp,
+              pnp);
 }
 
 /* point i's share of S x (x != NULL) or of the right-hand side (x ==
@@ -111,53 +139,21 @@ SBAI_INLINE void point_body(const struct sbai_problem *pb, const double *jac,
    y_j -= A_ij^T B_ij t for each free camera j seeing it.  One pass over the
    point's Jacobian blocks, which stay in cache between the two halves. */
 SBAI_INLINE void point_S(const struct sbai_problem *pb, const double *jac,
-                     const struct sbai_pcg *w, const double *x,
-                     const double *gb, double *y, int i, const int cnp,
-                     const int pnp, const int mnp)
+                         const struct sbai_pcg *w, const double *x,
+                         const double *gb, double *y, int i, const int cnp,
+                         const int pnp, const int mnp)
 {
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const int k0 = pb->idx.rowptr[i], k1 = pb->idx.rowptr[i + 1];
-  double s[SBAI_PCG_MAXB], t[SBAI_PCG_MAXB], u[SBAI_PCG_MAXB];
-  const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
-  int k, r, c;
-  for (c = 0; c < pnp; ++c) s[c] = gb ? gb[(size_t)i * pnp + c] : 0.0;
-  if (x)
-    for (k = k0; k < k1; ++k) {
-      const int j = pb->idx.colidx[k];
-      const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-      const double *xj = x + (size_t)j * cnp;
-      if (j < pb->mcon) continue;
-      for (r = 0; r < mnp; ++r) {
-        double v = 0.0;
-        for (c = 0; c < cnp; ++c) v += A[r * cnp + c] * xj[c];
-        u[r] = v;
-      }
-      for (c = 0; c < pnp; ++c) {
-        double v = 0.0;
-        for (r = 0; r < mnp; ++r) v += B[r * pnp + c] * u[r];
-        s[c] += v;
-      }
-    }
-  for (r = 0; r < pnp; ++r) {
-    double v = 0.0;
-    for (c = 0; c < pnp; ++c) v += Vi[r * pnp + c] * s[c];
-    t[r] = v;
-  }
+  double s[PCG_MAXB], t[PCG_MAXB], u[PCG_MAXB];
+  int k;
+  point_s(pb, jac, x, gb, s, i, cnp, pnp, mnp);
+  sbai_matvec(t, w->Vinv + (size_t)i * pnp * pnp, s, pnp, pnp);
   for (k = k0; k < k1; ++k) {
     const int j = pb->idx.colidx[k];
-    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
-    double *yj = y + (size_t)j * cnp;
+    const double *A = jac + (size_t)k * jstride;
     if (j < pb->mcon) continue;
-    for (r = 0; r < mnp; ++r) {
-      double v = 0.0;
-      for (c = 0; c < pnp; ++c) v += B[r * pnp + c] * t[c];
-      u[r] = v;
-    }
-    for (c = 0; c < cnp; ++c) {
-      double v = 0.0;
-      for (r = 0; r < mnp; ++r) v += A[r * cnp + c] * u[r];
-      yj[c] -= v;
-    }
+    sbai_sub_atbt(y + (size_t)j * cnp, A, A + mnp * cnp, t, u, cnp, pnp, mnp);
   }
 }
 
@@ -169,7 +165,7 @@ SBAI_INLINE void point_M(const struct sbai_problem *pb, const double *jac,
 {
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
-  double Wb[SBAI_PCG_MAXB * SBAI_PCG_MAXB], Z[SBAI_PCG_MAXB * SBAI_PCG_MAXB];
+  double Wb[PCG_MAXB * PCG_MAXB], Z[PCG_MAXB * PCG_MAXB];
   int k, a, c, t, rr;
   for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
     const int j = pb->idx.colidx[k];
@@ -251,19 +247,17 @@ static int chunk_end(const struct sbai_problem *pb, const struct sbai_pcg *w,
   return pb->ncon + (int)(nf * (c + 1) / w->nchunk);
 }
 
-DEFINE_LOOPS(_9, 9, 3, 2)
-DEFINE_LOOPS(_6, 6, 3, 2)
-DEFINE_LOOPS(_11, 11, 3, 2)
-DEFINE_LOOPS(_16, 16, 3, 2)
+#define LOOPS_FOR(a, b, C, P, M) DEFINE_LOOPS(_##C##_##P##_##M, C, P, M)
+SBAI_BLOCK_SIZES(LOOPS_FOR, ~, ~)
 DEFINE_LOOPS(_gen, pb->cnp, pb->pnp, pb->mnp)
 
+#define DISPATCH_IF(fn, args, C, P, M)                                        \
+  if (pb->cnp == C && pb->pnp == P && pb->mnp == M) fn##_##C##_##P##_##M args; \
+  else
 #define DISPATCH(fn, args)                                                    \
   do {                                                                        \
-    if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 9) fn##_9 args;            \
-    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 6) fn##_6 args;       \
-    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 11) fn##_11 args;     \
-    else if (pb->pnp == 3 && pb->mnp == 2 && pb->cnp == 16) fn##_16 args;     \
-    else fn##_gen args;                                                       \
+    SBAI_BLOCK_SIZES(DISPATCH_IF, fn, args)                                   \
+    fn##_gen args;                                                            \
   } while (0)
 
 static void points_apply(const struct sbai_problem *pb, const double *jac,
@@ -338,22 +332,9 @@ static void precondition(const struct sbai_problem *pb,
 {
   const int cnp = pb->cnp;
   int j;
-  for (j = pb->mcon; j < pb->m; ++j) {
-    const double *L = w->M + (size_t)j * cnp * cnp;
-    const double *rj = r + (size_t)j * cnp;
-    double *zj = z + (size_t)j * cnp;
-    int a, t;
-    for (a = 0; a < cnp; ++a) {
-      double s = rj[a];
-      for (t = 0; t < a; ++t) s -= L[a * cnp + t] * zj[t];
-      zj[a] = s / L[a * cnp + a];
-    }
-    for (a = cnp - 1; a >= 0; --a) {
-      double s = zj[a];
-      for (t = a + 1; t < cnp; ++t) s -= L[t * cnp + a] * zj[t];
-      zj[a] = s / L[a * cnp + a];
-    }
-  }
+  for (j = pb->mcon; j < pb->m; ++j)
+    sbai_chol_solve(w->M + (size_t)j * cnp * cnp, r + (size_t)j * cnp,
+                    z + (size_t)j * cnp, cnp);
 }
 
 static double dot(const double *a, const double *b, size_t lo, size_t hi)
@@ -364,9 +345,13 @@ static double dot(const double *a, const double *b, size_t lo, size_t hi)
   return s;
 }
 
-int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
+/* CG on the reduced camera system to the relative residual eta (at most
+   maxit iterations), the points exactly; *jdp2 = ||J dp||^2, *iters the
+   CG iterations.  0, or 1 when not positive definite. */
+static int pcg_run(const struct sbai_problem *pb, const double *jac,
                    const struct sbai_normal *ne, double mu, double eta,
-                   int maxit, struct sbai_pcg *w, double *dp, double *jdp2)
+                   int maxit, struct sbai_pcg *w, double *dp, double *jdp2,
+                   long *iters)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
@@ -379,7 +364,7 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
 
   memset(dp, 0, pb->nparams * sizeof(double));
   memset(w->vec, 0, 5 * nc * sizeof(double));
-  w->iters = 0;
+  *iters = 0;
 
   /* V*_i^-1 */
   OMP_FOR_OR
@@ -417,7 +402,7 @@ int sbai_pcg_solve(const struct sbai_problem *pb, const double *jac,
       da[s] += alpha * d[s];
       r[s] -= alpha * q[s];
     }
-    w->iters = it;
+    *iters = it;
     if (sqrt(dot(r, r, lo, nc)) <= eta * bnorm) break;
     precondition(pb, w, r, z);
     beta = dot(r, z, lo, nc);
@@ -453,3 +438,25 @@ backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j), eq. 23 */
     if (!isfinite(dp[s])) return 1;
   return 0;
 }
+
+static int pcg_solve(void *state, const struct sbai_problem *pb,
+                     const struct sbai_normal *ne,
+                     const struct sbai_solve_in *in, double *dp,
+                     struct sbai_solve_out *out)
+{
+  struct sbai_pcg *w = state;
+  /* forcing sequence: solve more exactly as the gradient vanishes */
+  double eta = sqrt(in->gnorm / in->gnorm0), jdp2 = 0.0, dL;
+  size_t q;
+  int fail;
+  if (eta > w->eta_max || !isfinite(eta)) eta = w->eta_max;
+  fail = pcg_run(pb, ne->jac, ne, in->mu, eta, w->maxit, w, dp, &jdp2,
+                 &out->iters);
+  /* the model's actual reduction, the solve being inexact */
+  for (dL = -jdp2, q = 0; q < pb->nparams; ++q) dL += 2.0 * dp[q] * ne->g[q];
+  out->dL = dL;
+  return fail ? SBAI_NOT_PD : SBAI_OK;
+}
+
+const struct sbai_solver_type sbai_solver_pcg = {
+    "PCG", SBA_SOLVER_PCG, 1, pcg_alloc, pcg_solve, pcg_free};

@@ -1,0 +1,111 @@
+/*
+ * solver.h: one interface for the solvers of the augmented normal
+ * equations (J^T W J + mu I) dp = J^T W e (sba paper eq. 8) through the
+ * reduced camera system (eqs. 18-23), in the manner of GSL's
+ * gsl_multifit_nlinear_solver: a table of functions with a name, an
+ * opaque state made once per adjustment (symbolic work: patterns,
+ * orderings, analyses), a solve per damping, and a free.  The LM loop
+ * (lm.c) holds one struct sbai_solver and never names a solver; the
+ * factory sbai_solver_open() resolves SBA_SOLVER_AUTO, once.
+ *
+ * The solvers, one file each:
+ *   solver_dense.c     S formed, dense Cholesky (LAPACK dpotrf/dpotrs)
+ *   solver_envelope.c  S formed on its block envelope, cameras ordered by
+ *                      reverse Cuthill-McKee where that shrinks it,
+ *                      envelope Cholesky (envchol.c)
+ *   solver_cholmod.c   S formed block-sparse in CHOLMOD's own pattern,
+ *                      CHOLMOD's fill-reducing supernodal Cholesky
+ *   solver_pcg.c       conjugate gradients on S applied implicitly
+ *   solver_blockdiag.c motion only or structure only: block diagonal
+ * The three that form S share schur.c (elimination, back substitution)
+ * and solver_direct.c (the step around a factorization).
+ *
+ * Adding a solver: a file defining a struct sbai_solver_type, and a line
+ * in the factory (solver.c).
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#ifndef SBA_SOLVER_H
+#define SBA_SOLVER_H
+
+#include "sba_internal.h"
+
+/* What a solve ended with.  Only SBAI_NOT_PD is a rejected step (the LM
+   loop raises the damping); SBAI_FATAL ends the adjustment with
+   SBA_ERROR. */
+enum sbai_status {
+  SBAI_OK = 0,     /* dp and the predicted reduction are set */
+  SBAI_NOT_PD = 1, /* the augmented system is not numerically positive
+                      definite (or the step is not finite) */
+  SBAI_FATAL = 2   /* out of memory, or a failure of a library used */
+};
+
+/* What the LM loop tells a solve besides the system. */
+struct sbai_solve_in {
+  double mu;            /* the damping */
+  double gnorm, gnorm0; /* ||g|| now and at the start: an iterative
+                           solver's forcing sequence */
+};
+
+/* What a solve returns besides dp. */
+struct sbai_solve_out {
+  double dL;  /* the model's predicted reduction of the cost, L(0) -
+                 L(dp) = 2 g^T dp - ||J dp||^2 (for an exact solve
+                 dp^T (mu dp + g)), in the coordinates of ne */
+  long iters; /* inner iterations (CG), 0 for a direct solve */
+};
+
+struct sbai_solver_type {
+  const char *name; /* e.g. "envelope" */
+  int id;           /* the SBA_SOLVER_* reported in sba_result */
+  int iterative;    /* inexact solves (the verbose lines name the solver) */
+  /* symbolic work for pb; *state: the solver's.  0 or SBA_ERROR (out of
+     memory; nothing left allocated) */
+  int (*alloc)(void **state, const struct sbai_problem *pb,
+               const struct sba_options *o);
+  /* dp (nparams, zero at fixed parameters) for ne and in->mu:
+     enum sbai_status */
+  int (*solve)(void *state, const struct sbai_problem *pb,
+               const struct sbai_normal *ne, const struct sbai_solve_in *in,
+               double *dp, struct sbai_solve_out *out);
+  void (*free)(void *state);
+};
+
+struct sbai_solver {
+  const struct sbai_solver_type *type;
+  void *state;
+};
+
+extern const struct sbai_solver_type sbai_solver_dense;
+extern const struct sbai_solver_type sbai_solver_envelope;
+extern const struct sbai_solver_type sbai_solver_cholmod; /* with CHOLMOD */
+extern const struct sbai_solver_type sbai_solver_pcg;
+extern const struct sbai_solver_type sbai_solver_blockdiag;
+
+/* The factory: the solver o->linear_solver asks for (SBA_SOLVER_AUTO
+   resolved by the problem's size; a choice that does not apply replaced
+   by the one that does), made for pb.  0 or SBA_ERROR (out of memory). */
+int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
+                     const struct sba_options *o);
+void sbai_solver_close(struct sbai_solver *s);
+
+/* ---- the step around a factorization of S (solver_direct.c) ---- */
+/* The factorization half of a Cholesky solver. */
+struct sbai_direct_ops {
+  /* lay S's storage out for bs active camera parameters: 0 or SBA_ERROR */
+  int (*layout)(void *fs, int bs);
+  /* the storage S is formed in (as laid out) */
+  const struct sbai_store *(*store)(void *fs);
+  /* factor S and solve S x = rhs in place of rhs: enum sbai_status */
+  int (*factor_solve)(void *fs, double *rhs, int nthreads);
+};
+/* A whole step of a Cholesky solver: active parameters, elimination,
+   factor_solve, back substitution, dL = dp^T (mu dp + g). */
+struct sbai_schur;
+int sbai_direct_solve(struct sbai_schur *sc, const struct sbai_direct_ops *ops,
+                      void *fs, const struct sbai_problem *pb,
+                      const struct sbai_normal *ne,
+                      const struct sbai_solve_in *in, double *dp,
+                      struct sbai_solve_out *out);
+
+#endif /* SBA_SOLVER_H */

@@ -1,0 +1,220 @@
+/*
+ * solver_cholmod.c: the reduced camera system by CHOLMOD's sparse
+ * Cholesky (SuiteSparse), on the block pattern of S: block (j, k) is
+ * structurally nonzero only when cameras j and k see a common free point
+ * (Triggs et al., section 6.3: the network structure of the reduced
+ * system).  CHOLMOD orders the unknowns to reduce fill (AMD, or METIS
+ * where CHOLMOD has it), whatever the user's camera numbering; the pattern
+ * is analysed once per block size and S factored at each step.
+ *
+ * S is formed (schur.c) straight into CHOLMOD's compressed columns of its
+ * lower triangle (schur_store.h, block-sparse): nothing of the size of the
+ * envelope or of a dense S exists, so the memory is that of S's blocks and
+ * CHOLMOD's factor.  Built only with SBA_HAVE_CHOLMOD (CMake option
+ * SBA_CHOLMOD, when libcholmod is found).
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#include "solver.h"
+
+#ifdef SBA_HAVE_CHOLMOD
+
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cholmod.h>
+
+#include "schur.h"
+
+struct chm {
+  struct sbai_schur sc;
+  struct sbai_store st; /* block-sparse, numbers in A->x */
+  cholmod_common cm;
+  int started;       /* cm was started */
+  cholmod_sparse *A; /* S, lower triangle (stype -1), for block size st.bs */
+  cholmod_factor *L;
+};
+
+static int cmp_int(const void *a, const void *b)
+{
+  const int x = *(const int *)a, y = *(const int *)b;
+  return (x > y) - (x < y);
+}
+
+static void chm_free(void *state)
+{
+  struct chm *c = state;
+  if (!c) return;
+  if (c->started) {
+    if (c->A) cholmod_free_sparse(&c->A, &c->cm);
+    if (c->L) cholmod_free_factor(&c->L, &c->cm);
+    cholmod_finish(&c->cm);
+  }
+  sbai_schur_free(&c->sc);
+  sbai_store_free(&c->st);
+  free(c);
+}
+
+/* the block pattern of S by block column K: the free cameras J <= K that
+   share a free point with K (K itself always), increasing; and the most
+   free cameras of a point.  0 or SBA_ERROR. */
+static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
+                   int **rows_out, int *maxq)
+{
+  int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL, *cur = NULL;
+  int i, k, k2, K, q, n;
+  size_t tot = 0;
+  *maxq = 0;
+  if (!kptr) return SBA_ERROR;
+  /* the pairs j <= k of each free point's free cameras, by column k
+     (duplicates included, removed below), and the diagonal */
+  for (i = pb->ncon; i < pb->n; ++i) {
+    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k)
+      if (pb->idx.colidx[k] >= pb->mcon) kptr[pb->idx.colidx[k] - pb->mcon + 1] += ++q;
+    if (q > *maxq) *maxq = q;
+  }
+  for (K = 0; K < nfc; ++K) {
+    tot += (size_t)kptr[K + 1] + 1;
+    if (tot > INT_MAX) goto fail;
+    kptr[K + 1] = (int)tot;
+  }
+  rows = malloc((tot + 1) * sizeof(int));
+  cur = malloc(((size_t)nfc + 1) * sizeof(int));
+  if (!rows || !cur) goto fail;
+  for (K = 0; K < nfc; ++K) {
+    cur[K] = kptr[K];
+    rows[cur[K]++] = K;
+  }
+  for (i = pb->ncon; i < pb->n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const int J = pb->idx.colidx[k] - pb->mcon;
+      if (J < 0) continue;
+      for (k2 = k; k2 < pb->idx.rowptr[i + 1]; ++k2) /* J <= K2 */
+        rows[cur[pb->idx.colidx[k2] - pb->mcon]++] = J;
+    }
+  for (K = 0, n = 0; K < nfc; ++K) { /* sort and compact each column */
+    const int a = kptr[K], b = kptr[K + 1];
+    int t, last = -1, start = n;
+    qsort(rows + a, (size_t)(b - a), sizeof(int), cmp_int);
+    for (t = a; t < b; ++t)
+      if (rows[t] != last) rows[n++] = last = rows[t];
+    kptr[K] = start;
+  }
+  kptr[nfc] = n;
+  free(cur);
+  *kptr_out = kptr;
+  *rows_out = rows;
+  return 0;
+fail:
+  free(kptr);
+  free(rows);
+  free(cur);
+  return SBA_ERROR;
+}
+
+static int chm_alloc(void **state, const struct sbai_problem *pb,
+                     const struct sba_options *o)
+{
+  const int nfc = pb->m - pb->mcon;
+  struct chm *c = calloc(1, sizeof *c);
+  int *kptr = NULL, *rows = NULL, maxq = 0;
+  (void)o;
+  *state = c;
+  if (!c) return SBA_ERROR;
+  if (pattern(pb, nfc, &kptr, &rows, &maxq) ||
+      sbai_store_bsparse(&c->st, nfc, kptr, rows) ||
+      sbai_schur_init(&c->sc, pb, NULL, maxq))
+    goto fail;
+  free(kptr);
+  free(rows);
+  cholmod_start(&c->cm);
+  c->started = 1;
+  c->cm.print = 0; /* never print */
+  c->cm.error_handler = NULL;
+  return 0;
+fail:
+  free(kptr);
+  free(rows);
+  chm_free(c);
+  *state = NULL;
+  return SBA_ERROR;
+}
+
+/* A's pattern for block size bs, S's storage in A->x, and its analysis */
+static int chm_layout(void *fs, int bs)
+{
+  struct chm *c = fs;
+  struct sbai_store *st = &c->st;
+  const int nb = st->nb;
+  const size_t len = sbai_store_bsparse_len(st, bs);
+  size_t n = (size_t)nb * bs;
+  int *Ap, *Ai, K, t, a, b;
+  if (st->bs == bs && c->L) return 0;
+  if (c->A) cholmod_free_sparse(&c->A, &c->cm);
+  if (c->L) cholmod_free_factor(&c->L, &c->cm);
+  if (!len || len > INT_MAX || n > INT_MAX) return SBA_ERROR;
+  c->A = cholmod_allocate_sparse(n, n, len, 1, 1, -1, CHOLMOD_REAL, &c->cm);
+  if (!c->A || sbai_store_layout(st, bs, c->A->x)) return SBA_ERROR;
+  Ap = c->A->p;
+  Ai = c->A->i;
+  for (K = 0; K < nb; ++K)
+    for (t = st->kptr[K]; t < st->kptr[K + 1]; ++t) {
+      const int J = st->rows[t], ld = st->ldrow[J];
+      const size_t o = st->off[t];
+      if (J == K) /* the first block of scalar columns (J, b) */
+        for (b = 0; b < bs; ++b) Ap[(size_t)J * bs + b] = (int)(o + (size_t)b * ld);
+      for (b = 0; b < bs; ++b)
+        for (a = 0; a < bs; ++a) Ai[o + (size_t)b * ld + a] = K * bs + a;
+    }
+  Ap[n] = (int)len;
+  c->L = cholmod_analyze(c->A, &c->cm);
+  return c->L ? 0 : SBA_ERROR;
+}
+
+static const struct sbai_store *chm_store(void *fs)
+{
+  return &((struct chm *)fs)->st;
+}
+
+static int chm_factor_solve(void *fs, double *rhs, int nthreads)
+{
+  struct chm *c = fs;
+  const size_t n = (size_t)c->st.nb * c->st.bs;
+  cholmod_dense *x, bd;
+  (void)nthreads; /* CHOLMOD's own */
+  if (!cholmod_factorize(c->A, c->L, &c->cm) || c->cm.status < 0)
+    return c->cm.status == CHOLMOD_NOT_POSDEF ? SBAI_NOT_PD : SBAI_FATAL;
+  if (c->cm.status == CHOLMOD_NOT_POSDEF) return SBAI_NOT_PD;
+  memset(&bd, 0, sizeof bd);
+  bd.nrow = bd.d = n;
+  bd.ncol = 1;
+  bd.nzmax = n;
+  bd.x = rhs;
+  bd.xtype = CHOLMOD_REAL;
+  bd.dtype = CHOLMOD_DOUBLE;
+  x = cholmod_solve(CHOLMOD_A, c->L, &bd, &c->cm);
+  if (!x) return SBAI_FATAL;
+  memcpy(rhs, x->x, n * sizeof(double));
+  cholmod_free_dense(&x, &c->cm);
+  return SBAI_OK;
+}
+
+static const struct sbai_direct_ops chm_ops = {chm_layout, chm_store,
+                                               chm_factor_solve};
+
+static int chm_solve(void *state, const struct sbai_problem *pb,
+                     const struct sbai_normal *ne,
+                     const struct sbai_solve_in *in, double *dp,
+                     struct sbai_solve_out *out)
+{
+  struct chm *c = state;
+  return sbai_direct_solve(&c->sc, &chm_ops, c, pb, ne, in, dp, out);
+}
+
+const struct sbai_solver_type sbai_solver_cholmod = {
+    "cholmod", SBA_SOLVER_CHOLMOD, 0, chm_alloc, chm_solve, chm_free};
+
+#else
+typedef int sbai_no_cholmod; /* ISO C wants something in a translation unit */
+#endif /* SBA_HAVE_CHOLMOD */
