@@ -54,6 +54,13 @@ sba_add_test(example_readme example_readme.c)
 sba_add_test(test_drivers_converge test_drivers_converge.c synth_scene.c)
 sba_add_test(test_ext test_ext.c synth_scene.c)
 sba_add_test(test_solvers test_solvers.c synth_scene.c)
+# Results independent of the camera numbering, and CHOLMOD out of memory
+# an error, never a rejected step.
+sba_add_test(test_solver_order test_solver_order.c synth_scene.c)
+if(SBA_CHOLMOD_LIBRARIES)
+  target_compile_definitions(test_solver_order PRIVATE SBA_HAVE_CHOLMOD)
+  target_include_directories(test_solver_order PRIVATE ${CHOLMOD_INCLUDE_DIR})
+endif()
 sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
 sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)
