@@ -52,6 +52,7 @@ set(SBA_SOURCES
   src/pcg.c
   src/chm.c
   src/envchol.c
+  src/ordering.c
   src/fdjac.c
   src/lm.c
   src/drivers.c

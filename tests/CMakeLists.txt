@@ -43,6 +43,16 @@ sba_add_test(test_crsm test_crsm.c)
 # The envelope Cholesky and the reduced camera system (schur.c) against
 # LAPACK and the dense augmented normal equations.
 sba_add_test(test_envchol test_envchol.c)
+# The reverse Cuthill-McKee ordering of the free cameras (ordering.c): the
+# envelope of S under it on banded, grid and disconnected camera graphs
+# numbered at random; with the allocator wrapped (not under the
+# sanitizers), each of its allocations failed in turn.
+sba_add_test(test_ordering test_ordering.c)
+if(NOT SBA_SANITIZE)
+  target_compile_definitions(test_ordering PRIVATE TEST_ORDERING_WRAP)
+  target_link_options(test_ordering PRIVATE
+    "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
+endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
 
