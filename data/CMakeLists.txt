@@ -40,3 +40,11 @@ echo "ok: synth-*.txt reproduced byte for byte"
 ]=] sh $<TARGET_FILE:gen_synthetic> ${CMAKE_CURRENT_BINARY_DIR}
        ${PROJECT_SOURCE_DIR}/data)
 endif()
+
+# permute_bal: a BAL problem with its cameras renumbered at random (seeded),
+# for benchmarks of camera orderings (tests/bench/permuted.sh); the demo's
+# BAL reader and writer.
+add_executable(permute_bal ${PROJECT_SOURCE_DIR}/data/permute_bal.c
+  ${PROJECT_SOURCE_DIR}/demo/bal_io.c ${PROJECT_SOURCE_DIR}/demo/text_file.c)
+target_include_directories(permute_bal PRIVATE ${PROJECT_SOURCE_DIR}/demo)
+target_link_libraries(permute_bal m)

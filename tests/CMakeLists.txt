@@ -126,5 +126,18 @@ foreach(mode ladybug ladybug-ext ladybug-robust)
   set_tests_properties(${tname} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
+# permute_bal (data/): the cameras of a gen_city problem and of Ladybug
+# (when the shared data is there) renumbered at random; eucsbademo --bal
+# reaches the same final error on both orders.  Bad input: FILE:LINE.
+if(TARGET eucsbademo)
+  add_test(NAME permute_bal_same_optimum
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/permute_bal_check.sh
+            $<TARGET_FILE:gen_city> $<TARGET_FILE:permute_bal>
+            $<TARGET_FILE:eucsbademo> ${CMAKE_CURRENT_BINARY_DIR}/permute_bal
+            ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
+  set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "^.*\nok\n$")
+endif()
+
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
 add_subdirectory(bench)
