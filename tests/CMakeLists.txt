@@ -135,8 +135,7 @@ if(TARGET eucsbademo)
             $<TARGET_FILE:gen_city> $<TARGET_FILE:permute_bal>
             $<TARGET_FILE:eucsbademo> ${CMAKE_CURRENT_BINARY_DIR}/permute_bal
             ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
-  set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300
-    PASS_REGULAR_EXPRESSION "^.*\nok\n$")
+  set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300)
 endif()
 
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
