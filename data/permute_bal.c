@@ -3,7 +3,7 @@
  * permute_bal - renumbers the cameras of a BAL ("Bundle Adjustment in the
  * Large") problem by a seeded random permutation (data/README.md).
  *
- *   permute_bal IN OUT [SEED]
+ *   permute_bal [--identity] IN OUT [SEED]
  *
  * Reads IN with the demo's BAL reader (demo/bal_io.c: any observation
  * order, every malformed line reported as FILE:LINE), draws a random
@@ -15,7 +15,9 @@
  * points unchanged.  Every number is written with the fewest digits that
  * read back exactly, so the problem is the same at the same parameters:
  * only the numbering of the cameras changes, and an adjustment reaches the
- * same optimum.  A summary line goes to stderr.
+ * same optimum.  --identity keeps the numbering (the file rewritten the
+ * same way, e.g. to compare with a permuted one in the same formatting).
+ * A summary line goes to stderr.
  *
  * Exit: 0, 1 on bad arguments, bad input, or an output error.
  *
@@ -62,10 +64,11 @@ static int by_cam(const void *a, const void *b)
 static int usage(const char *prog)
 {
   fprintf(stderr,
-          "usage: %s IN OUT [SEED]\n"
+          "usage: %s [--identity] IN OUT [SEED]\n"
           "  writes the BAL problem IN to OUT with its cameras renumbered\n"
           "  by a random permutation drawn from SEED (a non-negative\n"
-          "  integer, default 1)\n",
+          "  integer, default 1); --identity: numbering kept, the file\n"
+          "  only rewritten\n",
           prog);
   return 1;
 }
@@ -75,11 +78,15 @@ int main(int argc, char **argv)
   struct bal_problem bp, nb;
   struct obs *o = NULL;
   unsigned long long seed = 1, rs;
-  int *newid = NULL, j, i, k, q, rc = 1, maxq = 0;
+  int *newid = NULL, j, i, k, q, rc = 1, maxq = 0, identity = 0;
   char err[512];
   const char *prog = "permute_bal";
 
-  if (argc < 3 || argc > 4) return usage(prog);
+  if (argc > 1 && strcmp(argv[1], "--identity") == 0) {
+    identity = 1;
+    --argc, ++argv;
+  }
+  if (argc < 3 || argc > 4 || (argc == 4 && identity)) return usage(prog);
   if (argc == 4) {
     char *end;
     errno = 0;
@@ -115,7 +122,7 @@ int main(int argc, char **argv)
   }
   rs = seed;
   for (j = 0; j < bp.m; ++j) newid[j] = j;
-  for (j = bp.m - 1; j > 0; --j) {
+  for (j = bp.m - 1; j > 0 && !identity; --j) {
     const int r = below(&rs, j + 1), t = newid[j];
     newid[j] = newid[r], newid[r] = t;
   }
@@ -149,10 +156,13 @@ int main(int argc, char **argv)
     fprintf(stderr, "%s: %s\n", prog, err);
     goto done;
   }
-  fprintf(stderr,
-          "%s: seed %llu: %d cameras renumbered (camera 0 -> %d), %d points, "
-          "%d observations written to %s\n",
-          prog, seed, bp.m, newid[0], bp.n, bp.nvis, argv[2]);
+  if (identity)
+    fprintf(stderr, "%s: numbering kept: ", prog);
+  else
+    fprintf(stderr, "%s: seed %llu: cameras renumbered (0 -> %d): ", prog,
+            seed, newid[0]);
+  fprintf(stderr, "%d cameras, %d points, %d observations written to %s\n",
+          bp.m, bp.n, bp.nvis, argv[2]);
   rc = 0;
 
 done:

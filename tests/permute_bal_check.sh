@@ -7,6 +7,7 @@
 # A 30-camera gen_city problem (no outliers, so that it converges), and
 # BALFILE when it exists (Ladybug), are renumbered by permute_bal; then:
 #  - the same seed gives the same file, another seed another file;
+#    --identity keeps every line and number (as doubles: bit-exact);
 #  - the header is kept, and the observations are sorted by point, then
 #    camera, as in published BAL files;
 #  - eucsbademo --bal gives the same initial error (the same cost at the
@@ -38,6 +39,13 @@ check() {
     bad "$name: seeds 7 and 8 give the same file"
   [ "$(head -n 1 "$f")" = "$(head -n 1 "$p")" ] || bad "$name: header changed"
   cmp -s "$f" "$p" && bad "$name: the permuted file is the original"
+  "$perm" --identity "$f" "$p.id" 2>/dev/null || bad "$name: --identity failed"
+  # every number the same double, line by line
+  exact='{ for (i = 1; i <= NF; ++i) printf "%.17g ", $i; print "" }'
+  awk "$exact" "$f" >"$p.a"
+  awk "$exact" "$p.id" >"$p.b"
+  cmp -s "$p.a" "$p.b" || bad "$name: --identity changed a number or a line"
+  rm -f "$p.id" "$p.a" "$p.b"
   awk 'NR == 1 { o = $3; next }
        NR <= o + 1 { if (NR > 2 && ($2 < pp || ($2 == pp && $1 <= pc))) bad++
                      pp = $2; pc = $1 }
