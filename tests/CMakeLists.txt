@@ -46,6 +46,16 @@ sba_add_test(test_envchol test_envchol.c)
 if(SBA_CHOLMOD_LIBRARIES) # the CHOLMOD solver is tested too
   target_compile_definitions(test_envchol PRIVATE SBA_HAVE_CHOLMOD)
 endif()
+# The reverse Cuthill-McKee ordering of the free cameras (ordering.c): the
+# envelope of S under it on banded, grid and disconnected camera graphs
+# numbered at random; with the allocator wrapped (not under the
+# sanitizers), each of its allocations failed in turn.
+sba_add_test(test_ordering test_ordering.c)
+if(NOT SBA_SANITIZE)
+  target_compile_definitions(test_ordering PRIVATE TEST_ORDERING_WRAP)
+  target_link_options(test_ordering PRIVATE
+    "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
+endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
 
@@ -125,6 +135,18 @@ foreach(mode ladybug ladybug-ext ladybug-robust)
            ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
   set_tests_properties(${tname} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+
+# permute_bal (data/): the cameras of a gen_city problem and of Ladybug
+# (when the shared data is there) renumbered at random; eucsbademo --bal
+# reaches the same final error on both orders.  Bad input: FILE:LINE.
+if(TARGET eucsbademo)
+  add_test(NAME permute_bal_same_optimum
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/permute_bal_check.sh
+            $<TARGET_FILE:gen_city> $<TARGET_FILE:permute_bal>
+            $<TARGET_FILE:eucsbademo> ${CMAKE_CURRENT_BINARY_DIR}/permute_bal
+            ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
+  set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300)
+endif()
 
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
 add_subdirectory(bench)
