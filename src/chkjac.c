@@ -1,11 +1,12 @@
 /*
  * chkjac.c: checks a user's analytic Jacobian against the central
- * differences of the projection function computed by fdjac.c.  It prints, on stdout, the worst relative disagreement per
- * parameter and overall, and "MISMATCH" where it exceeds what the
- * differences' own truncation error explains.
+ * differences of the projection function computed by fdjac.c.  It prints,
+ * on stdout, the worst relative disagreement per parameter and overall, and
+ * "MISMATCH" where it exceeds what the differences' own truncation error
+ * explains.  These public functions take no options, so their report goes
+ * through msg.c with the default destination: always written, to stdout.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,10 +27,14 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
   double worst = -1.0;
   int wpar = 0, wmeas = 0, i, k, c, r, nvis;
   size_t jstride, nj, nx;
+  struct sbai_log lg;
 
+  sbai_log_init(&lg, who, NULL);
+  lg.verbose = SBA_MSG_INFO; /* the report is the output: always written */
   if (!func || !fjac || !p || !idx || !idx->rowptr || idx->nnz < 0 ||
       mnp < 1 || cnp < 0 || pnp < 0 || ncon < 0 || mcon < 0) {
-    printf("%s: invalid arguments, nothing checked\n", who);
+    sbai_say(&lg, SBA_MSG_INFO, "%s: invalid arguments, nothing checked",
+             who);
     return;
   }
   memset(&pb, 0, sizeof pb);
@@ -48,7 +53,8 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
   cam_of = malloc(((size_t)nvis + 1) * sizeof(int));
   pt_of = malloc(((size_t)nvis + 1) * sizeof(int));
   if (!ana || !fd || !hp || !hm || !cam_of || !pt_of) {
-    printf("%s: out of memory, nothing checked\n", who);
+    sbai_say(&lg, SBA_MSG_INFO, "%s: out of memory, nothing checked",
+             who);
     goto out;
   }
   /* measurement val[k] is point i's view in camera colidx[k] */
@@ -59,7 +65,8 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
     }
   fjac(p, idx, rcidxs, rcsubs, ana, jac_adata);
   if (sbai_fdjac(&pb, p, hp, hm, fd) < 0) {
-    printf("%s: out of memory, nothing checked\n", who);
+    sbai_say(&lg, SBA_MSG_INFO, "%s: out of memory, nothing checked",
+             who);
     goto out;
   }
   for (c = 0; c < cnp + pnp; ++c) {
@@ -80,21 +87,24 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
       }
     }
     if (cm < 0) continue; /* fixed or unobserved */
-    printf("%s: %s parameter %d: worst relative error %.3g at measurement "
-           "%d (analytic %.9g, differences %.9g)%s\n",
-           who, is_cam ? "camera" : "point", col, cw, cm, ca, cf,
-           cw > CHK_RELTOL ? " MISMATCH" : "");
+    sbai_say(&lg, SBA_MSG_INFO,
+             "%s: %s parameter %d: worst relative error %.3g at measurement "
+             "%d (analytic %.9g, differences %.9g)%s",
+             who, is_cam ? "camera" : "point", col, cw, cm, ca, cf,
+             cw > CHK_RELTOL ? " MISMATCH" : "");
     if (cw > worst) worst = cw, wpar = c, wmeas = cm;
   }
   if (worst < 0.0)
-    printf("%s: no free parameter is observed, nothing checked\n", who);
+    sbai_say(&lg, SBA_MSG_INFO,
+             "%s: no free parameter is observed, nothing checked", who);
   else
-    printf("%s: worst relative error %.3g, %s parameter %d of measurement %d"
-           ": %s\n",
-           who, worst, wpar < cnp ? "camera" : "point",
-           wpar < cnp ? wpar : wpar - cnp, wmeas,
-           worst > CHK_RELTOL ? "MISMATCH, the Jacobian looks wrong"
-                              : "the Jacobian agrees");
+    sbai_say(&lg, SBA_MSG_INFO,
+             "%s: worst relative error %.3g, %s parameter %d of measurement "
+             "%d: %s",
+             who, worst, wpar < cnp ? "camera" : "point",
+             wpar < cnp ? wpar : wpar - cnp, wmeas,
+             worst > CHK_RELTOL ? "MISMATCH, the Jacobian looks wrong"
+                                : "the Jacobian agrees");
 out:
   free(ana);
   free(fd);

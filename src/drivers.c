@@ -1,7 +1,7 @@
 /*
  * drivers.c: the six sba 1.6 compatible drivers.
  *
- * Each checks its arguments (one line on stderr naming what is wrong, and
+ * Each checks its arguments (one message naming what is wrong, and
  * SBA_ERROR), builds the index structure from vmask and the whitening
  * factors from covx, and hands the problem to the one LM loop (lm.c).
  * Motion only is the general problem with pnp = 0, structure only with
@@ -9,7 +9,6 @@
  * callbacks into expert ones that loop over the measurements.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,8 +17,8 @@
 enum { MOTSTR, MOT, STR };
 
 /* opts[] (or its defaults) into the options of the LM loop */
-static int compat_options(const char *who, const double *opts, int itmax,
-                          int verbose, struct sba_options *o)
+static void compat_options(const double *opts, int itmax, int verbose,
+                           struct sba_options *o)
 {
   sba_options_default(o);
   if (opts) {
@@ -31,7 +30,6 @@ static int compat_options(const char *who, const double *opts, int itmax,
   }
   o->itmax = itmax;
   o->verbose = verbose;
-  return sbai_options_check(who, o);
 }
 
 /* Validates sizes and arrays common to all drivers; 0 or SBA_ERROR. */
@@ -40,13 +38,13 @@ static int check_args(const char *who, int mode, int n, int ncon, int m,
                       int pnp, const double *x, int mnp, int have_func,
                       int itmax)
 {
+  struct sbai_log lg;
 #define BAD(...)                                                              \
   do {                                                                        \
-    fprintf(stderr, "%s: ", who);                                             \
-    fprintf(stderr, __VA_ARGS__);                                             \
-    fputc('\n', stderr);                                                      \
+    sbai_error(&lg, __VA_ARGS__);                                             \
     return SBA_ERROR;                                                         \
   } while (0)
+  sbai_log_init(&lg, who, NULL);
   if (n < 1) BAD("n = %d: need at least one point", n);
   if (m < 1) BAD("m = %d: need at least one camera", m);
   if (ncon < 0 || ncon > n) BAD("ncon = %d is outside 0..n = %d", ncon, n);
@@ -81,31 +79,33 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
   double nfree;
   int ret;
 
-  if (compat_options(who, opts, itmax, verbose, &o)) return SBA_ERROR;
+  compat_options(opts, itmax, verbose, &o);
+  sbai_log_init(&pb->log, who, &o);
+  if (sbai_options_check(&pb->log, &o)) return SBA_ERROR;
   pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
   if (sbai_index_from_mask(pb, vmask)) {
-    fprintf(stderr, "%s: out of memory\n", who);
+    sbai_error(&pb->log, "out of memory");
     return SBA_ERROR;
   }
   nfree = (double)(pb->m - pb->mcon) * pb->cnp +
           (double)(pb->n - pb->ncon) * pb->pnp;
   if ((double)pb->nvis * pb->mnp < nfree) {
-    fprintf(stderr,
-            "%s: %d measurements of %d numbers are fewer than the %.0f free "
-            "parameters\n",
-            who, pb->nvis, pb->mnp, nfree);
+    sbai_error(&pb->log,
+               "%d measurements of %d numbers are fewer than the %.0f free "
+               "parameters",
+               pb->nvis, pb->mnp, nfree);
     sbai_index_free(pb);
     return SBA_ERROR;
   }
-  if (sbai_weights_from_cov(pb, covx, who)) { /* it says what is wrong */
+  if (sbai_weights_from_cov(pb, covx)) { /* it says what is wrong */
     sbai_index_free(pb);
     return SBA_ERROR;
   }
 
   if (itmax == 0) {
     if (!pb->fjac) {
-      if (verbose > 0)
-        printf("%s: no analytic Jacobian to check\n", who);
+      sbai_say(&pb->log, SBA_MSG_INFO, "%s: no analytic Jacobian to check",
+               who);
     } else if (mode == MOTSTR) {
       sba_motstr_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs,
                           pb->rcsubs, pb->ncon, pb->mcon, pb->cnp, pb->pnp,
@@ -125,7 +125,7 @@ static int run(const char *who, int mode, struct sbai_problem *pb,
   } else {
     ret = sbai_levmar(pb, p, &o, &res);
     if (ret == SBA_ERROR)
-      fprintf(stderr, "%s: out of memory\n", who);
+      sbai_error(&pb->log, "out of memory");
     else if (info)
       memcpy(info, res.info, sizeof res.info);
   }

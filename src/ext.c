@@ -5,7 +5,6 @@
  * dense mask or from sparse point-major observation lists.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -28,60 +27,57 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->pcg_maxit = 500;
 }
 
-int sbai_options_check(const char *who, const struct sba_options *o)
+int sbai_options_check(const struct sbai_log *lg,
+                       const struct sba_options *o)
 {
   const double e[4] = {o->eps1, o->eps2, o->eps3, o->eps4};
   int k;
   if (!(o->tau > 0.0) || !isfinite(o->tau)) {
-    fprintf(stderr, "%s: tau = %g is out of range: must be > 0 (opts[0])\n",
-            who, o->tau);
+    sbai_error(lg, "tau = %g is out of range: must be > 0 (opts[0])", o->tau);
     return SBA_ERROR;
   }
   for (k = 0; k < 4; ++k)
     if (!(e[k] >= 0.0) || !isfinite(e[k])) {
-      fprintf(stderr,
-              "%s: eps%d = %g is out of range: must be >= 0 (opts[%d])\n",
-              who, k + 1, e[k], k + 1);
+      sbai_error(lg, "eps%d = %g is out of range: must be >= 0 (opts[%d])",
+                 k + 1, e[k], k + 1);
       return SBA_ERROR;
     }
   if (o->itmax < 0) {
-    fprintf(stderr, "%s: itmax = %d is negative\n", who, o->itmax);
+    sbai_error(lg, "itmax = %d is negative", o->itmax);
     return SBA_ERROR;
   }
   if (o->damping != SBA_DAMP_ADDITIVE && o->damping != SBA_DAMP_MARQUARDT) {
-    fprintf(stderr, "%s: damping = %d is not one of SBA_DAMP_*\n", who,
-            o->damping);
+    sbai_error(lg, "damping = %d is not one of SBA_DAMP_*", o->damping);
     return SBA_ERROR;
   }
   if (o->robust != SBA_ROBUST_NONE && o->robust != SBA_ROBUST_HUBER &&
       o->robust != SBA_ROBUST_CAUCHY) {
-    fprintf(stderr, "%s: robust = %d is not one of SBA_ROBUST_*\n", who,
-            o->robust);
+    sbai_error(lg, "robust = %d is not one of SBA_ROBUST_*", o->robust);
     return SBA_ERROR;
   }
   if (o->robust != SBA_ROBUST_NONE && !o->robust_scales &&
       (!(o->robust_scale > 0.0) || !isfinite(o->robust_scale))) {
-    fprintf(stderr, "%s: robust_scale = %g is out of range: must be > 0\n",
-            who, o->robust_scale);
+    sbai_error(lg, "robust_scale = %g is out of range: must be > 0",
+               o->robust_scale);
     return SBA_ERROR;
   }
   if (o->linear_solver < SBA_SOLVER_AUTO ||
       o->linear_solver > SBA_SOLVER_CHOLMOD) {
-    fprintf(stderr, "%s: linear_solver = %d is not one of SBA_SOLVER_*\n",
-            who, o->linear_solver);
+    sbai_error(lg, "linear_solver = %d is not one of SBA_SOLVER_*",
+               o->linear_solver);
     return SBA_ERROR;
   }
   if (!(o->pcg_eta > 0.0 && o->pcg_eta < 1.0)) {
-    fprintf(stderr, "%s: pcg_eta = %g is out of range: must be in (0, 1)\n",
-            who, o->pcg_eta);
+    sbai_error(lg, "pcg_eta = %g is out of range: must be in (0, 1)",
+               o->pcg_eta);
     return SBA_ERROR;
   }
   if (o->nthreads < 0) {
-    fprintf(stderr, "%s: nthreads = %d is negative\n", who, o->nthreads);
+    sbai_error(lg, "nthreads = %d is negative", o->nthreads);
     return SBA_ERROR;
   }
   if (o->pcg_maxit < 1) {
-    fprintf(stderr, "%s: pcg_maxit = %d: must be >= 1\n", who, o->pcg_maxit);
+    sbai_error(lg, "pcg_maxit = %d: must be >= 1", o->pcg_maxit);
     return SBA_ERROR;
   }
   return 0;
@@ -110,20 +106,20 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
   double nfree;
   int i, j, k, ret, nfc, nfp;
 
+  memset(&pb, 0, sizeof pb);
+  sbai_log_init(&pb.log, who, opt);
   if (!prob || !p) {
-    fprintf(stderr, "%s: %s is NULL\n", who, prob ? "p" : "prob");
+    sbai_error(&pb.log, "%s is NULL", prob ? "p" : "prob");
     return SBA_ERROR;
   }
   if (opt)
     o = *opt;
   else
     sba_options_default(&o);
-  if (sbai_options_check(who, &o)) return SBA_ERROR;
+  if (sbai_options_check(&pb.log, &o)) return SBA_ERROR;
 #define BAD(...)                                                              \
   do {                                                                        \
-    fprintf(stderr, "%s: ", who);                                             \
-    fprintf(stderr, __VA_ARGS__);                                             \
-    fputc('\n', stderr);                                                      \
+    sbai_error(&pb.log, __VA_ARGS__);                                         \
     return SBA_ERROR;                                                         \
   } while (0)
   if (prob->n < 1) BAD("n = %d: need at least one point", prob->n);
@@ -142,7 +138,6 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
     BAD("too many parameters for an int index");
 #undef BAD
 
-  memset(&pb, 0, sizeof pb);
   pb.n = prob->n, pb.m = prob->m;
   pb.cnp = prob->cnp, pb.pnp = prob->pnp, pb.mnp = prob->mnp;
   pb.x = prob->x;
@@ -151,10 +146,10 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
   pb.solver = choose_solver(&pb, o.linear_solver);
   if (prob->vmask) {
     if (sbai_index_from_mask(&pb, prob->vmask)) {
-      fprintf(stderr, "%s: out of memory\n", who);
+      sbai_error(&pb.log, "out of memory");
       return SBA_ERROR;
     }
-  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam, who)) {
+  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam)) {
     return SBA_ERROR;
   }
 
@@ -163,10 +158,10 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
     const int nobs = pb.idx.rowptr[i + 1] - pb.idx.rowptr[i];
     if ((o.pt_fixed && o.pt_fixed[i]) || (double)nobs * pb.mnp >= pb.pnp)
       continue;
-    fprintf(stderr,
-            "%s: point %d has %d observation%s (%d numbers) for its %d "
-            "parameters\n",
-            who, i, nobs, nobs == 1 ? "" : "s", nobs * pb.mnp, pb.pnp);
+    sbai_error(&pb.log,
+               "point %d has %d observation%s (%d numbers) for its %d "
+               "parameters",
+               i, nobs, nobs == 1 ? "" : "s", nobs * pb.mnp, pb.pnp);
     sbai_index_free(&pb);
     return SBA_ERROR;
   }
@@ -175,28 +170,27 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
   nfree = (double)nfc * pb.cnp + (double)nfp * pb.pnp;
   ret = SBA_ERROR;
   if (nfree < 1)
-    fprintf(stderr, "%s: every camera and point is fixed: nothing to adjust\n",
-            who);
+    sbai_error(&pb.log, "every camera and point is fixed: nothing to adjust");
   else if ((double)pb.nvis * pb.mnp < nfree)
-    fprintf(stderr,
-            "%s: %d measurements of %d numbers are fewer than the %.0f free "
-            "parameters\n",
-            who, pb.nvis, pb.mnp, nfree);
+    sbai_error(&pb.log,
+               "%d measurements of %d numbers are fewer than the %.0f free "
+               "parameters",
+               pb.nvis, pb.mnp, nfree);
   else if (o.robust_scales) { /* every per-measurement scale must be > 0 */
     for (k = 0; k < pb.nvis; ++k)
       if (!(o.robust_scales[k] > 0.0) || !isfinite(o.robust_scales[k])) break;
     if (k < pb.nvis)
-      fprintf(stderr, "%s: robust_scales[%d] = %g is out of range: must be > 0\n",
-              who, k, o.robust_scales[k]);
+      sbai_error(&pb.log, "robust_scales[%d] = %g is out of range: must be > 0",
+                 k, o.robust_scales[k]);
     else
       ret = 0;
   } else
     ret = 0;
-  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx, who)) ret = SBA_ERROR;
+  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx)) ret = SBA_ERROR;
   if (ret == 0) {
     ret = sbai_levmar(&pb, p, &o, &r);
     if (ret == SBA_ERROR)
-      fprintf(stderr, "%s: out of memory\n", who);
+      sbai_error(&pb.log, "out of memory");
     else if (res)
       *res = r;
   }

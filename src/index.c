@@ -10,7 +10,6 @@
  * may give the point-major lists directly, with no mask at all.
  * Everything allocated here is linear in n + m + nvis.
  */
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -74,36 +73,36 @@ static int alloc_common(struct sbai_problem *pb)
 }
 
 int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
-                          const int *obs_cam, const char *who)
+                          const int *obs_cam)
 {
   const int n = pb->n, m = pb->m;
   int i, k, nvis;
 
   if (obs_ptr[0] != 0) {
-    fprintf(stderr, "%s: obs_ptr[0] = %d, must be 0\n", who, obs_ptr[0]);
+    sbai_error(&pb->log, "obs_ptr[0] = %d, must be 0", obs_ptr[0]);
     return SBA_ERROR;
   }
   for (i = 0; i < n; ++i)
     if (obs_ptr[i + 1] < obs_ptr[i]) {
-      fprintf(stderr, "%s: obs_ptr decreases at point %d (%d < %d)\n", who,
-              i, obs_ptr[i + 1], obs_ptr[i]);
+      sbai_error(&pb->log, "obs_ptr decreases at point %d (%d < %d)", i,
+                 obs_ptr[i + 1], obs_ptr[i]);
       return SBA_ERROR;
     }
   nvis = obs_ptr[n];
   for (i = 0; i < n; ++i)
     for (k = obs_ptr[i]; k < obs_ptr[i + 1]; ++k) {
       if (obs_cam[k] < 0 || obs_cam[k] >= m) {
-        fprintf(stderr,
-                "%s: observation %d of point %d names camera %d, outside "
-                "0..%d\n",
-                who, k, i, obs_cam[k], m - 1);
+        sbai_error(&pb->log,
+                   "observation %d of point %d names camera %d, outside "
+                   "0..%d",
+                   k, i, obs_cam[k], m - 1);
         return SBA_ERROR;
       }
       if (k > obs_ptr[i] && obs_cam[k] <= obs_cam[k - 1]) {
-        fprintf(stderr,
-                "%s: the cameras of point %d are not strictly increasing "
-                "(%d after %d)\n",
-                who, i, obs_cam[k], obs_cam[k - 1]);
+        sbai_error(&pb->log,
+                   "the cameras of point %d are not strictly increasing "
+                   "(%d after %d)",
+                   i, obs_cam[k], obs_cam[k - 1]);
         return SBA_ERROR;
       }
     }
@@ -116,7 +115,7 @@ int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
   pb->idx.nnz = pb->nvis = nvis;
   if (finish(pb) == 0) return 0;
 fail:
-  fprintf(stderr, "%s: out of memory\n", who);
+  sbai_error(&pb->log, "out of memory");
   sbai_index_free(pb);
   return SBA_ERROR;
 }

@@ -100,18 +100,17 @@ struct sbai_problem {
    Returns 0, or SBA_ERROR when out of memory (nothing left allocated). */
 int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask);
 /* The same from point-major lists (sba_ext.h's obs_ptr, obs_cam), checked:
-   SBA_ERROR with a line on stderr for an index out of range or cameras not
-   strictly increasing within a point, or when out of memory. */
+   SBA_ERROR with a message on pb->log for an index out of range or cameras
+   not strictly increasing within a point, or when out of memory. */
 int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
-                          const int *obs_cam, const char *who);
+                          const int *obs_cam);
 void sbai_index_free(struct sbai_problem *pb);
 
 /* ---- measurement weights (weights.c) ---- */
 /* From covx (nvis mnp x mnp covariances) compute wfac.  Returns 0, or
-   SBA_ERROR (with a message on stderr) for a covariance that is not
+   SBA_ERROR (with a message on pb->log) for a covariance that is not
    symmetric positive definite or when out of memory. */
-int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
-                          const char *who);
+int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx);
 
 /* ---- finite differences (fdjac.c) ---- */
 /* Approximates every Jacobian block at p by central differences of func,
@@ -131,8 +130,9 @@ int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
    memory). */
 int sbai_levmar(struct sbai_problem *pb, double *p,
                 const struct sba_options *o, struct sba_result *res);
-/* Checks o; 0, or SBA_ERROR with a line on stderr naming the option. */
-int sbai_options_check(const char *who, const struct sba_options *o);
+/* Checks o; 0, or SBA_ERROR with a message on lg naming the option. */
+int sbai_options_check(const struct sbai_log *lg,
+                       const struct sba_options *o);
 
 /* ---- the normal equations (normal_eqs.c: paper eqs. 11-14) ---- */
 /* The blocks of J^T W J and J^T W e from the whitened Jacobian blocks and

@@ -8,7 +8,6 @@
  * blocks R A_ij, R B_ij; the LM loop then never sees a covariance.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,8 +25,7 @@ static int point_of(const struct sbai_problem *pb, int k)
   return lo;
 }
 
-int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
-                          const char *who)
+int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx)
 {
   const int mnp = pb->mnp, sz = mnp * mnp;
   double *w, *L, tol;
@@ -39,7 +37,7 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
   w = malloc(((size_t)pb->nvis * sz + 1) * sizeof(double));
   L = malloc((size_t)sz * sizeof(double));
   if (!w || !L) {
-    fprintf(stderr, "%s: out of memory for the measurement weights\n", who);
+    sbai_error(&pb->log, "out of memory for the measurement weights");
     free(w);
     free(L);
     return SBA_ERROR;
@@ -57,10 +55,10 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx,
       }
     memcpy(L, cv, (size_t)sz * sizeof(double));
     if (bad || sbai_chol_lower(L, mnp)) {
-      fprintf(stderr,
-              "%s: the covariance of measurement %d (point %d, camera %d) "
-              "is not symmetric positive definite\n",
-              who, k, point_of(pb, k), pb->idx.colidx[k]);
+      sbai_error(&pb->log,
+                 "the covariance of measurement %d (point %d, camera %d) "
+                 "is not symmetric positive definite",
+                 k, point_of(pb, k), pb->idx.colidx[k]);
       free(w);
       free(L);
       return SBA_ERROR;
