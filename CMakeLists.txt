@@ -54,6 +54,7 @@ set(SBA_SOURCES
   src/envchol.c
   src/fdjac.c
   src/lm.c
+  src/front.c
   src/drivers.c
   src/ext.c
   src/chkjac.c

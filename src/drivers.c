@@ -1,20 +1,20 @@
 /*
  * drivers.c: the six sba 1.6 compatible drivers.
  *
- * Each checks its arguments (one message naming what is wrong, and
- * SBA_ERROR), builds the index structure from vmask and the whitening
- * factors from covx, and hands the problem to the one LM loop (lm.c).
- * Motion only is the general problem with pnp = 0, structure only with
- * cnp = 0 (sba_internal.h).  The simple drivers wrap their per-measurement
- * callbacks into expert ones that loop over the measurements.
+ * Each puts its arguments in a struct sba_problem and goes through the
+ * front door (front.c), which checks them with sba 1.6's refusals (one
+ * message naming what is wrong, and SBA_ERROR), builds the index structure
+ * from vmask and the whitening factors from covx, checks the Jacobian when
+ * itmax == 0 and otherwise runs the one LM loop (lm.c).  Motion only is the
+ * general problem with pnp = 0, structure only with cnp = 0
+ * (sba_internal.h); the first ncon points and mcon cameras are fixed.  The
+ * simple drivers wrap their per-measurement callbacks into expert ones that
+ * loop over the measurements.
  */
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sba_internal.h"
-
-enum { MOTSTR, MOT, STR };
 
 /* opts[] (or its defaults) into the options of the LM loop */
 static void compat_options(const double *opts, int itmax, int verbose,
@@ -32,121 +32,41 @@ static void compat_options(const double *opts, int itmax, int verbose,
   o->verbose = verbose;
 }
 
-/* Validates sizes and arrays common to all drivers; 0 or SBA_ERROR. */
-static int check_args(const char *who, int mode, int n, int ncon, int m,
-                      int mcon, const char *vmask, const double *p, int cnp,
-                      int pnp, const double *x, int mnp, int have_func,
-                      int itmax)
+/* the arguments every compatible driver has, as a struct sba_problem */
+static void setup(struct sba_problem *pr, int n, int m, int cnp, int pnp,
+                  int mnp, const char *vmask, const double *x,
+                  const double *covx)
 {
-  struct sbai_log lg;
-#define BAD(...)                                                              \
-  do {                                                                        \
-    sbai_error(&lg, __VA_ARGS__);                                             \
-    return SBA_ERROR;                                                         \
-  } while (0)
-  sbai_log_init(&lg, who, NULL);
-  if (n < 1) BAD("n = %d: need at least one point", n);
-  if (m < 1) BAD("m = %d: need at least one camera", m);
-  if (ncon < 0 || ncon > n) BAD("ncon = %d is outside 0..n = %d", ncon, n);
-  if (mcon < 0 || mcon > m) BAD("mcon = %d is outside 0..m = %d", mcon, m);
-  if (mode != STR && cnp < 1) BAD("cnp = %d: must be >= 1", cnp);
-  if (mode != MOT && pnp < 1) BAD("pnp = %d: must be >= 1", pnp);
-  if (mnp < 1) BAD("mnp = %d: must be >= 1", mnp);
-  if (mode == MOT && mcon == m) BAD("all %d cameras are fixed: nothing to adjust", m);
-  if (mode == STR && ncon == n) BAD("all %d points are fixed: nothing to adjust", n);
-  if (mode == MOTSTR && mcon == m && ncon == n)
-    BAD("all cameras and points are fixed: nothing to adjust");
-  if (!vmask) BAD("vmask is NULL");
-  if (!p) BAD("p is NULL");
-  if (!x) BAD("x is NULL");
-  if (!have_func) BAD("the projection callback is NULL");
-  if (itmax < 0) BAD("itmax = %d is negative", itmax);
-  if ((double)m * (mode == STR ? 0 : cnp) + (double)n * (mode == MOT ? 0 : pnp) >
-      2147483647.0)
-    BAD("too many parameters for an int index");
-#undef BAD
-  return 0;
+  memset(pr, 0, sizeof *pr);
+  pr->n = n;
+  pr->m = m;
+  pr->cnp = cnp;
+  pr->pnp = pnp;
+  pr->mnp = mnp;
+  pr->vmask = vmask;
+  pr->x = x;
+  pr->covx = covx;
 }
 
-/* The common body of all drivers: index, weights, then the Jacobian check
-   (itmax == 0) or the LM loop. */
-static int run(const char *who, int mode, struct sbai_problem *pb,
-               const char *vmask, double *p, double *covx, int itmax,
-               int verbose, const double *opts, double *info)
+/* The common body of all drivers: the front door (front.c) with sba's
+   fixed prefixes and options, info from its result. */
+static int run(const char *who, int mode, const struct sba_problem *pr,
+               int ncon, int mcon, double *p, int itmax, int verbose,
+               const double *opts, double *info)
 {
   struct sba_options o;
   struct sba_result res;
-  double nfree;
+  struct sbai_front how;
   int ret;
 
   compat_options(opts, itmax, verbose, &o);
-  sbai_log_init(&pb->log, who, &o);
-  if (sbai_options_check(&pb->log, &o)) return SBA_ERROR;
-  pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
-  if (sbai_index_from_mask(pb, vmask)) {
-    sbai_error(&pb->log, "out of memory");
-    return SBA_ERROR;
-  }
-  nfree = (double)(pb->m - pb->mcon) * pb->cnp +
-          (double)(pb->n - pb->ncon) * pb->pnp;
-  if ((double)pb->nvis * pb->mnp < nfree) {
-    sbai_error(&pb->log,
-               "%d measurements of %d numbers are fewer than the %.0f free "
-               "parameters",
-               pb->nvis, pb->mnp, nfree);
-    sbai_index_free(pb);
-    return SBA_ERROR;
-  }
-  if (sbai_weights_from_cov(pb, covx)) { /* it says what is wrong */
-    sbai_index_free(pb);
-    return SBA_ERROR;
-  }
-
-  if (itmax == 0) {
-    if (!pb->fjac) {
-      sbai_say(&pb->log, SBA_MSG_INFO, "%s: no analytic Jacobian to check",
-               who);
-    } else if (mode == MOTSTR) {
-      sba_motstr_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs,
-                          pb->rcsubs, pb->ncon, pb->mcon, pb->cnp, pb->pnp,
-                          pb->mnp, pb->adata, pb->adata);
-    } else if (mode == MOT) {
-      sba_mot_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs,
-                       pb->rcsubs, pb->mcon, pb->cnp, pb->mnp, pb->adata,
-                       pb->adata);
-    } else {
-      sba_str_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs,
-                       pb->rcsubs, pb->ncon, pb->pnp, pb->mnp, pb->adata,
-                       pb->adata);
-    }
-    /* info as after zero iterations: the initial error, reason 3 */
-    ret = sbai_levmar(pb, p, &o, &res) == SBA_ERROR ? SBA_ERROR : 0;
-    if (ret == 0 && info) memcpy(info, res.info, sizeof res.info);
-  } else {
-    ret = sbai_levmar(pb, p, &o, &res);
-    if (ret == SBA_ERROR)
-      sbai_error(&pb->log, "out of memory");
-    else if (info)
-      memcpy(info, res.info, sizeof res.info);
-  }
-  free(pb->wfac);
-  pb->wfac = NULL;
-  sbai_index_free(pb);
+  how.who = who;
+  how.mode = mode;
+  how.ncon = ncon;
+  how.mcon = mcon;
+  ret = sbai_adjust(pr, p, &o, &how, &res);
+  if (ret != SBA_ERROR && info) memcpy(info, res.info, sizeof res.info);
   return ret;
-}
-
-static void setup(struct sbai_problem *pb, int n, int ncon, int m, int mcon,
-                  int cnp, int pnp, int mnp, const double *x)
-{
-  memset(pb, 0, sizeof *pb);
-  pb->n = n;
-  pb->ncon = ncon;
-  pb->m = m;
-  pb->mcon = mcon;
-  pb->cnp = cnp;
-  pb->pnp = pnp;
-  pb->mnp = mnp;
-  pb->x = x;
 }
 
 /* ---- expert drivers ---- */
@@ -158,16 +78,13 @@ SBA_PUBLIC int sba_motstr_levmar_x(
     const int itmax, const int verbose, const double opts[SBA_OPTSSZ],
     double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_motstr_levmar_x";
-  struct sbai_problem pb;
-  if (check_args(who, MOTSTR, n, ncon, m, mcon, vmask, p, cnp, pnp, x, mnp,
-                 func != NULL, itmax))
-    return SBA_ERROR;
-  setup(&pb, n, ncon, m, mcon, cnp, pnp, mnp, x);
-  pb.func = func;
-  pb.fjac = fjac;
-  pb.adata = adata;
-  return run(who, MOTSTR, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  struct sba_problem pr;
+  setup(&pr, n, m, cnp, pnp, mnp, vmask, x, covx);
+  pr.func = func;
+  pr.fjac = fjac;
+  pr.adata = adata;
+  return run("sba_motstr_levmar_x", SBAI_FRONT_MOTSTR, &pr, ncon, mcon, p,
+             itmax, verbose, opts, info);
 }
 
 SBA_PUBLIC int sba_mot_levmar_x(
@@ -176,16 +93,13 @@ SBA_PUBLIC int sba_mot_levmar_x(
     sbai_fjac_t fjac, void *adata, const int itmax, const int verbose,
     const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_mot_levmar_x";
-  struct sbai_problem pb;
-  if (check_args(who, MOT, n, 0, m, mcon, vmask, p, cnp, 0, x, mnp,
-                 func != NULL, itmax))
-    return SBA_ERROR;
-  setup(&pb, n, 0, m, mcon, cnp, 0, mnp, x);
-  pb.func = func;
-  pb.fjac = fjac;
-  pb.adata = adata;
-  return run(who, MOT, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  struct sba_problem pr;
+  setup(&pr, n, m, cnp, 0, mnp, vmask, x, covx);
+  pr.func = func;
+  pr.fjac = fjac;
+  pr.adata = adata;
+  return run("sba_mot_levmar_x", SBAI_FRONT_MOT, &pr, 0, mcon, p, itmax,
+             verbose, opts, info);
 }
 
 SBA_PUBLIC int sba_str_levmar_x(
@@ -194,16 +108,13 @@ SBA_PUBLIC int sba_str_levmar_x(
     sbai_fjac_t fjac, void *adata, const int itmax, const int verbose,
     const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_str_levmar_x";
-  struct sbai_problem pb;
-  if (check_args(who, STR, n, ncon, m, 0, vmask, p, 0, pnp, x, mnp,
-                 func != NULL, itmax))
-    return SBA_ERROR;
-  setup(&pb, n, ncon, m, 0, 0, pnp, mnp, x);
-  pb.func = func;
-  pb.fjac = fjac;
-  pb.adata = adata;
-  return run(who, STR, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  struct sba_problem pr;
+  setup(&pr, n, m, 0, pnp, mnp, vmask, x, covx);
+  pr.func = func;
+  pr.fjac = fjac;
+  pr.adata = adata;
+  return run("sba_str_levmar_x", SBAI_FRONT_STR, &pr, ncon, 0, p, itmax,
+             verbose, opts, info);
 }
 
 /* ---- simple drivers: per-measurement callbacks wrapped as expert ones ---- */
@@ -229,10 +140,10 @@ static void simple_func(double *p, struct sba_crsm *idx, int *rcidxs,
     for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
       double *xij = hx + (size_t)idx->val[k] * s->mnp;
       j = idx->colidx[k];
-      if (s->mode == MOTSTR)
+      if (s->mode == SBAI_FRONT_MOTSTR)
         s->proj_ms(j, i, p + (size_t)j * s->cnp, p + cams + (size_t)i * s->pnp,
                    xij, s->adata);
-      else if (s->mode == MOT)
+      else if (s->mode == SBAI_FRONT_MOT)
         s->proj_1(j, i, p + (size_t)j * s->cnp, xij, s->adata);
       else
         s->proj_1(j, i, p + (size_t)i * s->pnp, xij, s->adata);
@@ -252,11 +163,11 @@ static void simple_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
     for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
       double *Aij = jac + (size_t)idx->val[k] * stride;
       j = idx->colidx[k];
-      if (s->mode == MOTSTR)
+      if (s->mode == SBAI_FRONT_MOTSTR)
         s->projac_ms(j, i, p + (size_t)j * s->cnp,
                      p + cams + (size_t)i * s->pnp, Aij,
                      Aij + (size_t)s->mnp * s->cnp, s->adata);
-      else if (s->mode == MOT)
+      else if (s->mode == SBAI_FRONT_MOT)
         s->projac_1(j, i, p + (size_t)j * s->cnp, Aij, s->adata);
       else
         s->projac_1(j, i, p + (size_t)i * s->pnp, Aij, s->adata);
@@ -274,20 +185,17 @@ SBA_PUBLIC int sba_motstr_levmar(
     void *adata, const int itmax, const int verbose,
     const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_motstr_levmar";
-  struct sbai_problem pb;
+  struct sba_problem pr;
   struct simple s;
-  if (check_args(who, MOTSTR, n, ncon, m, mcon, vmask, p, cnp, pnp, x, mnp,
-                 proj != NULL, itmax))
-    return SBA_ERROR;
   memset(&s, 0, sizeof s);
-  s.mode = MOTSTR, s.m = m, s.cnp = cnp, s.pnp = pnp, s.mnp = mnp;
+  s.mode = SBAI_FRONT_MOTSTR, s.m = m, s.cnp = cnp, s.pnp = pnp, s.mnp = mnp;
   s.proj_ms = proj, s.projac_ms = projac, s.adata = adata;
-  setup(&pb, n, ncon, m, mcon, cnp, pnp, mnp, x);
-  pb.func = simple_func;
-  pb.fjac = projac ? simple_fjac : NULL;
-  pb.adata = &s;
-  return run(who, MOTSTR, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  setup(&pr, n, m, cnp, pnp, mnp, vmask, x, covx);
+  pr.func = proj ? simple_func : NULL;
+  pr.fjac = projac ? simple_fjac : NULL;
+  pr.adata = &s;
+  return run("sba_motstr_levmar", SBAI_FRONT_MOTSTR, &pr, ncon, mcon, p,
+             itmax, verbose, opts, info);
 }
 
 SBA_PUBLIC int sba_mot_levmar(
@@ -298,20 +206,17 @@ SBA_PUBLIC int sba_mot_levmar(
     void *adata, const int itmax, const int verbose,
     const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_mot_levmar";
-  struct sbai_problem pb;
+  struct sba_problem pr;
   struct simple s;
-  if (check_args(who, MOT, n, 0, m, mcon, vmask, p, cnp, 0, x, mnp,
-                 proj != NULL, itmax))
-    return SBA_ERROR;
   memset(&s, 0, sizeof s);
-  s.mode = MOT, s.m = m, s.cnp = cnp, s.pnp = 0, s.mnp = mnp;
+  s.mode = SBAI_FRONT_MOT, s.m = m, s.cnp = cnp, s.pnp = 0, s.mnp = mnp;
   s.proj_1 = proj, s.projac_1 = projac, s.adata = adata;
-  setup(&pb, n, 0, m, mcon, cnp, 0, mnp, x);
-  pb.func = simple_func;
-  pb.fjac = projac ? simple_fjac : NULL;
-  pb.adata = &s;
-  return run(who, MOT, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  setup(&pr, n, m, cnp, 0, mnp, vmask, x, covx);
+  pr.func = proj ? simple_func : NULL;
+  pr.fjac = projac ? simple_fjac : NULL;
+  pr.adata = &s;
+  return run("sba_mot_levmar", SBAI_FRONT_MOT, &pr, 0, mcon, p, itmax,
+             verbose, opts, info);
 }
 
 SBA_PUBLIC int sba_str_levmar(
@@ -322,18 +227,15 @@ SBA_PUBLIC int sba_str_levmar(
     void *adata, const int itmax, const int verbose,
     const double opts[SBA_OPTSSZ], double info[SBA_INFOSZ])
 {
-  static const char who[] = "sba_str_levmar";
-  struct sbai_problem pb;
+  struct sba_problem pr;
   struct simple s;
-  if (check_args(who, STR, n, ncon, m, 0, vmask, p, 0, pnp, x, mnp,
-                 proj != NULL, itmax))
-    return SBA_ERROR;
   memset(&s, 0, sizeof s);
-  s.mode = STR, s.m = m, s.cnp = 0, s.pnp = pnp, s.mnp = mnp;
+  s.mode = SBAI_FRONT_STR, s.m = m, s.cnp = 0, s.pnp = pnp, s.mnp = mnp;
   s.proj_1 = proj, s.projac_1 = projac, s.adata = adata;
-  setup(&pb, n, ncon, m, 0, 0, pnp, mnp, x);
-  pb.func = simple_func;
-  pb.fjac = projac ? simple_fjac : NULL;
-  pb.adata = &s;
-  return run(who, STR, &pb, vmask, p, covx, itmax, verbose, opts, info);
+  setup(&pr, n, m, 0, pnp, mnp, vmask, x, covx);
+  pr.func = proj ? simple_func : NULL;
+  pr.fjac = projac ? simple_fjac : NULL;
+  pr.adata = &s;
+  return run("sba_str_levmar", SBAI_FRONT_STR, &pr, ncon, 0, p, itmax,
+             verbose, opts, info);
 }

@@ -121,9 +121,34 @@ int sbai_weights_from_cov(struct sbai_problem *pb, const double *covx);
 int sbai_fdjac(const struct sbai_problem *pb, double *p, double *hp,
                double *hm, double *jac);
 
+/* ---- the one front door of every driver (front.c) ---- */
+/* Which driver calls: sba_ext_levmar, or one of sba 1.6's three kinds of
+   compatible driver (expert or simple), with sba 1.6's checks. */
+enum sbai_front_mode {
+  SBAI_FRONT_EXT = 0,
+  SBAI_FRONT_MOTSTR = 1,
+  SBAI_FRONT_MOT = 2, /* prob->pnp == 0 */
+  SBAI_FRONT_STR = 3  /* prob->cnp == 0 */
+};
+/* what differs between the drivers' calls */
+struct sbai_front {
+  const char *who; /* the public function, named in the messages */
+  int mode;        /* enum sbai_front_mode */
+  int ncon, mcon;  /* compatible drivers: the first ncon points and mcon
+                      cameras are fixed; ignored for EXT */
+};
+/* Checks prob, p and o (not yet checked; o != NULL, its message/verbose
+   fields are the call's log), builds the problem, then runs sbai_levmar
+   (the compatible drivers check the Jacobian first when itmax == 0).
+   res may be NULL.  Returns the iteration count, or SBA_ERROR with a
+   message for invalid arguments or options, or when out of memory. */
+int sbai_adjust(const struct sba_problem *prob, double *p,
+                const struct sba_options *o, const struct sbai_front *how,
+                struct sba_result *res);
+
 /* ---- the Levenberg-Marquardt loop (lm.c) ---- */
 /* Options of the loop: the public struct sba_options, already validated
-   (ext.c, drivers.c).  The compatible drivers use tau..eps4, itmax and
+   (front.c).  The compatible drivers use tau..eps4, itmax and
    verbose only. */
 /* Runs the LM iterations of the paper's Fig. 1 on pb from p, filling res
    (never NULL here).  Returns the iteration count or SBA_ERROR (out of

@@ -1,0 +1,208 @@
+/*
+ * front.c: the one front door of the library.
+ *
+ * Every driver, the six compatible ones of drivers.c and sba_ext_levmar
+ * (ext.c), describes its call as a struct sba_problem plus the little that
+ * differs between them (struct sbai_front: its name, its kind, sba 1.6's
+ * fixed prefixes ncon and mcon) and comes here.  The arguments and the
+ * options are checked, the index of the measurements and the whitening
+ * factors are built, and the one LM loop (lm.c) runs.
+ *
+ * Each check is written once.  Which driver meets which check:
+ * - all drivers: n, m, mnp, x, func, p, the int range of the parameter
+ *   count, the options, too few measurements for the free parameters,
+ *   the covariances;
+ * - the compatible drivers only (sba 1.6's contract): ncon and mcon in
+ *   range, cnp and/or pnp >= 1 by the driver's kind, nothing left free
+ *   by mcon/ncon, vmask given;
+ * - sba_ext_levmar only: prob given, cnp and pnp >= 0 and not both 0,
+ *   exactly one of vmask and the lists (checked by index.c), a free point
+ *   with fewer measured numbers than parameters, every camera and point
+ *   fixed by cam_fixed/pt_fixed, robust_scales out of range.
+ * The compatible drivers keep sba 1.6's results exactly: they fix by
+ * ncon/mcon, never by masks, and always factor the reduced camera system
+ * (PCG is sba_ext_levmar's choice only).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_internal.h"
+
+/* the solver AUTO stands for, and PCG only where it applies */
+static int choose_solver(const struct sbai_problem *pb, int want)
+{
+  const int pcg_ok = pb->cnp > 0 && pb->pnp > 0 &&
+                     pb->cnp <= SBAI_PCG_MAXB && pb->pnp <= SBAI_PCG_MAXB &&
+                     pb->mnp <= SBAI_PCG_MAXB;
+  if (want == SBA_SOLVER_AUTO && (double)pb->m * pb->cnp > 3000.0)
+    want = SBA_SOLVER_PCG;
+  if (want == SBA_SOLVER_PCG && !pcg_ok) want = SBA_SOLVER_AUTO;
+  return want; /* AUTO left: schur.c picks dense or envelope */
+}
+
+/* The sizes and arrays of the call, before anything is allocated.
+   0, or SBA_ERROR with the message. */
+static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
+                      const double *p, const struct sbai_front *how)
+{
+  const int ext = how->mode == SBAI_FRONT_EXT;
+#define BAD(...)                                                              \
+  do {                                                                        \
+    sbai_error(lg, __VA_ARGS__);                                              \
+    return SBA_ERROR;                                                         \
+  } while (0)
+  if (!pr) BAD("prob is NULL");
+  if (pr->n < 1) BAD("n = %d: need at least one point", pr->n);
+  if (pr->m < 1) BAD("m = %d: need at least one camera", pr->m);
+  if (ext) {
+    if (pr->cnp < 0 || pr->pnp < 0 || pr->cnp + pr->pnp < 1)
+      BAD("cnp = %d, pnp = %d: need cnp, pnp >= 0, not both 0", pr->cnp,
+          pr->pnp);
+  } else {
+    if (how->ncon < 0 || how->ncon > pr->n)
+      BAD("ncon = %d is outside 0..n = %d", how->ncon, pr->n);
+    if (how->mcon < 0 || how->mcon > pr->m)
+      BAD("mcon = %d is outside 0..m = %d", how->mcon, pr->m);
+    if (how->mode != SBAI_FRONT_STR && pr->cnp < 1)
+      BAD("cnp = %d: must be >= 1", pr->cnp);
+    if (how->mode != SBAI_FRONT_MOT && pr->pnp < 1)
+      BAD("pnp = %d: must be >= 1", pr->pnp);
+  }
+  if (pr->mnp < 1) BAD("mnp = %d: must be >= 1", pr->mnp);
+  if (ext) {
+    if (!pr->vmask == !(pr->obs_ptr && pr->obs_cam))
+      BAD("give either vmask or obs_ptr and obs_cam, not %s",
+          pr->vmask ? "both" : "neither");
+  } else {
+    if (how->mode == SBAI_FRONT_MOT && how->mcon == pr->m)
+      BAD("all %d cameras are fixed: nothing to adjust", pr->m);
+    if (how->mode == SBAI_FRONT_STR && how->ncon == pr->n)
+      BAD("all %d points are fixed: nothing to adjust", pr->n);
+    if (how->mode == SBAI_FRONT_MOTSTR && how->mcon == pr->m &&
+        how->ncon == pr->n)
+      BAD("all cameras and points are fixed: nothing to adjust");
+    if (!pr->vmask) BAD("vmask is NULL");
+  }
+  if (!p) BAD("p is NULL");
+  if (!pr->x) BAD("x is NULL");
+  if (!pr->func)
+    BAD("the projection callback%s is NULL", ext ? " func" : "");
+  if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp > 2147483647.0)
+    BAD("too many parameters for an int index");
+#undef BAD
+  return 0;
+}
+
+/* With the index built: enough measurements for what is free.  0, or
+   SBA_ERROR with the message. */
+static int check_counts(const struct sbai_problem *pb,
+                        const struct sba_options *o, int ext)
+{
+  const struct sbai_log *lg = &pb->log;
+  double nfree;
+  int i, j, k, nfc, nfp;
+
+  /* sba_ext_levmar: a free point needs at least as many measured numbers
+     as parameters (sba 1.6 lets such a point float on the damping) */
+  for (i = 0; ext && pb->pnp > 0 && i < pb->n; ++i) {
+    const int nobs = pb->idx.rowptr[i + 1] - pb->idx.rowptr[i];
+    if ((o->pt_fixed && o->pt_fixed[i]) || (double)nobs * pb->mnp >= pb->pnp)
+      continue;
+    sbai_error(lg,
+               "point %d has %d observation%s (%d numbers) for its %d "
+               "parameters",
+               i, nobs, nobs == 1 ? "" : "s", nobs * pb->mnp, pb->pnp);
+    return SBA_ERROR;
+  }
+  for (j = pb->mcon, nfc = 0; j < pb->m; ++j)
+    nfc += !(o->cam_fixed && o->cam_fixed[j]);
+  for (i = pb->ncon, nfp = 0; i < pb->n; ++i)
+    nfp += !(o->pt_fixed && o->pt_fixed[i]);
+  nfree = (double)nfc * pb->cnp + (double)nfp * pb->pnp;
+  /* (the compatible drivers refused this already, by mcon and ncon) */
+  if (nfree < 1) {
+    sbai_error(lg, "every camera and point is fixed: nothing to adjust");
+    return SBA_ERROR;
+  }
+  if ((double)pb->nvis * pb->mnp < nfree) {
+    sbai_error(lg,
+               "%d measurements of %d numbers are fewer than the %.0f free "
+               "parameters",
+               pb->nvis, pb->mnp, nfree);
+    return SBA_ERROR;
+  }
+  for (k = 0; o->robust_scales && k < pb->nvis; ++k)
+    if (!(o->robust_scales[k] > 0.0) || !isfinite(o->robust_scales[k])) {
+      sbai_error(lg, "robust_scales[%d] = %g is out of range: must be > 0",
+                 k, o->robust_scales[k]);
+      return SBA_ERROR;
+    }
+  return 0;
+}
+
+/* sba 1.6's drivers with itmax == 0 check the analytic Jacobian (the
+   report of sba_*_chkjac_x on stdout) instead of iterating */
+static void check_jacobian(struct sbai_problem *pb, double *p, int mode)
+{
+  if (!pb->fjac) {
+    sbai_say(&pb->log, SBA_MSG_INFO, "%s: no analytic Jacobian to check",
+             pb->log.who);
+  } else if (mode == SBAI_FRONT_MOTSTR) {
+    sba_motstr_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs,
+                        pb->rcsubs, pb->ncon, pb->mcon, pb->cnp, pb->pnp,
+                        pb->mnp, pb->adata, pb->adata);
+  } else if (mode == SBAI_FRONT_MOT) {
+    sba_mot_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs, pb->rcsubs,
+                     pb->mcon, pb->cnp, pb->mnp, pb->adata, pb->adata);
+  } else {
+    sba_str_chkjac_x(pb->func, pb->fjac, p, &pb->idx, pb->rcidxs, pb->rcsubs,
+                     pb->ncon, pb->pnp, pb->mnp, pb->adata, pb->adata);
+  }
+}
+
+int sbai_adjust(const struct sba_problem *prob, double *p,
+                const struct sba_options *o, const struct sbai_front *how,
+                struct sba_result *res)
+{
+  const int ext = how->mode == SBAI_FRONT_EXT;
+  struct sbai_problem pb;
+  struct sba_result r;
+  int ret;
+
+  memset(&pb, 0, sizeof pb);
+  sbai_log_init(&pb.log, how->who, o);
+  if (check_args(&pb.log, prob, p, how)) return SBA_ERROR;
+  if (sbai_options_check(&pb.log, o)) return SBA_ERROR;
+
+  pb.n = prob->n, pb.m = prob->m;
+  pb.ncon = ext ? 0 : how->ncon, pb.mcon = ext ? 0 : how->mcon;
+  pb.cnp = prob->cnp, pb.pnp = prob->pnp, pb.mnp = prob->mnp;
+  pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
+  pb.x = prob->x;
+  pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
+  pb.solver = ext ? choose_solver(&pb, o->linear_solver) : SBA_SOLVER_AUTO;
+  if (prob->vmask) {
+    if (sbai_index_from_mask(&pb, prob->vmask)) {
+      sbai_error(&pb.log, "out of memory");
+      return SBA_ERROR;
+    }
+  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam)) {
+    return SBA_ERROR; /* it says what is wrong */
+  }
+
+  ret = SBA_ERROR;
+  if (check_counts(&pb, o, ext) == 0 &&
+      sbai_weights_from_cov(&pb, prob->covx) == 0) {
+    if (!ext && o->itmax == 0) check_jacobian(&pb, p, how->mode);
+    /* itmax == 0: info as after zero iterations, the initial error */
+    ret = sbai_levmar(&pb, p, o, &r);
+    if (ret == SBA_ERROR)
+      sbai_error(&pb.log, "out of memory");
+    else if (res)
+      *res = r;
+  }
+  free(pb.wfac);
+  sbai_index_free(&pb);
+  return ret;
+}
