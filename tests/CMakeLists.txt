@@ -40,6 +40,11 @@ set_tests_properties(install_package PROPERTIES LABELS install
   SKIP_RETURN_CODE 77 TIMEOUT 600)
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
+# Messages: the sba_options.message callback, the default stderr text, the
+# stop reasons' texts, one wording per shared check.  The TODO part (the LM
+# loop's verbose lines through the callback) runs with --todo-verbose once
+# lm.c writes them with sbai_say.
+sba_add_test(test_messages test_messages.c)
 # The envelope Cholesky and the reduced camera system (schur.c) against
 # LAPACK and the dense augmented normal equations.
 sba_add_test(test_envchol test_envchol.c)
