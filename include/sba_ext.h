@@ -159,8 +159,8 @@ extern void sba_options_default(struct sba_options *o);
 
 /* Adjusts p (m*cnp camera then n*pnp point parameters).  opt NULL: the
    defaults; res may be NULL.  Returns the number of iterations, or
-   SBA_ERROR (with a line on stderr) for invalid arguments or options, or
-   when out of memory. */
+   SBA_ERROR (with a message: a line on stderr unless opt->message is set)
+   for invalid arguments or options, or when out of memory. */
 extern int sba_ext_levmar(const struct sba_problem *prob, double *p,
                           const struct sba_options *opt,
                           struct sba_result *res);
