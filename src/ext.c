@@ -6,7 +6,6 @@
  * its path to the LM loop are those of every driver (front.c).
  */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "sba_internal.h"
