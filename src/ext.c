@@ -2,11 +2,10 @@
  * ext.c: the extended interface of sba_ext.h: options with defaults,
  * their validation, and sba_ext_levmar(), the one driver for motion and
  * structure, motion only (pnp = 0) and structure only (cnp = 0), from a
- * dense mask or from sparse point-major observation lists.
+ * dense mask or from sparse point-major observation lists.  Its checks and
+ * its path to the LM loop are those of every driver (front.c).
  */
 #include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "sba_internal.h"
@@ -28,60 +27,57 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->pcg_maxit = 500;
 }
 
-int sbai_options_check(const char *who, const struct sba_options *o)
+int sbai_options_check(const struct sbai_log *lg,
+                       const struct sba_options *o)
 {
   const double e[4] = {o->eps1, o->eps2, o->eps3, o->eps4};
   int k;
   if (!(o->tau > 0.0) || !isfinite(o->tau)) {
-    fprintf(stderr, "%s: tau = %g is out of range: must be > 0 (opts[0])\n",
-            who, o->tau);
+    sbai_error(lg, "tau = %g is out of range: must be > 0 (opts[0])", o->tau);
     return SBA_ERROR;
   }
   for (k = 0; k < 4; ++k)
     if (!(e[k] >= 0.0) || !isfinite(e[k])) {
-      fprintf(stderr,
-              "%s: eps%d = %g is out of range: must be >= 0 (opts[%d])\n",
-              who, k + 1, e[k], k + 1);
+      sbai_error(lg, "eps%d = %g is out of range: must be >= 0 (opts[%d])",
+                 k + 1, e[k], k + 1);
       return SBA_ERROR;
     }
   if (o->itmax < 0) {
-    fprintf(stderr, "%s: itmax = %d is negative\n", who, o->itmax);
+    sbai_error(lg, "itmax = %d is negative", o->itmax);
     return SBA_ERROR;
   }
   if (o->damping != SBA_DAMP_ADDITIVE && o->damping != SBA_DAMP_MARQUARDT) {
-    fprintf(stderr, "%s: damping = %d is not one of SBA_DAMP_*\n", who,
-            o->damping);
+    sbai_error(lg, "damping = %d is not one of SBA_DAMP_*", o->damping);
     return SBA_ERROR;
   }
   if (o->robust != SBA_ROBUST_NONE && o->robust != SBA_ROBUST_HUBER &&
       o->robust != SBA_ROBUST_CAUCHY) {
-    fprintf(stderr, "%s: robust = %d is not one of SBA_ROBUST_*\n", who,
-            o->robust);
+    sbai_error(lg, "robust = %d is not one of SBA_ROBUST_*", o->robust);
     return SBA_ERROR;
   }
   if (o->robust != SBA_ROBUST_NONE && !o->robust_scales &&
       (!(o->robust_scale > 0.0) || !isfinite(o->robust_scale))) {
-    fprintf(stderr, "%s: robust_scale = %g is out of range: must be > 0\n",
-            who, o->robust_scale);
+    sbai_error(lg, "robust_scale = %g is out of range: must be > 0",
+               o->robust_scale);
     return SBA_ERROR;
   }
   if (o->linear_solver < SBA_SOLVER_AUTO ||
       o->linear_solver > SBA_SOLVER_CHOLMOD) {
-    fprintf(stderr, "%s: linear_solver = %d is not one of SBA_SOLVER_*\n",
-            who, o->linear_solver);
+    sbai_error(lg, "linear_solver = %d is not one of SBA_SOLVER_*",
+               o->linear_solver);
     return SBA_ERROR;
   }
   if (!(o->pcg_eta > 0.0 && o->pcg_eta < 1.0)) {
-    fprintf(stderr, "%s: pcg_eta = %g is out of range: must be in (0, 1)\n",
-            who, o->pcg_eta);
+    sbai_error(lg, "pcg_eta = %g is out of range: must be in (0, 1)",
+               o->pcg_eta);
     return SBA_ERROR;
   }
   if (o->nthreads < 0) {
-    fprintf(stderr, "%s: nthreads = %d is negative\n", who, o->nthreads);
+    sbai_error(lg, "nthreads = %d is negative", o->nthreads);
     return SBA_ERROR;
   }
   if (o->pcg_maxit < 1) {
-    fprintf(stderr, "%s: pcg_maxit = %d: must be >= 1\n", who, o->pcg_maxit);
+    sbai_error(lg, "pcg_maxit = %d: must be >= 1", o->pcg_maxit);
     return SBA_ERROR;
   }
   return 0;
@@ -91,104 +87,14 @@ SBA_PUBLIC int sba_ext_levmar(const struct sba_problem *prob, double *p,
                               const struct sba_options *opt,
                               struct sba_result *res)
 {
-  static const char who[] = "sba_ext_levmar";
-  struct sbai_problem pb;
+  struct sbai_front how;
   struct sba_options o;
-  struct sba_result r;
-  double nfree;
-  int i, j, k, ret, nfc, nfp;
-
-  if (!prob || !p) {
-    fprintf(stderr, "%s: %s is NULL\n", who, prob ? "p" : "prob");
-    return SBA_ERROR;
-  }
   if (opt)
     o = *opt;
   else
     sba_options_default(&o);
-  if (sbai_options_check(who, &o)) return SBA_ERROR;
-#define BAD(...)                                                              \
-  do {                                                                        \
-    fprintf(stderr, "%s: ", who);                                             \
-    fprintf(stderr, __VA_ARGS__);                                             \
-    fputc('\n', stderr);                                                      \
-    return SBA_ERROR;                                                         \
-  } while (0)
-  if (prob->n < 1) BAD("n = %d: need at least one point", prob->n);
-  if (prob->m < 1) BAD("m = %d: need at least one camera", prob->m);
-  if (prob->cnp < 0 || prob->pnp < 0 || prob->cnp + prob->pnp < 1)
-    BAD("cnp = %d, pnp = %d: need cnp, pnp >= 0, not both 0", prob->cnp,
-        prob->pnp);
-  if (prob->mnp < 1) BAD("mnp = %d: must be >= 1", prob->mnp);
-  if (!prob->x) BAD("x is NULL");
-  if (!prob->func) BAD("the projection callback func is NULL");
-  if (!prob->vmask == !(prob->obs_ptr && prob->obs_cam))
-    BAD("give either vmask or obs_ptr and obs_cam, not %s",
-        prob->vmask ? "both" : "neither");
-  if ((double)prob->m * prob->cnp + (double)prob->n * prob->pnp >
-      2147483647.0)
-    BAD("too many parameters for an int index");
-#undef BAD
-
-  memset(&pb, 0, sizeof pb);
-  pb.n = prob->n, pb.m = prob->m;
-  pb.cnp = prob->cnp, pb.pnp = prob->pnp, pb.mnp = prob->mnp;
-  pb.x = prob->x;
-  pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
-  pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
-  sbai_log_init(&pb.log, who, &o);
-  if (prob->vmask) {
-    if (sbai_index_from_mask(&pb, prob->vmask)) {
-      fprintf(stderr, "%s: out of memory\n", who);
-      return SBA_ERROR;
-    }
-  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam, who)) {
-    return SBA_ERROR;
-  }
-
-  /* a free point needs at least as many measured numbers as parameters */
-  for (i = 0; pb.pnp > 0 && i < pb.n; ++i) {
-    const int nobs = pb.idx.rowptr[i + 1] - pb.idx.rowptr[i];
-    if ((o.pt_fixed && o.pt_fixed[i]) || (double)nobs * pb.mnp >= pb.pnp)
-      continue;
-    fprintf(stderr,
-            "%s: point %d has %d observation%s (%d numbers) for its %d "
-            "parameters\n",
-            who, i, nobs, nobs == 1 ? "" : "s", nobs * pb.mnp, pb.pnp);
-    sbai_index_free(&pb);
-    return SBA_ERROR;
-  }
-  for (j = 0, nfc = 0; j < pb.m; ++j) nfc += !(o.cam_fixed && o.cam_fixed[j]);
-  for (i = 0, nfp = 0; i < pb.n; ++i) nfp += !(o.pt_fixed && o.pt_fixed[i]);
-  nfree = (double)nfc * pb.cnp + (double)nfp * pb.pnp;
-  ret = SBA_ERROR;
-  if (nfree < 1)
-    fprintf(stderr, "%s: every camera and point is fixed: nothing to adjust\n",
-            who);
-  else if ((double)pb.nvis * pb.mnp < nfree)
-    fprintf(stderr,
-            "%s: %d measurements of %d numbers are fewer than the %.0f free "
-            "parameters\n",
-            who, pb.nvis, pb.mnp, nfree);
-  else if (o.robust_scales) { /* every per-measurement scale must be > 0 */
-    for (k = 0; k < pb.nvis; ++k)
-      if (!(o.robust_scales[k] > 0.0) || !isfinite(o.robust_scales[k])) break;
-    if (k < pb.nvis)
-      fprintf(stderr, "%s: robust_scales[%d] = %g is out of range: must be > 0\n",
-              who, k, o.robust_scales[k]);
-    else
-      ret = 0;
-  } else
-    ret = 0;
-  if (ret == 0 && sbai_weights_from_cov(&pb, prob->covx, who)) ret = SBA_ERROR;
-  if (ret == 0) {
-    ret = sbai_levmar(&pb, p, &o, &r);
-    if (ret == SBA_ERROR)
-      fprintf(stderr, "%s: out of memory\n", who);
-    else if (res)
-      *res = r;
-  }
-  free(pb.wfac);
-  sbai_index_free(&pb);
-  return ret;
+  memset(&how, 0, sizeof how);
+  how.who = "sba_ext_levmar";
+  how.mode = SBAI_FRONT_EXT;
+  return sbai_adjust(prob, p, &o, &how, res);
 }
