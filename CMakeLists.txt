@@ -51,6 +51,7 @@ set(SBA_SOURCES
   src/schur.c
   src/schur_store.c
   src/ordering.c
+  src/camera_order.c
   src/solver.c
   src/solver_direct.c
   src/solver_dense.c

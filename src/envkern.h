@@ -112,6 +112,37 @@ KATTR KINLINE void KN(rank3)(double *c, int ldc, const double *a, int w,
   }
 }
 
+/* the same as rank3 for ncol = nv VW + rem, 0 < rem < VW (a block whose
+   rows are not padded: the dense and block-sparse storage), nv <= 16 / VW:
+   the last rem columns one by one, from b's rows (bt: their start) */
+KATTR KINLINE void KN(rank3t)(double *c, int ldc, const double *a, int w,
+                              int nr, const VT *b0, const VT *b1,
+                              const VT *b2, const double *bt, int nv,
+                              int rem, int up)
+{
+  int i, v, r;
+  for (i = 0; i < nr; ++i) {
+    const VT s0 = VSET1(a[i]), s1 = VSET1(a[w + i]), s2 = VSET1(a[2 * w + i]);
+    const double a0 = a[i], a1 = a[w + i], a2 = a[2 * w + i];
+    double *ci = c + (size_t)i * ldc, *ct = ci + nv * VW;
+    for (v = 0; v < nv; ++v)
+      if (!up || (v + 1) * VW > i) {
+        VT x = VLOAD(ci + v * VW);
+        x = VFNMA(x, s0, b0[v]);
+        x = VFNMA(x, s1, b1[v]);
+        x = VFNMA(x, s2, b2[v]);
+        VSTORE(ci + v * VW, x);
+      }
+    for (r = 0; r < rem; ++r) {
+      double x = ct[r];
+      x -= a0 * bt[r];
+      x -= a1 * bt[w + r];
+      x -= a2 * bt[2 * w + r];
+      ct[r] = x;
+    }
+  }
+}
+
 /* c (nr x ncol, row stride ldc) -= a^T b, a, b: l rows of stride w, for
    a small l (generic: any l, ncol); upper: c is a diagonal block, only the
    vectors of row i that reach column i or beyond are updated */
@@ -163,6 +194,18 @@ KATTR static void KN(rankcol)(double *const *c, const int *ldc, int nq,
     return;                                                                \
   }
   if (nq <= 0) return;
+  if (l == 3 && nv * VW < ncol && ncol <= 16) {
+    VT b0[16 / VW], b1[16 / VW], b2[16 / VW];
+    for (v = 0; v < nv; ++v) {
+      b0[v] = VLOAD(b + v * VW);
+      b1[v] = VLOAD(b + w + v * VW);
+      b2[v] = VLOAD(b + 2 * w + v * VW);
+    }
+    for (q = 0; q < nq; ++q)
+      KN(rank3t)(c[q], ldc[q], a + q * astride, w, nr, b0, b1, b2,
+                 b + nv * VW, nv, ncol - nv * VW, q == nq - 1);
+    return;
+  }
   if (l == 3 && nv * VW == ncol) switch (nv) {
     case 16 / VW:
       KN_RANKCOL(16 / VW)

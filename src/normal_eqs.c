@@ -96,11 +96,13 @@ SBAI_INLINE void point_pass(const struct sbai_problem *pb, const double *jac,
   static void passes##SUF(const struct sbai_problem *pb, const double *jac,   \
                           const double *e, struct sbai_normal *ne)            \
   {                                                                           \
-    int i, j;                                                                 \
+    int i, t;                                                                 \
     if (pb->cnp) {                                                            \
       OMP_FOR                                                                 \
-      for (j = pb->mcon; j < pb->m; ++j)                                      \
-        camera_pass(pb, jac, e, ne, j, CNP, PNP, MNP);                        \
+      for (t = 0; t < pb->m; ++t) {                                           \
+        const int j = pb->cam_order ? pb->cam_order[t] : t; /* locality */   \
+        if (j >= pb->mcon) camera_pass(pb, jac, e, ne, j, CNP, PNP, MNP);     \
+      }                                                                       \
     }                                                                         \
     if (pb->pnp) {                                                            \
       OMP_FOR                                                                 \

@@ -168,7 +168,7 @@ int sbai_schur_init(struct sbai_schur *sc, const struct sbai_problem *pb,
               SCHUR_WLEN(pb);
   sc->tmp = malloc((size_t)nt * sc->tmpsz * sizeof(double));
   sc->cptr = malloc(((size_t)nt * maxq + 1) * sizeof(double *));
-  sc->iscr = malloc(((size_t)nt * 3 * maxq + 1) * sizeof(int));
+  sc->iscr = malloc(((size_t)nt * 5 * maxq + 1) * sizeof(int));
   if (perm) {
     sc->perm = malloc(((size_t)nfc + 1) * sizeof(int));
     sc->iperm = malloc(((size_t)nfc + 1) * sizeof(int));
@@ -256,8 +256,9 @@ static int form_columns(const struct sbai_problem *pb,
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
   double *wblk = ybuf + sc->tmpsz - SCHUR_WLEN(pb);
   double **cptr = sc->cptr + (size_t)tid * sc->maxq;
-  int *ldc = sc->iscr + (size_t)tid * 3 * sc->maxq;
-  int *blk = ldc + sc->maxq, *meas = blk + sc->maxq;
+  int *ldc = sc->iscr + (size_t)tid * 5 * sc->maxq;
+  int *blk = ldc + sc->maxq, *meas = blk + sc->maxq, *ins = meas + sc->maxq;
+  int *slot = ins + sc->maxq;
   int K, i, a, b, ld;
 
   /* the padding of the rows of Y_ij^T, W_ik^T stays zero */
@@ -282,29 +283,36 @@ static int form_columns(const struct sbai_problem *pb,
     const int l0 = pb->idx.rowptr[i], l1 = pb->idx.rowptr[i + 1];
     const int *cam = pb->idx.colidx;
     const double *gbi = gb + (size_t)i * pnp;
-    int q, qk, nq, nall, t, s;
-    /* the point's free cameras by block: blk[q], measurement meas[q] */
+    int q, qk, nq, nall, t, s, u;
+    /* the point's free cameras by block: blk[q], measurement meas[q];
+       slot[u]: the q of its u-th free camera in storage order */
     for (t = l0, nall = 0; t < l1; ++t) {
       if (cam[t] < mcon) continue;
       blk[nall] = BLK(sc, cam[t] - mcon);
       meas[nall] = t;
+      ins[nall] = nall;
       for (q = nall++; q > 0 && blk[q - 1] > blk[q]; --q) {
         s = blk[q], blk[q] = blk[q - 1], blk[q - 1] = s;
         s = meas[q], meas[q] = meas[q - 1], meas[q - 1] = s;
+        s = ins[q], ins[q] = ins[q - 1], ins[q - 1] = s;
       }
     }
+    for (q = 0; q < nall; ++q) slot[ins[q]] = q;
     if (nall == 0 || blk[0] >= K1 || blk[nall - 1] < K0)
       continue; /* no pair in these columns */
     if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) return 1;
     if (blk[0] >= K0) /* one thread keeps it: the first camera's */
       memcpy(sc->Vinv + (size_t)i * pnp * pnp, vi,
              (size_t)pnp * pnp * sizeof(double));
-    /* W_ij^T and Y_ij^T = V*_i^-1 W_ij^T for the cameras j < K1, active
-       parameters, rows padded with zeros to w */
-    for (q = 0; q < nall && blk[q] < K1; ++q) {
-      const int l = meas[q], J = blk[q];
+    /* W_ij^T and Y_ij^T = V*_i^-1 W_ij^T for the cameras of blocks < K1,
+       active parameters, rows padded with zeros to w, into their slots by
+       block; in storage order, which reads the Jacobian blocks forward */
+    for (u = 0, nq = 0; u < nall; ++u) {
+      const int l = meas[q = slot[u]], J = blk[q];
       const double *Wl;
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
+      if (J >= K1) continue;
+      ++nq;
       if (pnp == 3 && pb->mnp == 2) { /* the same, unrolled, W_ij's row of
                                           each active parameter formed from
                                           A_ij, B_ij on the spot */
@@ -355,13 +363,12 @@ static int form_columns(const struct sbai_problem *pb,
         sc->rhs[(size_t)J * bs + a] -= v;
       }
     }
-    nq = q;
-    /* S_jk -= Y_ij^T' W_ik^T, j <= k, k in K0 .. K1-1 */
+    /* S_jk -= Y_ij^T' W_ik^T, j <= k, k in K0 .. K1-1: the slots 0 ..
+       nq-1 */
     for (qk = 0; st && qk < nq; ++qk) {
       K = blk[qk];
       if (K < K0) continue;
-      for (q = 0; q <= qk; ++q) cptr[q] = sbai_store_block(st, blk[q], K,
-                                                          &ldc[q]);
+      sbai_store_blocks(st, K, blk, qk + 1, cptr, ldc);
       rankcol(cptr, ldc, qk + 1, ybuf, ycnt, wbuf + (size_t)qk * ycnt, pnp,
               bs, ncol, w);
     }

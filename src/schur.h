@@ -31,7 +31,7 @@ struct sbai_schur {
   double *tmp;   /* per thread scratch of tmpsz doubles */
   size_t tmpsz;
   double **cptr; /* per thread maxq block pointers */
-  int *iscr;     /* per thread 3 maxq ints */
+  int *iscr;     /* per thread 5 maxq ints */
 };
 
 /* For motion and structure (cnp, pnp > 0).  perm: NULL (camera order) or

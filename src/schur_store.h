@@ -16,13 +16,10 @@
  *   (envchol.h; the padding is kept zero).
  * - block-sparse: only the blocks of camera pairs that share a free point
  *   (Triggs et al., section 6.3: the network structure of the reduced
- *   system), laid out as CHOLMOD's compressed columns of the lower
- *   triangle, so that CHOLMOD factors S where it is formed: scalar column
- *   (J, b) holds, one after the other, column b of the blocks S_KJ for the
- *   K >= J sharing a point with J (increasing K), bs numbers each.  Read as
- *   rows, that is block S_JK row-major with row stride ld_J = bs times the
- *   count of those K.  The diagonal blocks are stored whole; CHOLMOD reads
- *   their lower triangle (in these rows: the upper one) only.
+ *   system), block column K's blocks (J, K) one after the other in
+ *   increasing J, each stored as in the envelope (rows padded to w), so
+ *   that the same vector kernels form them; solver_cholmod.c copies them
+ *   into CHOLMOD's compressed columns.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -44,18 +41,15 @@ struct sbai_store {
   int nb;       /* block rows and columns */
   int bs;       /* numbers per block row and column, as laid out now */
   int bsmax;    /* the largest bs the storage has room for */
-  int ncol;     /* columns a block update may write: bs, or the envelope's
-                   padded row w (whose padding stays zero) */
+  int ncol;     /* columns a block update may write: bs (dense), or the
+                   padded row w = sbai_env_width(bs) (whose padding stays
+                   zero) */
   double *val;  /* the numbers */
   size_t len;   /* doubles in val */
-  int own_val;  /* val is freed with the storage */
   struct sbai_env env; /* envelope */
   /* block-sparse: block column K's rows rows[kptr[K] .. kptr[K+1]-1],
-     increasing and ending with K; block t at val + off[t], row stride
-     ldrow[rows[t]] */
+     increasing and ending with K; block t at val + t bs w */
   int *kptr, *rows;
-  size_t *off;
-  int *ldrow;
 };
 
 /* Dense storage of nb x nb blocks of up to bsmax; 0 or SBA_ERROR (out of
@@ -65,17 +59,12 @@ int sbai_store_dense(struct sbai_store *s, int nb, int bsmax);
 int sbai_store_envelope(struct sbai_store *s, int nb, const int *first,
                         int bsmax);
 /* Block-sparse storage of the pattern kptr/rows (nb + 1 and kptr[nb]
-   entries; copied).  Holds no numbers until sbai_store_layout gives it
-   val.  0 or SBA_ERROR. */
+   entries; copied) for blocks of up to bsmax.  0 or SBA_ERROR. */
 int sbai_store_bsparse(struct sbai_store *s, int nb, const int *kptr,
-                       const int *rows);
-/* The doubles block-sparse storage needs for block size bs, or 0 when that
-   overflows. */
-size_t sbai_store_bsparse_len(const struct sbai_store *s, int bs);
-/* Lays the storage out for block size bs (<= bsmax; block-sparse: any bs,
-   val of sbai_store_bsparse_len(s, bs) doubles, owned by the caller).
-   0 or SBA_ERROR. */
-int sbai_store_layout(struct sbai_store *s, int bs, double *val);
+                       const int *rows, int bsmax);
+/* Lays the storage out for block size bs (0 < bs <= bsmax).  0 or
+   SBA_ERROR. */
+int sbai_store_layout(struct sbai_store *s, int bs);
 void sbai_store_free(struct sbai_store *s);
 
 /* Zeroes the blocks (J, K), J <= K, of block column K. */
@@ -101,8 +90,39 @@ static inline double *sbai_store_block(const struct sbai_store *s, int J,
       if (s->rows[mid] < J) lo = mid + 1;
       else hi = mid;
     }
-    *ld = s->ldrow[J];
-    return s->val + s->off[lo];
+    *ld = s->ncol;
+    return s->val + (size_t)lo * s->bs * s->ncol;
+  }
+}
+
+/* The blocks (J[q], K), q = 0 .. nq-1, J increasing and <= K, into c[q]
+   with row strides ld[q]: sbai_store_block for a point's cameras, with
+   one search (galloping from the last block found) where block-sparse. */
+static inline void sbai_store_blocks(const struct sbai_store *s, int K,
+                                     const int *J, int nq, double **c,
+                                     int *ld)
+{
+  int q;
+  if (s->kind != SBAI_STORE_BSPARSE) {
+    for (q = 0; q < nq; ++q) c[q] = sbai_store_block(s, J[q], K, &ld[q]);
+    return;
+  }
+  {
+    const int end = s->kptr[K + 1] - 1; /* rows[end] == K */
+    const size_t bsz = (size_t)s->bs * s->ncol;
+    int lo = s->kptr[K];
+    for (q = 0; q < nq; ++q) {
+      int step = 1, hi;
+      while (lo + step < end && s->rows[lo + step] < J[q]) step *= 2;
+      hi = lo + step < end ? lo + step : end; /* rows[hi] >= J[q] */
+      while (lo < hi) { /* the first row >= J[q] in lo .. hi */
+        const int mid = lo + (hi - lo) / 2;
+        if (s->rows[mid] < J[q]) lo = mid + 1;
+        else hi = mid;
+      }
+      c[q] = s->val + (size_t)lo * bsz;
+      ld[q] = s->ncol;
+    }
   }
 }
 

@@ -7,10 +7,11 @@
  * where CHOLMOD has it), whatever the user's camera numbering; the pattern
  * is analysed once per block size and S factored at each step.
  *
- * S is formed (schur.c) straight into CHOLMOD's compressed columns of its
- * lower triangle (schur_store.h, block-sparse): nothing of the size of the
- * envelope or of a dense S exists, so the memory is that of S's blocks and
- * CHOLMOD's factor.  Built only with SBA_HAVE_CHOLMOD (CMake option
+ * S is formed (schur.c) on that pattern only (schur_store.h, block-sparse,
+ * blocks contiguous for the vector kernels) and copied into CHOLMOD's
+ * compressed columns of its lower triangle before each factorization:
+ * nothing of the size of the envelope or of a dense S exists, so the
+ * memory is that of S's blocks (twice) and of CHOLMOD's factor.  Built only with SBA_HAVE_CHOLMOD (CMake option
  * SBA_CHOLMOD, when libcholmod is found).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
@@ -29,11 +30,15 @@
 
 struct chm {
   struct sbai_schur sc;
-  struct sbai_store st; /* block-sparse, numbers in A->x */
+  struct sbai_store st; /* block-sparse */
   cholmod_common cm;
   int started;       /* cm was started */
-  cholmod_sparse *A; /* S, lower triangle (stype -1), for block size st.bs */
+  int bs;            /* the block size A is built for (0: none) */
+  cholmod_sparse *A; /* S, lower triangle (stype -1) */
   cholmod_factor *L;
+  size_t *aoff;      /* block t of st: its element (0, 0) in A->x */
+  int *ald;          /* block row J: the stride of its elements (a, b) to
+                        (a + 1, b) in A->x */
 };
 
 static int cmp_int(const void *a, const void *b)
@@ -53,6 +58,8 @@ static void chm_free(void *state)
   }
   sbai_schur_free(&c->sc);
   sbai_store_free(&c->st);
+  free(c->aoff);
+  free(c->ald);
   free(c);
 }
 
@@ -123,9 +130,12 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
   *state = c;
   if (!c) return SBA_ERROR;
   if (pattern(pb, nfc, &kptr, &rows, &maxq) ||
-      sbai_store_bsparse(&c->st, nfc, kptr, rows) ||
+      sbai_store_bsparse(&c->st, nfc, kptr, rows, pb->cnp) ||
       sbai_schur_init(&c->sc, pb, NULL, maxq))
     goto fail;
+  c->aoff = malloc(((size_t)kptr[nfc] + 1) * sizeof(size_t));
+  c->ald = malloc(((size_t)nfc + 1) * sizeof(int));
+  if (!c->aoff || !c->ald) goto fail;
   free(kptr);
   free(rows);
   cholmod_start(&c->cm);
@@ -141,35 +151,59 @@ fail:
   return SBA_ERROR;
 }
 
-/* A's pattern for block size bs, S's storage in A->x, and its analysis */
+/* A's pattern for block size bs, where each block of st goes in it, and
+   its analysis.  Scalar column (J, a) of A holds, one after the other,
+   column a of the blocks S_KJ = S_JK^T for the K >= J of block row J
+   (increasing K), bs numbers each: element (a, b) of S_JK is at
+   aoff[t] + a ald[J] + b, ald[J] = bs (the blocks of row J). */
 static int chm_layout(void *fs, int bs)
 {
   struct chm *c = fs;
-  struct sbai_store *st = &c->st;
-  const int nb = st->nb;
-  const size_t len = sbai_store_bsparse_len(st, bs);
-  size_t n = (size_t)nb * bs;
-  int *Ap, *Ai, K, t, a, b;
-  if (st->bs == bs && c->L) return 0;
+  const struct sbai_store *st = &c->st;
+  const int nb = st->nb, nnz = st->kptr[nb];
+  const size_t n = (size_t)nb * bs, b2 = (size_t)bs * bs;
+  size_t len = 0, *base = NULL;
+  int *cnt = NULL, *Ap, *Ai, K, t, a, b;
+  if (sbai_store_layout(&c->st, bs)) return SBA_ERROR;
+  if (c->bs == bs) return 0;
   if (c->A) cholmod_free_sparse(&c->A, &c->cm);
   if (c->L) cholmod_free_factor(&c->L, &c->cm);
-  if (!len || len > INT_MAX || n > INT_MAX) return SBA_ERROR;
-  c->A = cholmod_allocate_sparse(n, n, len, 1, 1, -1, CHOLMOD_REAL, &c->cm);
-  if (!c->A || sbai_store_layout(st, bs, c->A->x)) return SBA_ERROR;
+  c->bs = 0;
+  if ((size_t)nnz > INT_MAX / b2 || n > INT_MAX) return SBA_ERROR;
+  cnt = calloc((size_t)nb + 1, sizeof(int));
+  base = malloc(((size_t)nb + 1) * sizeof(size_t));
+  c->A = cholmod_allocate_sparse(n, n, (size_t)nnz * b2, 1, 1, -1,
+                                 CHOLMOD_REAL, &c->cm);
+  if (!cnt || !base || !c->A) {
+    free(cnt);
+    free(base);
+    return SBA_ERROR;
+  }
+  for (t = 0; t < nnz; ++t) ++cnt[st->rows[t]];
+  for (K = 0; K < nb; ++K) { /* block row K: its scalar columns' start */
+    base[K] = len;
+    c->ald[K] = cnt[K] * bs;
+    len += (size_t)cnt[K] * b2;
+    cnt[K] = 0; /* from now on: the blocks of row K placed so far */
+  }
   Ap = c->A->p;
   Ai = c->A->i;
   for (K = 0; K < nb; ++K)
     for (t = st->kptr[K]; t < st->kptr[K + 1]; ++t) {
-      const int J = st->rows[t], ld = st->ldrow[J];
-      const size_t o = st->off[t];
-      if (J == K) /* the first block of scalar columns (J, b) */
-        for (b = 0; b < bs; ++b) Ap[(size_t)J * bs + b] = (int)(o + (size_t)b * ld);
-      for (b = 0; b < bs; ++b)
-        for (a = 0; a < bs; ++a) Ai[o + (size_t)b * ld + a] = K * bs + a;
+      const int J = st->rows[t], ld = c->ald[J];
+      const size_t o = c->aoff[t] = base[J] + (size_t)cnt[J]++ * bs;
+      if (J == K) /* the first block of scalar columns (J, a) */
+        for (a = 0; a < bs; ++a) Ap[(size_t)J * bs + a] = (int)(o + (size_t)a * ld);
+      for (a = 0; a < bs; ++a)
+        for (b = 0; b < bs; ++b) Ai[o + (size_t)a * ld + b] = K * bs + b;
     }
   Ap[n] = (int)len;
+  free(cnt);
+  free(base);
   c->L = cholmod_analyze(c->A, &c->cm);
-  return c->L ? 0 : SBA_ERROR;
+  if (!c->L) return SBA_ERROR;
+  c->bs = bs;
+  return 0;
 }
 
 static const struct sbai_store *chm_store(void *fs)
@@ -180,9 +214,21 @@ static const struct sbai_store *chm_store(void *fs)
 static int chm_factor_solve(void *fs, double *rhs, int nthreads)
 {
   struct chm *c = fs;
-  const size_t n = (size_t)c->st.nb * c->st.bs;
+  const struct sbai_store *st = &c->st;
+  const int bs = st->bs, w = st->ncol;
+  const size_t n = (size_t)st->nb * bs;
+  double *Ax = c->A->x;
   cholmod_dense *x, bd;
+  int K, t, a, b;
   (void)nthreads; /* CHOLMOD's own */
+  for (K = 0; K < st->nb; ++K) /* S's blocks into A */
+    for (t = st->kptr[K]; t < st->kptr[K + 1]; ++t) {
+      const double *blk = st->val + (size_t)t * bs * w;
+      double *ax = Ax + c->aoff[t];
+      const int ld = c->ald[st->rows[t]];
+      for (a = 0; a < bs; ++a)
+        for (b = 0; b < bs; ++b) ax[(size_t)a * ld + b] = blk[a * w + b];
+    }
   if (!cholmod_factorize(c->A, c->L, &c->cm) || c->cm.status < 0)
     return c->cm.status == CHOLMOD_NOT_POSDEF ? SBAI_NOT_PD : SBAI_FATAL;
   if (c->cm.status == CHOLMOD_NOT_POSDEF) return SBAI_NOT_PD;

@@ -46,7 +46,7 @@ static int dense_alloc(void **state, const struct sbai_problem *pb,
 
 static int dense_layout(void *fs, int bs)
 {
-  return sbai_store_layout(&((struct dense *)fs)->st, bs, NULL);
+  return sbai_store_layout(&((struct dense *)fs)->st, bs);
 }
 
 static const struct sbai_store *dense_store(void *fs)

@@ -7,27 +7,21 @@
  * The envelope depends on the order of the cameras, and a user's
  * numbering is arbitrary (image ids, internet photo collections): in a
  * random order the envelope of a banded S is nearly full.  So the solver
- * orders the free cameras itself, by reverse Cuthill-McKee on the camera
- * graph (ordering.c), and keeps the given order when that is within
- * ENV_KEEP of the reordered envelope's work (sequences come in a good
- * order already, and their results then stay bit for bit those of the
+ * puts the blocks in the problem's camera order (camera_order.c): reverse
+ * Cuthill-McKee on the camera graph, or the given order where that is as
+ * good (sequences, whose results then stay bit for bit those of the
  * camera order).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
 #include <stdlib.h>
 
-#include "ordering.h"
 #include "schur.h"
 #include "solver.h"
 
 /* below this many multiply-adds in the factorization (about 0.1 ms),
    threads are not worth starting */
 #define ENV_MIN_PARALLEL_FACTOR 2.0e6
-
-/* the camera order is kept unless its envelope costs more than this
-   times the reordered one's */
-#define ENV_KEEP 1.1
 
 struct envsolver {
   struct sbai_schur sc;
@@ -43,70 +37,22 @@ static void env_free(void *state)
   free(e);
 }
 
-/* the factorization work of the envelope first[0..nb-1], in bs^3 */
-static double first_work(const int *first, int nb)
-{
-  struct sbai_env env;
-  double w;
-  if (sbai_env_alloc(&env, nb, first)) return -1.0;
-  w = sbai_env_work(&env);
-  sbai_env_free(&env);
-  return w;
-}
-
-/* the order of the free cameras: *perm NULL (camera order) or RCM's, and
-   the envelope in that order.  0 or SBA_ERROR. */
-static int choose_order(const struct sbai_problem *pb, int **perm,
-                        int **first, int *maxq)
-{
-  const int nfc = pb->m - pb->mcon;
-  int *p = NULL, *f = NULL, mq;
-  double w0, w1;
-  *perm = NULL;
-  if (sbai_schur_envelope(pb, NULL, first, maxq)) return SBA_ERROR;
-  if (nfc < 3) return 0;
-  w0 = first_work(*first, nfc);
-  p = malloc(((size_t)nfc + 1) * sizeof(int));
-  if (w0 < 0.0 || !p || sbai_order_rcm(pb, p) ||
-      sbai_schur_envelope(pb, p, &f, &mq))
-    goto fail;
-  w1 = first_work(f, nfc);
-  if (w1 < 0.0) goto fail;
-  if (w0 <= ENV_KEEP * w1) { /* the camera order is good enough */
-    free(p);
-    free(f);
-    return 0;
-  }
-  free(*first);
-  *first = f;
-  *perm = p;
-  return 0;
-fail:
-  free(p);
-  free(f);
-  free(*first);
-  *first = NULL;
-  return SBA_ERROR;
-}
-
 static int env_alloc(void **state, const struct sbai_problem *pb,
                      const struct sba_options *o)
 {
   struct envsolver *e = calloc(1, sizeof *e);
-  int *first = NULL, *perm = NULL, maxq = 0;
+  int *first = NULL, maxq = 0;
   (void)o;
   *state = e;
-  if (!e || choose_order(pb, &perm, &first, &maxq) ||
+  if (!e || sbai_schur_envelope(pb, pb->cam_perm, &first, &maxq) ||
       sbai_store_envelope(&e->st, pb->m - pb->mcon, first, pb->cnp) ||
-      sbai_schur_init(&e->sc, pb, perm, maxq)) {
+      sbai_schur_init(&e->sc, pb, pb->cam_perm, maxq)) {
     free(first);
-    free(perm);
     env_free(e);
     *state = NULL;
     return SBA_ERROR;
   }
   free(first);
-  free(perm);
   return 0;
 }
 
@@ -120,7 +66,7 @@ double sbai_envelope_fill(const void *state)
 
 static int env_layout(void *fs, int bs)
 {
-  return sbai_store_layout(&((struct envsolver *)fs)->st, bs, NULL);
+  return sbai_store_layout(&((struct envsolver *)fs)->st, bs);
 }
 
 static const struct sbai_store *env_store(void *fs)

@@ -514,7 +514,7 @@ struct tsolver {
 
 static int t_layout(void *fs, int bs)
 {
-  return sbai_store_layout(&((struct tsolver *)fs)->st, bs, NULL);
+  return sbai_store_layout(&((struct tsolver *)fs)->st, bs);
 }
 
 static const struct sbai_store *t_store(void *fs)
