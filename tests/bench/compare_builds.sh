@@ -374,7 +374,7 @@ build_info() {
   libs=$(ldd "$p" 2>/dev/null || true)
   if grep -q 'libcholmod' <<<"$libs"; then chol="yes"; fi
   if grep -q 'libgomp\|libomp' <<<"$libs"; then omp="yes"; fi
-  echo "$p (sources ${srcdir:-?} at $commit; ${btype:-build type ?}; CHOLMOD $chol; OpenMP $omp)"
+  echo "$p (source tree ${srcdir:-?}, now at $commit; ${btype:-build type ?}; CHOLMOD $chol; OpenMP $omp)"
 }
 info_base=$(build_info "$prog_base")
 info_new=$(build_info "$prog_new")
