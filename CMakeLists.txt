@@ -76,7 +76,8 @@ target_include_directories(sba_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-# OpenMP (optional): threads in schur.c and envchol.c; the library builds
+# OpenMP (optional): threads in the normal equations and the solvers of the
+# reduced camera system (normal_eqs.c, schur.c, envchol.c, solver_pcg.c); the library builds
 # and works without it.
 if(SBA_OPENMP)
   find_package(OpenMP COMPONENTS C)
@@ -85,7 +86,7 @@ if(SBA_OPENMP AND OpenMP_C_FOUND)
   target_link_libraries(sba_objects PRIVATE OpenMP::OpenMP_C)
 endif()
 
-# CHOLMOD (optional): SBA_SOLVER_CHOLMOD in chm.c; without it that choice
+# CHOLMOD (optional): SBA_SOLVER_CHOLMOD in solver_cholmod.c; without it that choice
 # falls back to the envelope Cholesky.
 set(SBA_CHOLMOD_LIBRARIES "")
 if(SBA_CHOLMOD)

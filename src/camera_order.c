@@ -1,12 +1,8 @@
 /*
- * camera_order.c: the order in which the adjustment visits the free
- * cameras, decided once per call (sbai_camera_order), whatever the user's
- * numbering: the given one when it is good, else reverse Cuthill-McKee's
- * (ordering.c).  It is the block order of the envelope solver's S, whose
- * work and storage follow its envelope (Triggs et al., section 6.3), and
- * the order of the passes over the cameras (normal_eqs.c), which then read
- * the point-major Jacobian blocks of neighbouring cameras, sharing points,
- * one after the other.
+ * camera_order.c: the order of the free cameras in the envelope solver's
+ * S, whose work and storage follow its envelope (Triggs et al., section
+ * 6.3), whatever the user's numbering: the given one when it is good,
+ * else reverse Cuthill-McKee's (ordering.c).
  *
  * "Good": the envelope factorization work of the given order is at most
  * ORDER_KEEP times that of RCM's.  Sequences come in a good order, and
@@ -38,31 +34,25 @@ static double envelope_work(const struct sbai_problem *pb, const int *perm)
   return w;
 }
 
-int sbai_camera_order(struct sbai_problem *pb)
+int sbai_camera_order(const struct sbai_problem *pb, int **perm_out)
 {
   const int nfc = pb->m - pb->mcon;
-  int *perm = NULL, *order = NULL, J;
+  int *perm = NULL;
   double w0, w1;
-  pb->cam_perm = pb->cam_order = NULL;
+  *perm_out = NULL;
   if (!pb->cnp || !pb->pnp || nfc < 3) return 0; /* nothing to order */
   perm = malloc((size_t)nfc * sizeof(int));
-  order = malloc((size_t)pb->m * sizeof(int));
-  if (!perm || !order || sbai_order_rcm(pb, perm)) goto fail;
+  if (!perm || sbai_order_rcm(pb, perm)) goto fail;
   w0 = envelope_work(pb, NULL);
   w1 = envelope_work(pb, perm);
   if (w0 < 0.0 || w1 < 0.0) goto fail;
   if (w0 <= ORDER_KEEP * w1) { /* the given order is good enough */
     free(perm);
-    free(order);
     return 0;
   }
-  for (J = 0; J < pb->mcon; ++J) order[J] = J; /* the fixed prefix */
-  for (J = 0; J < nfc; ++J) order[pb->mcon + perm[J]] = pb->mcon + J;
-  pb->cam_perm = perm;
-  pb->cam_order = order;
+  *perm_out = perm;
   return 0;
 fail:
   free(perm);
-  free(order);
   return SBA_ERROR;
 }

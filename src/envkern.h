@@ -113,7 +113,7 @@ KATTR KINLINE void KN(rank3)(double *c, int ldc, const double *a, int w,
 }
 
 /* the same as rank3 for ncol = nv VW + rem, 0 < rem < VW (a block whose
-   rows are not padded: the dense and block-sparse storage), nv <= 16 / VW:
+   rows are not padded: the dense storage), nv <= 16 / VW:
    the last rem columns one by one, from b's rows (bt: their start) */
 KATTR KINLINE void KN(rank3t)(double *c, int ldc, const double *a, int w,
                               int nr, const VT *b0, const VT *b1,

@@ -185,7 +185,7 @@ int sbai_adjust(const struct sba_problem *prob, double *p,
       sbai_weights_from_cov(&pb, prob->covx) == 0) {
     if (!ext && o->itmax == 0) check_jacobian(&pb, p, how->mode);
     /* itmax == 0: info as after zero iterations, the initial error */
-    ret = sbai_camera_order(&pb) ? SBA_ERROR : sbai_levmar(&pb, p, o, &r);
+    ret = sbai_levmar(&pb, p, o, &r);
     if (ret == SBA_ERROR)
       sbai_error(&pb.log, "out of memory");
     else if (res)

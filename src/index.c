@@ -22,12 +22,10 @@ void sbai_index_free(struct sbai_problem *pb)
   free(pb->idx.rowptr);
   free(pb->cam_ptr);
   free(pb->cam_meas);
-  free(pb->cam_perm);
-  free(pb->cam_order);
   free(pb->rcidxs);
   free(pb->rcsubs);
   pb->idx.val = pb->idx.colidx = pb->idx.rowptr = NULL;
-  pb->cam_ptr = pb->cam_meas = pb->cam_perm = pb->cam_order = NULL;
+  pb->cam_ptr = pb->cam_meas = NULL;
   pb->rcidxs = pb->rcsubs = NULL;
 }
 

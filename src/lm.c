@@ -32,7 +32,6 @@
 #define _POSIX_C_SOURCE 199309L
 #include <float.h>
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>

@@ -6,13 +6,22 @@
  * covariances (weights.c), so that Sigma^-1 does not appear.  Only the
  * blocks of free cameras (j >= mcon) and points (i >= ncon) are formed.
  * The W_ij = A_ij^T B_ij of eq. 11 are not stored: the solvers compute
- * them from the Jacobian blocks where they use them (schur.c, pcg.c), which
+ * them from the Jacobian blocks where they use them (schur.c, solver_pcg.c), which
  * saves nvis*cnp*pnp doubles, as much memory as the Jacobian itself.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "sba_internal.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#define sbai_num_threads() omp_get_num_threads()
+#define sbai_thread_num() omp_get_thread_num()
+#else
+#define sbai_num_threads() 1
+#define sbai_thread_num() 0
+#endif
 
 int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne)
 {
@@ -36,20 +45,19 @@ void sbai_normal_free(struct sbai_normal *ne)
   memset(ne, 0, sizeof *ne);
 }
 
-#define OMP_FOR SBAI_OMP(omp parallel for schedule(static) num_threads(pb->nthreads))
 
-/* camera j: U_j = sum_i A_ij^T A_ij (upper triangle), eps_a_j = sum_i
-   A_ij^T e_ij, over its measurements in increasing point order */
-SBAI_INLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
-                         const double *e, struct sbai_normal *ne, int j,
-                         const int cnp, const int pnp, const int mnp)
+/* measurement k (point i, camera j): its share of U_j and eps_a_j (cam)
+   and of V_i and eps_b_i (pt), upper triangles */
+SBAI_INLINE void measurement(const double *jac, const double *e,
+                             struct sbai_normal *ne, size_t gboff, int i,
+                             int j, int k, int cam, int pt, const int cnp,
+                             const int pnp, const int mnp)
 {
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double *U = ne->U + (size_t)j * cnp * cnp, *ga = ne->g + (size_t)j * cnp;
-  int q, r, c, t;
-  for (q = pb->cam_ptr[j]; q < pb->cam_ptr[j + 1]; ++q) {
-    const int k = pb->cam_meas[q];
-    const double *A = jac + (size_t)k * jstride, *ek = e + (size_t)k * mnp;
+  const double *A = jac + (size_t)k * mnp * (cnp + pnp), *B = A + mnp * cnp;
+  const double *ek = e + (size_t)k * mnp;
+  int r, c, t;
+  if (cam) {
+    double *U = ne->U + (size_t)j * cnp * cnp, *ga = ne->g + (size_t)j * cnp;
     for (r = 0; r < cnp; ++r) {
       double s = 0.0;
       for (t = 0; t < mnp; ++t) s += A[t * cnp + r] * ek[t];
@@ -61,21 +69,9 @@ SBAI_INLINE void camera_pass(const struct sbai_problem *pb, const double *jac,
       }
     }
   }
-}
-
-/* point i: V_i = sum_j B_ij^T B_ij (upper triangle), eps_b_i = sum_j
-   B_ij^T e_ij */
-SBAI_INLINE void point_pass(const struct sbai_problem *pb, const double *jac,
-                        const double *e, struct sbai_normal *ne, int i,
-                        const int cnp, const int pnp, const int mnp)
-{
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double *V = ne->V + (size_t)i * pnp * pnp;
-  double *gb = ne->g + (size_t)pb->m * cnp + (size_t)i * pnp;
-  int k, r, c, t;
-  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-    const double *B = jac + (size_t)k * jstride + mnp * cnp;
-    const double *ek = e + (size_t)k * mnp;
+  if (pt) {
+    double *V = ne->V + (size_t)i * pnp * pnp;
+    double *gb = ne->g + gboff + (size_t)i * pnp;
     for (r = 0; r < pnp; ++r) {
       double s = 0.0;
       for (t = 0; t < mnp; ++t) s += B[t * pnp + r] * ek[t];
@@ -89,25 +85,56 @@ SBAI_INLINE void point_pass(const struct sbai_problem *pb, const double *jac,
   }
 }
 
-/* the two passes compiled with constant block sizes for the common models
-   (so that the small products unroll), and once generic; each output is
-   written by one thread in a fixed order */
+/* the first of nt ranges of about equal counts in the prefix sums
+   ptr[0..len] where range t starts */
+static int range_start(const int *ptr, int len, int t, int nt)
+{
+  const double goal = (double)ptr[len] * t / nt;
+  int lo = 0, hi = len;
+  if (t <= 0) return 0;
+  if (t >= nt) return len;
+  while (lo < hi) { /* the first index with ptr >= goal */
+    const int mid = lo + (hi - lo) / 2;
+    if ((double)ptr[mid] < goal) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/* One pass over the measurements in storage (point) order, so that the
+   Jacobian is read once, forward, whatever the numbering of the cameras.
+   With threads, each thread takes the cameras and the points of a range
+   of about equal measurement counts and runs over all the points, doing
+   only its own blocks: every U_j is summed over its measurements in
+   increasing point order, and every V_i over its own in storage order,
+   by one thread, whatever the number of threads.  Compiled with constant
+   block sizes for the common models (so that the small products unroll),
+   and once generic. */
 #define DEFINE_PASSES(SUF, CNP, PNP, MNP)                                     \
   static void passes##SUF(const struct sbai_problem *pb, const double *jac,   \
                           const double *e, struct sbai_normal *ne)            \
   {                                                                           \
-    int i, t;                                                                 \
-    if (pb->cnp) {                                                            \
-      OMP_FOR                                                                 \
-      for (t = 0; t < pb->m; ++t) {                                           \
-        const int j = pb->cam_order ? pb->cam_order[t] : t; /* locality */   \
-        if (j >= pb->mcon) camera_pass(pb, jac, e, ne, j, CNP, PNP, MNP);     \
+    const size_t gboff = (size_t)pb->m * pb->cnp;                             \
+    SBAI_OMP(omp parallel num_threads(pb->nthreads))                          \
+    {                                                                         \
+      const int nt = sbai_num_threads(), tid = sbai_thread_num();             \
+      int c0 = range_start(pb->cam_ptr, pb->m, tid, nt);                      \
+      const int c1 = range_start(pb->cam_ptr, pb->m, tid + 1, nt);            \
+      int p0 = range_start(pb->idx.rowptr, pb->n, tid, nt);                   \
+      const int p1 = range_start(pb->idx.rowptr, pb->n, tid + 1, nt);         \
+      int i, k;                                                               \
+      if (c0 < pb->mcon) c0 = pb->mcon;                                       \
+      if (p0 < pb->ncon) p0 = pb->ncon;                                       \
+      if (!pb->cnp) c0 = c1; /* no camera blocks */                           \
+      if (!pb->pnp) p0 = p1; /* no point blocks */                            \
+      for (i = 0; i < pb->n; ++i) {                                           \
+        const int pt = i >= p0 && i < p1;                                     \
+        for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {         \
+          const int j = pb->idx.colidx[k], cam = j >= c0 && j < c1;           \
+          if (cam || pt)                                                      \
+            measurement(jac, e, ne, gboff, i, j, k, cam, pt, CNP, PNP, MNP);  \
+        }                                                                     \
       }                                                                       \
-    }                                                                         \
-    if (pb->pnp) {                                                            \
-      OMP_FOR                                                                 \
-      for (i = pb->ncon; i < pb->n; ++i)                                      \
-        point_pass(pb, jac, e, ne, i, CNP, PNP, MNP);                         \
     }                                                                         \
   }
 #define PASSES_FOR(a, b, C, P, M) DEFINE_PASSES(_##C##_##P##_##M, C, P, M)

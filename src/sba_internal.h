@@ -81,11 +81,6 @@ struct sbai_problem {
      increasing point order.  Measurement k is entry k of idx (val[k] ==
      k): its camera is idx.colidx[k]. */
   int *cam_ptr, *cam_meas;
-  /* the order of the free cameras (camera_order.c): NULL (the given one),
-     or cam_perm[J] = the position of free camera J (camera J + mcon), and
-     cam_order[t] = the camera at position t of all m (the fixed prefix
-     first) */
-  int *cam_perm, *cam_order;
 
   const double *x;  /* nvis*mnp measurements */
   double *wfac;     /* NULL, or nvis lower-triangular mnp x mnp factors
@@ -111,10 +106,7 @@ int sbai_index_from_mask(struct sbai_problem *pb, const char *vmask);
    not strictly increasing within a point, or when out of memory. */
 int sbai_index_from_lists(struct sbai_problem *pb, const int *obs_ptr,
                           const int *obs_cam);
-void sbai_index_free(struct sbai_problem *pb); /* cam_perm, cam_order too */
-/* cam_perm and cam_order for pb's index (camera_order.c).  0 or
-   SBA_ERROR (out of memory). */
-int sbai_camera_order(struct sbai_problem *pb);
+void sbai_index_free(struct sbai_problem *pb);
 
 /* ---- measurement weights (weights.c) ---- */
 /* From covx (nvis mnp x mnp covariances) compute wfac.  Returns 0, or

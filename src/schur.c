@@ -37,7 +37,6 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -105,6 +104,17 @@ int sbai_schur_envelope(const struct sbai_problem *pb, const int *perm,
   }
   *first_out = first;
   return 0;
+}
+
+int sbai_schur_maxq(const struct sbai_problem *pb)
+{
+  int i, k, q, maxq = 0;
+  for (i = pb->ncon; i < pb->n; ++i) {
+    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k)
+      q += pb->idx.colidx[k] >= pb->mcon;
+    if (q > maxq) maxq = q;
+  }
+  return maxq;
 }
 
 /* krange[0..nt]: nt ranges of block columns of about equal forming work
@@ -286,18 +296,28 @@ static int form_columns(const struct sbai_problem *pb,
     int q, qk, nq, nall, t, s, u;
     /* the point's free cameras by block: blk[q], measurement meas[q];
        slot[u]: the q of its u-th free camera in storage order */
-    for (t = l0, nall = 0; t < l1; ++t) {
-      if (cam[t] < mcon) continue;
-      blk[nall] = BLK(sc, cam[t] - mcon);
-      meas[nall] = t;
-      ins[nall] = nall;
-      for (q = nall++; q > 0 && blk[q - 1] > blk[q]; --q) {
-        s = blk[q], blk[q] = blk[q - 1], blk[q - 1] = s;
-        s = meas[q], meas[q] = meas[q - 1], meas[q - 1] = s;
-        s = ins[q], ins[q] = ins[q - 1], ins[q - 1] = s;
+    if (!sc->perm) { /* the cameras' own order: sorted already */
+      for (t = l0, nall = 0; t < l1; ++t)
+        if (cam[t] >= mcon) {
+          blk[nall] = cam[t] - mcon;
+          meas[nall] = t;
+          slot[nall] = nall;
+          ++nall;
+        }
+    } else {
+      for (t = l0, nall = 0; t < l1; ++t) {
+        if (cam[t] < mcon) continue;
+        blk[nall] = sc->perm[cam[t] - mcon];
+        meas[nall] = t;
+        ins[nall] = nall;
+        for (q = nall++; q > 0 && blk[q - 1] > blk[q]; --q) {
+          s = blk[q], blk[q] = blk[q - 1], blk[q - 1] = s;
+          s = meas[q], meas[q] = meas[q - 1], meas[q - 1] = s;
+          s = ins[q], ins[q] = ins[q - 1], ins[q - 1] = s;
+        }
       }
+      for (q = 0; q < nall; ++q) slot[ins[q]] = q;
     }
-    for (q = 0; q < nall; ++q) slot[ins[q]] = q;
     if (nall == 0 || blk[0] >= K1 || blk[nall - 1] < K0)
       continue; /* no pair in these columns */
     if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) return 1;

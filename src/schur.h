@@ -48,6 +48,9 @@ void sbai_schur_free(struct sbai_schur *sc);
 int sbai_schur_envelope(const struct sbai_problem *pb, const int *perm,
                         int **first, int *maxq);
 
+/* The most free cameras seeing one free point. */
+int sbai_schur_maxq(const struct sbai_problem *pb);
+
 /* The active camera parameters of ne (sc->act, sc->bs); returns bs. */
 int sbai_schur_active(struct sbai_schur *sc, const struct sbai_problem *pb,
                       const struct sbai_normal *ne);

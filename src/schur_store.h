@@ -103,8 +103,15 @@ static inline void sbai_store_blocks(const struct sbai_store *s, int K,
                                      int *ld)
 {
   int q;
-  if (s->kind != SBAI_STORE_BSPARSE) {
-    for (q = 0; q < nq; ++q) c[q] = sbai_store_block(s, J[q], K, &ld[q]);
+  if (s->kind != SBAI_STORE_BSPARSE) { /* affine in J within a column */
+    const int J0 = s->kind == SBAI_STORE_ENVELOPE ? s->env.first[K] : 0;
+    int l;
+    double *const c0 = sbai_store_block(s, J0, K, &l);
+    const ptrdiff_t jstride = (ptrdiff_t)s->bs * l;
+    for (q = 0; q < nq; ++q) {
+      c[q] = c0 + (ptrdiff_t)(J[q] - J0) * jstride;
+      ld[q] = l;
+    }
     return;
   }
   {

@@ -6,8 +6,11 @@
  * - AUTO: PCG above SOLVER_PCG_FROM camera parameters (the crossover
  *   measured in docs/performance.md; not for the compatible drivers, whose
  *   steps are exact solves as sba 1.6's), else the envelope Cholesky,
- *   unless its envelope is nearly full and large, where LAPACK's dense
- *   one is as good (with an optimized BLAS, better);
+ *   unless its envelope (in the envelope solver's camera order, RCM's
+ *   where the given numbering is worse) is nearly full and large, where
+ *   LAPACK's dense one is as good (with an optimized BLAS, better): the
+ *   envelope solver is made first to know, and closed before the dense
+ *   one is made;
  * - PCG where it does not apply (blocks larger than it takes): as AUTO
  *   without PCG; CHOLMOD in a build without it: the envelope.
  *
@@ -26,9 +29,6 @@
    optimized BLAS on a large, nearly full S can make LAPACK worth it */
 #define SOLVER_ENV_FRACTION 0.7
 #define SOLVER_ENV_SMALL 3000.0
-
-int sbai_pcg_applies(const struct sbai_problem *pb);    /* solver_pcg.c */
-double sbai_envelope_fill(const void *state);           /* solver_envelope.c */
 
 static int open_type(struct sbai_solver *s, const struct sbai_solver_type *t,
                      const struct sbai_problem *pb,

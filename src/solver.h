@@ -89,6 +89,12 @@ int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
                      const struct sba_options *o);
 void sbai_solver_close(struct sbai_solver *s);
 
+/* PCG takes pb (blocks small enough; solver_pcg.c) */
+int sbai_pcg_applies(const struct sbai_problem *pb);
+/* the envelope solver's factorization work over the dense one's, in (0,
+   1] (solver_envelope.c) */
+double sbai_envelope_fill(const void *state);
+
 /* ---- the step around a factorization of S (solver_direct.c) ---- */
 /* The factorization half of a Cholesky solver. */
 struct sbai_direct_ops {

@@ -58,6 +58,7 @@ static int bd_solve(void *state, const struct sbai_problem *pb,
 
   memset(dp, 0, np * sizeof(double));
   out->iters = 0;
+  out->dL = 0.0;
   if (!cnp) { /* structure only: db_i = V*_i^-1 eps_b_i */
     for (i = pb->ncon; i < pb->n; ++i) {
       if (sbai_vstar_inverse(ne, i, pnp, mu, b->blk)) return SBAI_NOT_PD;

@@ -65,58 +65,69 @@ static void chm_free(void *state)
 
 /* the block pattern of S by block column K: the free cameras J <= K that
    share a free point with K (K itself always), increasing; and the most
-   free cameras of a point.  0 or SBA_ERROR. */
+   free cameras of a point.  Each column is gathered once with a marker
+   per camera (camera K's points, their cameras), so the memory is that of
+   the distinct blocks, not of every camera pair of every point.  0 or
+   SBA_ERROR. */
 static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
                    int **rows_out, int *maxq)
 {
-  int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL, *cur = NULL;
-  int i, k, k2, K, q, n;
+  const int mcon = pb->mcon;
+  int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL;
+  int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
+  int *ptof = malloc(((size_t)pb->nvis + 1) * sizeof(int)); /* k: point */
+  int i, k, l, q, K, pass;
   size_t tot = 0;
   *maxq = 0;
-  if (!kptr) return SBA_ERROR;
-  /* the pairs j <= k of each free point's free cameras, by column k
-     (duplicates included, removed below), and the diagonal */
-  for (i = pb->ncon; i < pb->n; ++i) {
-    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k)
-      if (pb->idx.colidx[k] >= pb->mcon) kptr[pb->idx.colidx[k] - pb->mcon + 1] += ++q;
-    if (q > *maxq) *maxq = q;
-  }
-  for (K = 0; K < nfc; ++K) {
-    tot += (size_t)kptr[K + 1] + 1;
-    if (tot > INT_MAX) goto fail;
-    kptr[K + 1] = (int)tot;
-  }
-  rows = malloc((tot + 1) * sizeof(int));
-  cur = malloc(((size_t)nfc + 1) * sizeof(int));
-  if (!rows || !cur) goto fail;
-  for (K = 0; K < nfc; ++K) {
-    cur[K] = kptr[K];
-    rows[cur[K]++] = K;
-  }
-  for (i = pb->ncon; i < pb->n; ++i)
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const int J = pb->idx.colidx[k] - pb->mcon;
-      if (J < 0) continue;
-      for (k2 = k; k2 < pb->idx.rowptr[i + 1]; ++k2) /* J <= K2 */
-        rows[cur[pb->idx.colidx[k2] - pb->mcon]++] = J;
+  if (!kptr || !mark || !ptof) goto fail;
+  for (i = 0; i < pb->n; ++i) {
+    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k) {
+      ptof[k] = i;
+      q += pb->idx.colidx[k] >= mcon;
     }
-  for (K = 0, n = 0; K < nfc; ++K) { /* sort and compact each column */
-    const int a = kptr[K], b = kptr[K + 1];
-    int t, last = -1, start = n;
-    qsort(rows + a, (size_t)(b - a), sizeof(int), cmp_int);
-    for (t = a; t < b; ++t)
-      if (rows[t] != last) rows[n++] = last = rows[t];
-    kptr[K] = start;
+    if (i >= pb->ncon && q > *maxq) *maxq = q;
   }
-  kptr[nfc] = n;
-  free(cur);
+  for (pass = 0; pass < 2; ++pass) { /* count, then fill */
+    for (K = 0; K < nfc; ++K) mark[K] = -1;
+    for (K = 0; K < nfc; ++K) {
+      const int j = K + mcon;
+      int n = 0, *col = pass ? rows + kptr[K] : NULL;
+      mark[K] = K;
+      if (col) col[n] = K;
+      ++n;
+      for (l = pb->cam_ptr[j]; l < pb->cam_ptr[j + 1]; ++l) {
+        const int pt = ptof[pb->cam_meas[l]];
+        if (pt < pb->ncon) continue;
+        for (k = pb->idx.rowptr[pt]; k < pb->idx.rowptr[pt + 1]; ++k) {
+          const int J = pb->idx.colidx[k] - mcon;
+          if (J < 0) continue;
+          if (J >= K) break; /* cameras increase within a point */
+          if (mark[J] == K) continue;
+          mark[J] = K;
+          if (col) col[n] = J;
+          ++n;
+        }
+      }
+      if (col) {
+        qsort(col, (size_t)n, sizeof(int), cmp_int);
+      } else {
+        tot += (size_t)n;
+        if (tot > INT_MAX) goto fail;
+        kptr[K + 1] = (int)tot;
+      }
+    }
+    if (!pass && !(rows = malloc((tot + 1) * sizeof(int)))) goto fail;
+  }
+  free(mark);
+  free(ptof);
   *kptr_out = kptr;
   *rows_out = rows;
   return 0;
 fail:
   free(kptr);
   free(rows);
-  free(cur);
+  free(mark);
+  free(ptof);
   return SBA_ERROR;
 }
 
@@ -155,7 +166,7 @@ fail:
    its analysis.  Scalar column (J, a) of A holds, one after the other,
    column a of the blocks S_KJ = S_JK^T for the K >= J of block row J
    (increasing K), bs numbers each: element (a, b) of S_JK is at
-   aoff[t] + a ald[J] + b, ald[J] = bs (the blocks of row J). */
+   aoff[t] + a ald[J] + b, ald[J] = bs times the blocks of row J. */
 static int chm_layout(void *fs, int bs)
 {
   struct chm *c = fs;
@@ -193,7 +204,8 @@ static int chm_layout(void *fs, int bs)
       const int J = st->rows[t], ld = c->ald[J];
       const size_t o = c->aoff[t] = base[J] + (size_t)cnt[J]++ * bs;
       if (J == K) /* the first block of scalar columns (J, a) */
-        for (a = 0; a < bs; ++a) Ap[(size_t)J * bs + a] = (int)(o + (size_t)a * ld);
+        for (a = 0; a < bs; ++a)
+          Ap[(size_t)J * bs + a] = (int)(o + (size_t)a * ld);
       for (a = 0; a < bs; ++a)
         for (b = 0; b < bs; ++b) Ai[o + (size_t)a * ld + b] = K * bs + b;
     }

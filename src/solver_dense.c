@@ -29,18 +29,14 @@ static int dense_alloc(void **state, const struct sbai_problem *pb,
                        const struct sba_options *o)
 {
   struct dense *d = calloc(1, sizeof *d);
-  int *first = NULL, maxq = 0;
   (void)o;
   *state = d;
-  if (!d || sbai_schur_envelope(pb, NULL, &first, &maxq) ||
-      sbai_store_dense(&d->st, pb->m - pb->mcon, pb->cnp) ||
-      sbai_schur_init(&d->sc, pb, NULL, maxq)) {
-    free(first);
+  if (!d || sbai_store_dense(&d->st, pb->m - pb->mcon, pb->cnp) ||
+      sbai_schur_init(&d->sc, pb, NULL, sbai_schur_maxq(pb))) {
     dense_free(d);
     *state = NULL;
     return SBA_ERROR;
   }
-  free(first);
   return 0;
 }
 

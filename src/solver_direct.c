@@ -31,6 +31,7 @@ int sbai_direct_solve(struct sbai_schur *sc, const struct sbai_direct_ops *ops,
 
   memset(dp, 0, np * sizeof(double));
   out->iters = 0;
+  out->dL = 0.0;
   if (formS && ops->layout(fs, bs)) return SBAI_FATAL;
   if (sbai_schur_eliminate(sc, pb, ne, mu, formS ? ops->store(fs) : NULL))
     return SBAI_NOT_PD;

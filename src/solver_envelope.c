@@ -7,15 +7,16 @@
  * The envelope depends on the order of the cameras, and a user's
  * numbering is arbitrary (image ids, internet photo collections): in a
  * random order the envelope of a banded S is nearly full.  So the solver
- * puts the blocks in the problem's camera order (camera_order.c): reverse
- * Cuthill-McKee on the camera graph, or the given order where that is as
- * good (sequences, whose results then stay bit for bit those of the
- * camera order).
+ * orders the free cameras itself (camera_order.c): reverse Cuthill-McKee
+ * on the camera graph, or the given order where that is as good
+ * (sequences, whose results then stay bit for bit those of the camera
+ * order).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
 #include <stdlib.h>
 
+#include "ordering.h"
 #include "schur.h"
 #include "solver.h"
 
@@ -41,18 +42,21 @@ static int env_alloc(void **state, const struct sbai_problem *pb,
                      const struct sba_options *o)
 {
   struct envsolver *e = calloc(1, sizeof *e);
-  int *first = NULL, maxq = 0;
+  int *first = NULL, *perm = NULL, maxq = 0;
   (void)o;
   *state = e;
-  if (!e || sbai_schur_envelope(pb, pb->cam_perm, &first, &maxq) ||
+  if (!e || sbai_camera_order(pb, &perm) ||
+      sbai_schur_envelope(pb, perm, &first, &maxq) ||
       sbai_store_envelope(&e->st, pb->m - pb->mcon, first, pb->cnp) ||
-      sbai_schur_init(&e->sc, pb, pb->cam_perm, maxq)) {
+      sbai_schur_init(&e->sc, pb, perm, maxq)) {
     free(first);
+    free(perm);
     env_free(e);
     *state = NULL;
     return SBA_ERROR;
   }
   free(first);
+  free(perm);
   return 0;
 }
 

@@ -166,18 +166,12 @@ SBAI_INLINE void point_M(const struct sbai_problem *pb, const double *jac,
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const double *Vi = w->Vinv + (size_t)i * pnp * pnp;
   double Wb[PCG_MAXB * PCG_MAXB], Z[PCG_MAXB * PCG_MAXB];
-  int k, a, c, t, rr;
+  int k, a, c, t;
   for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
     const int j = pb->idx.colidx[k];
-    const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
     double *M = Mp + (size_t)j * cnp * cnp;
     if (j < pb->mcon) continue;
-    for (a = 0; a < cnp; ++a) /* W = A^T B */
-      for (c = 0; c < pnp; ++c) {
-        double v = 0.0;
-        for (rr = 0; rr < mnp; ++rr) v += A[rr * cnp + a] * B[rr * pnp + c];
-        Wb[a * pnp + c] = v;
-      }
+    sbai_w_block(jac + (size_t)k * jstride, cnp, pnp, mnp, Wb); /* A^T B */
     for (a = 0; a < cnp; ++a) /* Z = W V*^-1 */
       for (c = 0; c < pnp; ++c) {
         double v = 0.0;
