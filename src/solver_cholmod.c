@@ -5,7 +5,10 @@
  * (Triggs et al., section 6.3: the network structure of the reduced
  * system).  CHOLMOD orders the unknowns to reduce fill (AMD, or METIS
  * where CHOLMOD has it), whatever the user's camera numbering; the pattern
- * is analysed once per block size and S factored at each step.
+ * is analysed once per block size and S factored at each step.  The
+ * blocks are formed in the envelope solver's camera order
+ * (camera_order.c), so that a point's blocks lie together in memory
+ * whatever the numbering.
  *
  * S is formed (schur.c) on that pattern only (schur_store.h, block-sparse,
  * blocks contiguous for the vector kernels) and copied into CHOLMOD's
@@ -26,6 +29,7 @@
 
 #include <cholmod.h>
 
+#include "ordering.h"
 #include "schur.h"
 
 struct chm {
@@ -69,17 +73,19 @@ static void chm_free(void *state)
    per camera (camera K's points, their cameras), so the memory is that of
    the distinct blocks, not of every camera pair of every point.  0 or
    SBA_ERROR. */
-static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
-                   int **rows_out, int *maxq)
+static int pattern(const struct sbai_problem *pb, int nfc, const int *perm,
+                   int **kptr_out, int **rows_out, int *maxq)
 {
   const int mcon = pb->mcon;
+  int *iperm = perm ? malloc(((size_t)nfc + 1) * sizeof(int)) : NULL;
   int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL;
   int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
   int *ptof = malloc(((size_t)pb->nvis + 1) * sizeof(int)); /* k: point */
   int i, k, l, q, K, pass;
   size_t tot = 0;
   *maxq = 0;
-  if (!kptr || !mark || !ptof) goto fail;
+  if (!kptr || !mark || !ptof || (perm && !iperm)) goto fail;
+  for (K = 0; perm && K < nfc; ++K) iperm[perm[K]] = K;
   for (i = 0; i < pb->n; ++i) {
     for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k) {
       ptof[k] = i;
@@ -90,7 +96,7 @@ static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
   for (pass = 0; pass < 2; ++pass) { /* count, then fill */
     for (K = 0; K < nfc; ++K) mark[K] = -1;
     for (K = 0; K < nfc; ++K) {
-      const int j = K + mcon;
+      const int j = (iperm ? iperm[K] : K) + mcon;
       int n = 0, *col = pass ? rows + kptr[K] : NULL;
       mark[K] = K;
       if (col) col[n] = K;
@@ -99,10 +105,14 @@ static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
         const int pt = ptof[pb->cam_meas[l]];
         if (pt < pb->ncon) continue;
         for (k = pb->idx.rowptr[pt]; k < pb->idx.rowptr[pt + 1]; ++k) {
-          const int J = pb->idx.colidx[k] - mcon;
+          int J = pb->idx.colidx[k] - mcon;
           if (J < 0) continue;
-          if (J >= K) break; /* cameras increase within a point */
-          if (mark[J] == K) continue;
+          if (perm) {
+            J = perm[J];
+          } else if (J >= K) {
+            break; /* cameras increase within a point */
+          }
+          if (J > K || mark[J] == K) continue;
           mark[J] = K;
           if (col) col[n] = J;
           ++n;
@@ -120,6 +130,7 @@ static int pattern(const struct sbai_problem *pb, int nfc, int **kptr_out,
   }
   free(mark);
   free(ptof);
+  free(iperm);
   *kptr_out = kptr;
   *rows_out = rows;
   return 0;
@@ -128,6 +139,7 @@ fail:
   free(rows);
   free(mark);
   free(ptof);
+  free(iperm);
   return SBA_ERROR;
 }
 
@@ -136,14 +148,17 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
 {
   const int nfc = pb->m - pb->mcon;
   struct chm *c = calloc(1, sizeof *c);
-  int *kptr = NULL, *rows = NULL, maxq = 0;
+  int *kptr = NULL, *rows = NULL, *perm = NULL, maxq = 0;
   (void)o;
   *state = c;
   if (!c) return SBA_ERROR;
-  if (pattern(pb, nfc, &kptr, &rows, &maxq) ||
+  if (sbai_camera_order(pb, &perm) ||
+      pattern(pb, nfc, perm, &kptr, &rows, &maxq) ||
       sbai_store_bsparse(&c->st, nfc, kptr, rows, pb->cnp) ||
-      sbai_schur_init(&c->sc, pb, NULL, maxq))
+      sbai_schur_init(&c->sc, pb, perm, maxq))
     goto fail;
+  free(perm);
+  perm = NULL;
   c->aoff = malloc(((size_t)kptr[nfc] + 1) * sizeof(size_t));
   c->ald = malloc(((size_t)nfc + 1) * sizeof(int));
   if (!c->aoff || !c->ald) goto fail;
@@ -157,6 +172,7 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
 fail:
   free(kptr);
   free(rows);
+  free(perm);
   chm_free(c);
   *state = NULL;
   return SBA_ERROR;
