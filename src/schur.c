@@ -424,6 +424,7 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   const int *act = sc->act;
   int i, j, a, bad = 0;
 
+  (void)nt; /* in the OpenMP pragma only */
   for (j = mcon; j < m; ++j) {
     const double *x = sc->rhs + (size_t)BLK(sc, j - mcon) * bs;
     const double *Uj = ne->U + (size_t)j * ucnt;
