@@ -56,8 +56,10 @@ int sbai_options_check(const struct sbai_log *lg,
     return SBA_ERROR;
   }
   if (o->robust != SBA_ROBUST_NONE && !o->robust_scales &&
-      (!(o->robust_scale > 0.0) || !isfinite(o->robust_scale))) {
-    sbai_error(lg, "robust_scale = %g is out of range: must be > 0",
+      !sbai_scale_ok(o->robust_scale)) {
+    sbai_error(lg,
+               "robust_scale = %g is out of range: must be > 0, its square "
+               "a normal finite number",
                o->robust_scale);
     return SBA_ERROR;
   }

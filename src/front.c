@@ -59,7 +59,7 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
   }
   if (pr->mnp < 1) BAD("mnp = %d: must be >= 1", pr->mnp);
   if (ext) {
-    if (!pr->vmask == !(pr->obs_ptr && pr->obs_cam))
+    if (pr->vmask ? pr->obs_ptr || pr->obs_cam : !(pr->obs_ptr && pr->obs_cam))
       BAD("give either vmask or obs_ptr and obs_cam, not %s",
           pr->vmask ? "both" : "neither");
   } else {
@@ -121,11 +121,48 @@ static int check_counts(const struct sbai_problem *pb,
     return SBA_ERROR;
   }
   for (k = 0; o->robust_scales && k < pb->nvis; ++k)
-    if (!(o->robust_scales[k] > 0.0) || !isfinite(o->robust_scales[k])) {
-      sbai_error(lg, "robust_scales[%d] = %g is out of range: must be > 0",
+    if (!sbai_scale_ok(o->robust_scales[k])) {
+      sbai_error(lg,
+                 "robust_scales[%d] = %g is out of range: must be > 0, its "
+                 "square a normal finite number",
                  k, o->robust_scales[k]);
       return SBA_ERROR;
     }
+  return 0;
+}
+
+/* every number of v[0 .. len-1] finite; else a message naming the first
+   that is not: name[first + q], number q % per of what (q / per) */
+static int all_finite(const struct sbai_log *lg, const char *name,
+                      const double *v, size_t len, size_t first, size_t per,
+                      const char *what)
+{
+  size_t q;
+  for (q = 0; q < len; ++q)
+    if (!isfinite(v[q])) {
+      sbai_error(lg, "%s[%lu] = %g is not finite (%s %lu, its number %lu)",
+                 name, (unsigned long)(first + q), v[q], what,
+                 (unsigned long)(q / per), (unsigned long)(q % per));
+      return SBA_ERROR;
+    }
+  return 0;
+}
+
+/* the numbers of the call, before anything is changed: measurements,
+   covariances and initial parameters must be finite */
+static int check_numbers(const struct sbai_problem *pb,
+                         const struct sba_problem *prob, const double *p)
+{
+  const struct sbai_log *lg = &pb->log;
+  const size_t mnp = (size_t)pb->mnp, nx = (size_t)pb->nvis * mnp;
+  const size_t mc = (size_t)pb->m * pb->cnp;
+  if (all_finite(lg, "x", pb->x, nx, 0, mnp, "measurement") ||
+      (prob->covx && all_finite(lg, "covx", prob->covx, nx * mnp, 0,
+                                mnp * mnp, "measurement")) ||
+      (mc && all_finite(lg, "p", p, mc, 0, (size_t)pb->cnp, "camera")) ||
+      (pb->pnp && all_finite(lg, "p", p + mc, pb->nparams - mc, mc,
+                             (size_t)pb->pnp, "point")))
+    return SBA_ERROR;
   return 0;
 }
 
@@ -181,15 +218,12 @@ int sbai_adjust(const struct sba_problem *prob, double *p,
   }
 
   ret = SBA_ERROR;
-  if (check_counts(&pb, o, ext) == 0 &&
+  if (check_counts(&pb, o, ext) == 0 && check_numbers(&pb, prob, p) == 0 &&
       sbai_weights_from_cov(&pb, prob->covx) == 0) {
     if (!ext && o->itmax == 0) check_jacobian(&pb, p, how->mode);
     /* itmax == 0: info as after zero iterations, the initial error */
-    ret = sbai_levmar(&pb, p, o, &r);
-    if (ret == SBA_ERROR)
-      sbai_error(&pb.log, "out of memory");
-    else if (res)
-      *res = r;
+    ret = sbai_levmar(&pb, p, o, &r); /* it says what went wrong */
+    if (ret != SBA_ERROR && res) *res = r;
   }
   free(pb.wfac);
   sbai_index_free(&pb);

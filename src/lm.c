@@ -322,7 +322,10 @@ static int levmar(struct sbai_problem *pb, double *p,
   size_t q;
 
 #define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
-  if (work_alloc(pb, o, &w)) return SBA_ERROR;
+  if (work_alloc(pb, o, &w)) {
+    sbai_error(&pb->log, "out of memory");
+    return SBA_ERROR;
+  }
 
   /* the predictions go straight into the residual buffer, which
      residuals() turns into x - hx in place */
@@ -334,6 +337,14 @@ static int levmar(struct sbai_problem *pb, double *p,
   if (!rc) {
     stop = SBA_STOP_NONFINITE;
     goto done;
+  }
+  if (!isfinite(e2) || !isfinite(sq)) { /* finite predictions, yet: */
+    sbai_error(&pb->log,
+               "the initial cost is not finite (%g, squared error %g): the "
+               "residuals or the robust scales are out of range",
+               e2, sq);
+    work_free(&w);
+    return SBA_ERROR;
   }
   TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
   if (rc == SBA_ERROR) goto nomem;
@@ -476,6 +487,7 @@ done:
 #undef TIMED
 
 nomem:
+  sbai_error(&pb->log, "out of memory");
   work_free(&w);
   return SBA_ERROR;
 }

@@ -14,6 +14,7 @@
 #ifndef SBA_INTERNAL_H
 #define SBA_INTERNAL_H
 
+#include <float.h>
 #include <stddef.h>
 #include "sba.h"
 #include "sba_ext.h"
@@ -35,6 +36,14 @@
 #else
 #define SBAI_OMP(x)
 #endif
+
+/* a robust scale c whose square is a positive normal finite number, so
+   that the costs rho(s) of sba_ext.h stay finite and meaningful */
+static inline int sbai_scale_ok(double c)
+{
+  const double c2 = c * c;
+  return c > 0.0 && c2 >= DBL_MIN && c2 <= DBL_MAX;
+}
 
 /* callback types of the expert drivers */
 typedef void (*sbai_func_t)(double *p, struct sba_crsm *idxij, int *rcidxs,

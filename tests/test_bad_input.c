@@ -180,6 +180,37 @@ static void e_cov_nan(args *a, const synth_scene *s, int md)
   a->covx = g_badcov;
 }
 
+/* non-finite numbers in the input (issue 11): refused up front */
+static double *g_badx, *g_badp;
+static void e_x_nan(args *a, const synth_scene *s, int md)
+{
+  (void)md;
+  memcpy(g_badx, s->x, (size_t)s->nvis * 2 * sizeof(double));
+  g_badx[2 * s->nvis - 1] = NAN; /* the last number */
+  a->x = g_badx;
+}
+static void e_x_inf(args *a, const synth_scene *s, int md)
+{
+  (void)md;
+  memcpy(g_badx, s->x, (size_t)s->nvis * 2 * sizeof(double));
+  g_badx[3] = -INFINITY;
+  a->x = g_badx;
+}
+static void e_p_nan(args *a, const synth_scene *s, int md)
+{
+  const size_t len = synth_plen(s, md);
+  memcpy(g_badp, a->p, len * sizeof(double));
+  g_badp[len - 1] = NAN; /* the last parameter: a point's, or a camera's */
+  a->p = g_badp;
+}
+static void e_p_inf0(args *a, const synth_scene *s, int md)
+{
+  const size_t len = synth_plen(s, md);
+  memcpy(g_badp, a->p, len * sizeof(double));
+  g_badp[0] = INFINITY; /* the first: a camera's, or a point's */
+  a->p = g_badp;
+}
+
 static void bad_inputs(const synth_scene *sc)
 {
   int mode;
@@ -199,6 +230,10 @@ static void bad_inputs(const synth_scene *sc)
     expect_error(sc, mode, "zero covariance", e_cov_zero);
     expect_error(sc, mode, "negative variance", e_cov_negdiag);
     expect_error(sc, mode, "NaN in a covariance", e_cov_nan);
+    expect_error(sc, mode, "NaN in x", e_x_nan);
+    expect_error(sc, mode, "-Inf in x", e_x_inf);
+    expect_error(sc, mode, "NaN in the initial p", e_p_nan);
+    expect_error(sc, mode, "Inf in the initial p", e_p_inf0);
     if (mode != SYNTH_MOT) {
       expect_error(sc, mode, "ncon < 0", e_nconneg);
       expect_error(sc, mode, "ncon > n", e_nconbig);
@@ -504,7 +539,9 @@ int main(void)
     return 1;
   }
   g_badcov = malloc((size_t)sc.nvis * 4 * sizeof(double));
-  if (!g_badcov) return 1;
+  g_badx = malloc((size_t)sc.nvis * 2 * sizeof(double));
+  g_badp = malloc(synth_plen(&sc, SYNTH_MOTSTR) * sizeof(double));
+  if (!g_badcov || !g_badx || !g_badp) return 1;
   bad_inputs(&sc);
   underdetermined();
   valid_edges();
@@ -517,6 +554,8 @@ int main(void)
   nan_case(&sc, SYNTH_MOTSTR, 1, 1, 1);
   nan_case(&sc, SYNTH_MOT, 0, 1, 2);
   free(g_badcov);
+  free(g_badx);
+  free(g_badp);
   synth_free_scene(&sc);
   return synth_finish("test_bad_input");
 }

@@ -369,6 +369,42 @@ int main(void)
     o.robust_scale = -2.0;
     CHECK(sba_ext_levmar(&pr, q, &o, NULL) == SBA_ERROR,
           "robust_scale < 0 accepted");
+    /* scales whose square underflows or overflows (issue 11): the cost
+       would be NaN or Inf, a false "converged" */
+    o.robust = SBA_ROBUST_CAUCHY;
+    o.robust_scale = 1e-160;
+    CHECK(sba_ext_levmar(&pr, q, &o, NULL) == SBA_ERROR,
+          "Cauchy robust_scale 1e-160 accepted");
+    o.robust = SBA_ROBUST_HUBER;
+    o.robust_scale = 1e160;
+    CHECK(sba_ext_levmar(&pr, q, &o, NULL) == SBA_ERROR,
+          "Huber robust_scale 1e160 accepted");
+    sba_options_default(&o);
+    { /* vmask and obs_ptr together, obs_cam missing: not one of the two */
+      int optr[2] = {0, 0};
+      pr.obs_ptr = optr;
+      CHECK(sba_ext_levmar(&pr, q, &o, NULL) == SBA_ERROR,
+            "vmask with obs_ptr (no obs_cam) accepted");
+      pr.obs_ptr = NULL;
+    }
+    { /* finite measurements whose squared residual overflows: the initial
+         cost is Inf, refused (issue 11) */
+      const size_t nx = (size_t)sc.nvis * 2;
+      double *xb = malloc(nx * sizeof(double));
+      if (xb) {
+        memcpy(xb, sc.x, nx * sizeof(double));
+        xb[nx / 2] = 1e200;
+        pr.x = xb;
+        memcpy(q, p0, synth_plen(&sc, SYNTH_MOTSTR) * sizeof(double));
+        CHECK(sba_ext_levmar(&pr, q, &o, NULL) == SBA_ERROR,
+              "an initial cost of Inf accepted");
+        CHECK(memcmp(q, p0, synth_plen(&sc, SYNTH_MOTSTR) * sizeof(double)) ==
+                  0,
+              "p changed by a refused call");
+        pr.x = sc.x;
+        free(xb);
+      }
+    }
     CHECK(sba_ext_levmar(NULL, q, NULL, NULL) == SBA_ERROR, "NULL problem");
     CHECK(sba_ext_levmar(&pr, NULL, NULL, NULL) == SBA_ERROR, "NULL p");
   }
