@@ -111,30 +111,37 @@ static int range_start(const int *ptr, int len, int t, int nt)
    block sizes for the common models (so that the small products unroll),
    and once generic. */
 #define DEFINE_PASSES(SUF, CNP, PNP, MNP)                                     \
+  static void range##SUF(const struct sbai_problem *pb, const double *jac,    \
+                         const double *e, struct sbai_normal *ne, int tid,    \
+                         int nt)                                              \
+  {                                                                           \
+    const size_t gboff = (size_t)pb->m * pb->cnp;                             \
+    int c0 = range_start(pb->cam_ptr, pb->m, tid, nt);                        \
+    const int c1 = range_start(pb->cam_ptr, pb->m, tid + 1, nt);              \
+    int p0 = range_start(pb->idx.rowptr, pb->n, tid, nt);                     \
+    const int p1 = range_start(pb->idx.rowptr, pb->n, tid + 1, nt);           \
+    int i, k;                                                                 \
+    if (c0 < pb->mcon) c0 = pb->mcon;                                         \
+    if (p0 < pb->ncon) p0 = pb->ncon;                                         \
+    if (!pb->cnp) c0 = c1; /* no camera blocks */                             \
+    if (!pb->pnp) p0 = p1; /* no point blocks */                              \
+    for (i = 0; i < pb->n; ++i) {                                             \
+      const int pt = i >= p0 && i < p1;                                       \
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {          \
+        const int j = pb->idx.colidx[k], cam = j >= c0 && j < c1;             \
+        if (cam || pt)                                                        \
+          measurement(jac, e, ne, gboff, i, j, k, cam, pt, CNP, PNP, MNP);    \
+      }                                                                       \
+    }                                                                         \
+  }                                                                           \
   static void passes##SUF(const struct sbai_problem *pb, const double *jac,   \
                           const double *e, struct sbai_normal *ne)            \
   {                                                                           \
-    const size_t gboff = (size_t)pb->m * pb->cnp;                             \
-    SBAI_OMP(omp parallel num_threads(pb->nthreads))                          \
-    {                                                                         \
-      const int nt = sbai_num_threads(), tid = sbai_thread_num();             \
-      int c0 = range_start(pb->cam_ptr, pb->m, tid, nt);                      \
-      const int c1 = range_start(pb->cam_ptr, pb->m, tid + 1, nt);            \
-      int p0 = range_start(pb->idx.rowptr, pb->n, tid, nt);                   \
-      const int p1 = range_start(pb->idx.rowptr, pb->n, tid + 1, nt);         \
-      int i, k;                                                               \
-      if (c0 < pb->mcon) c0 = pb->mcon;                                       \
-      if (p0 < pb->ncon) p0 = pb->ncon;                                       \
-      if (!pb->cnp) c0 = c1; /* no camera blocks */                           \
-      if (!pb->pnp) p0 = p1; /* no point blocks */                            \
-      for (i = 0; i < pb->n; ++i) {                                           \
-        const int pt = i >= p0 && i < p1;                                     \
-        for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {         \
-          const int j = pb->idx.colidx[k], cam = j >= c0 && j < c1;           \
-          if (cam || pt)                                                      \
-            measurement(jac, e, ne, gboff, i, j, k, cam, pt, CNP, PNP, MNP);  \
-        }                                                                     \
-      }                                                                       \
+    if (pb->nthreads > 1) { /* else no parallel region at all */              \
+      SBAI_OMP(omp parallel num_threads(pb->nthreads))                        \
+      range##SUF(pb, jac, e, ne, sbai_thread_num(), sbai_num_threads());      \
+    } else {                                                                  \
+      range##SUF(pb, jac, e, ne, 0, 1);                                       \
     }                                                                         \
   }
 #define PASSES_FOR(a, b, C, P, M) DEFINE_PASSES(_##C##_##P##_##M, C, P, M)

@@ -37,6 +37,25 @@
 #define SBAI_OMP(x)
 #endif
 
+/* for (i = lo; i < hi; ++i) { body } on nt OpenMP threads with the extra
+   clauses (schedule, reduction), and, when nt <= 1, with no parallel
+   region at all: an OpenMP runtime allocates a team for every region, even
+   of one thread, and libgomp exits the process when it cannot, which a
+   call on one thread must never risk. */
+#define SBAI_PARALLEL_FOR(nt, clauses, i, lo, hi, ...)                        \
+  do {                                                                        \
+    if ((nt) > 1) {                                                           \
+      SBAI_OMP(omp parallel for num_threads(nt) clauses)                      \
+      for (i = (lo); i < (hi); ++i) {                                         \
+        __VA_ARGS__                                                           \
+      }                                                                       \
+    } else {                                                                  \
+      for (i = (lo); i < (hi); ++i) {                                         \
+        __VA_ARGS__                                                           \
+      }                                                                       \
+    }                                                                         \
+  } while (0)
+
 /* a robust scale c whose square is a positive normal finite number, so
    that the costs rho(s) of sba_ext.h stay finite and meaningful */
 static inline int sbai_scale_ok(double c)

@@ -403,11 +403,9 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
   const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
   const int nt = sc->nthreads;
   int t, bad = 0;
-  SBAI_OMP(omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
-           reduction(| : bad))
-  for (t = 0; t < nt; ++t)
-    bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t], sc->krange[t + 1],
-                        rankcol);
+  SBAI_PARALLEL_FOR(nt, schedule(static, 1) reduction(| : bad), t, 0, nt,
+                    bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t],
+                                        sc->krange[t + 1], rankcol););
   return bad;
 }
 
@@ -424,7 +422,6 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   const int *act = sc->act;
   int i, j, a, bad = 0;
 
-  (void)nt; /* in the OpenMP pragma only */
   for (j = mcon; j < m; ++j) {
     const double *x = sc->rhs + (size_t)BLK(sc, j - mcon) * bs;
     const double *Uj = ne->U + (size_t)j * ucnt;
@@ -436,9 +433,7 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   }
 
   /* eq. 23 */
-  SBAI_OMP(omp parallel for schedule(dynamic, 256) num_threads(nt)
-           if (nt > 1) reduction(| : bad))
-  for (i = ncon; i < n; ++i) {
+  SBAI_PARALLEL_FOR(nt, schedule(dynamic, 256) reduction(| : bad), i, ncon, n,
     double *vi = sc->tmp + (size_t)thread_id() * sc->tmpsz;
     double *r = vi + (size_t)pnp * pnp;
     double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
@@ -449,7 +444,7 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
       vi = sc->Vinv + (size_t)i * pnp * pnp;
     } else if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) {
       bad |= 1;
-      continue;
+      continue; /* the next point */
     }
     memcpy(r, gb + (size_t)i * pnp, (size_t)pnp * sizeof(double));
     /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */
@@ -460,7 +455,6 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
       sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,
                     cnp, pnp, mnp);
     }
-    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);
-  }
+    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp););
   return bad;
 }

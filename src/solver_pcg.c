@@ -95,10 +95,12 @@ static int pcg_alloc(void **state, const struct sbai_problem *pb,
   return 0;
 }
 
-#define OMP_FOR SBAI_OMP(omp parallel for schedule(static) num_threads(w->nt))
-#define OMP_FOR_OR                                                            \
-  SBAI_OMP(omp parallel for schedule(static) num_threads(w->nt)               \
-           reduction(| : fail))
+/* the loops, on w->nt threads (none with one: SBAI_PARALLEL_FOR) */
+#define PCG_FOR(i, lo, hi, ...)                                               \
+  SBAI_PARALLEL_FOR(w->nt, schedule(static), i, lo, hi, __VA_ARGS__)
+#define PCG_FOR_OR(i, lo, hi, ...)                                            \
+  SBAI_PARALLEL_FOR(w->nt, schedule(static) reduction(| : fail), i, lo, hi,  \
+                    __VA_ARGS__)
 
 /* s = gb_i + sum_j B_ij^T (A_ij x_j) over the free cameras of point i
    (x == NULL: gb_i; gb == NULL: 0) */
@@ -201,36 +203,31 @@ SBAI_INLINE void point_M(const struct sbai_problem *pb, const double *jac,
                                const double *x, const double *gb, double *t)  \
   {                                                                           \
     int i;                                                                    \
-    OMP_FOR                                                                   \
-    for (i = pb->ncon; i < pb->n; ++i)                                        \
-      point_body(pb, jac, w, x, gb, t, i, CNP, PNP, MNP);                     \
+    PCG_FOR(i, pb->ncon, pb->n,                                               \
+            point_body(pb, jac, w, x, gb, t, i, CNP, PNP, MNP););             \
   }                                                                           \
   static void chunks_S##SUF(const struct sbai_problem *pb, const double *jac, \
                             const struct sbai_pcg *w, const double *x,        \
                             const double *gb, size_t len)                     \
   {                                                                           \
     int c;                                                                    \
-    OMP_FOR                                                                   \
-    for (c = 0; c < w->nchunk; ++c) {                                         \
+    PCG_FOR(c, 0, w->nchunk,                                                  \
       double *y = w->part + (size_t)c * len;                                  \
       int i, i1 = chunk_end(pb, w, c);                                        \
       memset(y, 0, len * sizeof(double));                                     \
       for (i = chunk_end(pb, w, c - 1); i < i1; ++i)                          \
-        point_S(pb, jac, w, x, gb, y, i, CNP, PNP, MNP);                      \
-    }                                                                         \
+        point_S(pb, jac, w, x, gb, y, i, CNP, PNP, MNP););                    \
   }                                                                           \
   static void chunks_M##SUF(const struct sbai_problem *pb, const double *jac, \
                             const struct sbai_pcg *w, size_t len)             \
   {                                                                           \
     int c;                                                                    \
-    OMP_FOR                                                                   \
-    for (c = 0; c < w->nchunk; ++c) {                                         \
+    PCG_FOR(c, 0, w->nchunk,                                                  \
       double *y = w->part + (size_t)c * len;                                  \
       int i, i1 = chunk_end(pb, w, c);                                        \
       memset(y, 0, len * sizeof(double));                                     \
       for (i = chunk_end(pb, w, c - 1); i < i1; ++i)                          \
-        point_M(pb, jac, w, y, i, CNP, PNP, MNP);                             \
-    }                                                                         \
+        point_M(pb, jac, w, y, i, CNP, PNP, MNP););                           \
   }
 
 /* one past the last point of chunk c (c = -1: the first free point) */
@@ -272,8 +269,7 @@ static void apply_S(const struct sbai_problem *pb, const double *jac,
   const size_t len = (size_t)pb->m * cnp;
   int j;
   DISPATCH(chunks_S, (pb, jac, w, x, gb, len));
-  OMP_FOR
-  for (j = pb->mcon; j < pb->m; ++j) {
+  PCG_FOR(j, pb->mcon, pb->m,
     double *yj = y + (size_t)j * cnp;
     int r, c;
     if (x) {
@@ -290,8 +286,7 @@ static void apply_S(const struct sbai_problem *pb, const double *jac,
     for (c = 0; c < w->nchunk; ++c) {
       const double *pj = w->part + (size_t)c * len + (size_t)j * cnp;
       for (r = 0; r < cnp; ++r) yj[r] += pj[r];
-    }
-  }
+    });
 }
 
 /* the camera blocks S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored;
@@ -304,8 +299,7 @@ static int precond_build(const struct sbai_problem *pb, const double *jac,
   const size_t bsz = (size_t)cnp * cnp, len = (size_t)pb->m * bsz;
   int j, fail = 0;
   DISPATCH(chunks_M, (pb, jac, w, len));
-  OMP_FOR_OR
-  for (j = pb->mcon; j < pb->m; ++j) {
+  PCG_FOR_OR(j, pb->mcon, pb->m,
     double *M = w->M + (size_t)j * bsz;
     size_t q;
     int a, c;
@@ -315,8 +309,7 @@ static int precond_build(const struct sbai_problem *pb, const double *jac,
       const double *pj = w->part + (size_t)c * len + (size_t)j * bsz;
       for (q = 0; q < bsz; ++q) M[q] += pj[q];
     }
-    if (sbai_chol_lower(M, cnp)) fail = 1;
-  }
+    if (sbai_chol_lower(M, cnp)) fail = 1;);
   return fail;
 }
 
@@ -361,14 +354,12 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
   *iters = 0;
 
   /* V*_i^-1 */
-  OMP_FOR_OR
-  for (i = pb->ncon; i < pb->n; ++i) {
+  PCG_FOR_OR(i, pb->ncon, pb->n,
     double *Vi = w->Vinv + (size_t)i * pnp * pnp;
     int a;
     memcpy(Vi, ne->V + (size_t)i * pnp * pnp, (size_t)pnp * pnp * sizeof(double));
     for (a = 0; a < pnp; ++a) Vi[a * pnp + a] += mu;
-    if (sbai_spd_inverse(Vi, pnp)) fail = 1;
-  }
+    if (sbai_spd_inverse(Vi, pnp)) fail = 1;);
   if (fail) return 1;
 
   /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */

@@ -81,6 +81,13 @@ sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)
 find_package(Threads REQUIRED)
 sba_add_test(test_threads test_threads.c synth_scene.c)
+# One thread: no OpenMP parallel region at all (GOMP_parallel wrapped and
+# counted; GCC's OpenMP only).
+if(SBA_OPENMP AND OpenMP_C_FOUND AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  sba_add_test(test_one_thread test_one_thread.c synth_scene.c)
+  target_link_libraries(test_one_thread PRIVATE OpenMP::OpenMP_C)
+  target_link_options(test_one_thread PRIVATE "-Wl,--wrap=GOMP_parallel")
+endif()
 target_link_libraries(test_threads PRIVATE Threads::Threads)
 # Allocation failures injected by wrapping malloc & co. in the static link
 # (not with the sanitizers, which intercept the allocator themselves).
