@@ -66,10 +66,11 @@ static int ws_done(sbai_ws *w, int ret)
   return ret;
 }
 
-/* lwork from a LAPACK workspace query result q, at least lo */
-static int lwork_of(double q, int lo)
+/* lwork from a LAPACK workspace query result q, at least lo (a double:
+   5 m may not fit an int), at most INT_MAX */
+static int lwork_of(double q, double lo)
 {
-  if (!(q >= (double)lo)) return lo;
+  if (!(q >= lo)) q = lo;
   return q < (double)INT_MAX ? (int)q : INT_MAX;
 }
 
@@ -103,10 +104,46 @@ static double dot(const double *u, const double *v, int m)
   return s;
 }
 
-/* the argument checks common to the sba_Axb_*: 1 if usable */
-static int args_ok(const double *B, const double *x, int m)
+/* every entry of v[0 .. n-1] finite: LAPACK may loop for ever on a NaN
+   (dgesvd) or return NaNs as a success */
+static int finite_all(const double *v, size_t n)
 {
-  return B != NULL && x != NULL && m >= 1;
+  size_t k;
+  for (k = 0; k < n; k++)
+    if (!isfinite(v[k])) return 0;
+  return 1;
+}
+
+/* m >= 1, an m x m matrix addressable (so a huge m is refused before A
+   is read), and A finite */
+static int mat_ok(const double *A, int m)
+{
+  return m >= 1 && (size_t)m <= SIZE_MAX / sizeof(double) / (size_t)m &&
+         finite_all(A, (size_t)m * (size_t)m);
+}
+
+/* the same for the triangle of A that is read: tri 'U' (upper) or 'L', in
+   A's own layout (row-major unless colmaj) */
+static int tri_ok(const double *A, int m, int colmaj, char tri)
+{
+  size_t i, j, n = (size_t)m;
+  if (m < 1 || n > SIZE_MAX / sizeof(double) / n) return 0;
+  for (i = 0; i < n; i++)
+    for (j = 0; j < n; j++) /* element (i, j) of the matrix */
+      if ((tri == 'U' ? i <= j : i >= j) &&
+          !isfinite(colmaj ? A[j * n + i] : A[i * n + j]))
+        return 0;
+  return 1;
+}
+
+/* the argument checks common to the sba_Axb_*: 1 if usable (A not NULL,
+   A and B finite; tri: only that triangle of A is read, 0: all of it) */
+static int args_ok(const double *A, const double *B, const double *x, int m,
+                   int colmaj, char tri)
+{
+  return B != NULL && x != NULL &&
+         (tri ? tri_ok(A, m, colmaj, tri) : mat_ok(A, m)) &&
+         finite_all(B, (size_t)m);
 }
 
 /* ---- solvers ---- */
@@ -121,7 +158,7 @@ SBA_PUBLIC int sba_Axb_QR(double *A, double *B, double *x, int m,
   int info, one = 1, lw = -1, lwork;
   const char *tr = iscolmaj ? "T" : "N";
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 0)) return 0;
   dgeqrf_(&m, &m, &dummy, &m, &dummy, &q1, &lw, &info);
   dormqr_("L", tr, &m, &one, &m, &dummy, &m, &dummy, &dummy, &m, &q2, &lw,
           &info, 1, 1);
@@ -158,7 +195,7 @@ SBA_PUBLIC int sba_Axb_QRnoQ(double *A, double *B, double *x, int m,
   double *a, *tau, *t, *work, q1 = 0.0, dummy = 0.0, d1 = 1.0, d0 = 0.0;
   int info, one = 1, lw = -1, lwork;
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 0)) return 0;
   dgeqrf_(&m, &m, &dummy, &m, &dummy, &q1, &lw, &info);
   lwork = lwork_of(q1, m);
   if (!ws_get(&w, m, 1, 2, (size_t)lwork, 0)) return 0;
@@ -186,7 +223,7 @@ SBA_PUBLIC int sba_Axb_Chol(double *A, double *B, double *x, int m,
   int info, one = 1;
   const char *uplo = iscolmaj ? "U" : "L"; /* row-major upper = col. lower */
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 'U')) return 0;
   if (!ws_get(&w, m, 1, 0, 0, 0)) return 0;
   memcpy(w.d, A, (size_t)m * m * sizeof(double));
   dpotrf_(uplo, &m, w.d, &m, &info, 1);
@@ -223,7 +260,7 @@ SBA_PUBLIC int sba_Axb_LDLt(double *A, double *B, double *x, int m,
                             int iscolmaj)
 {
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 'L')) return 0;
   return sym_indef(A, B, x, m, iscolmaj, 'L');
 }
 
@@ -233,7 +270,7 @@ SBA_PUBLIC int sba_Axb_BK(double *A, double *B, double *x, int m,
                           int iscolmaj)
 {
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 'U')) return 0;
   return sym_indef(A, B, x, m, iscolmaj, 'U');
 }
 
@@ -245,7 +282,7 @@ SBA_PUBLIC int sba_Axb_LU(double *A, double *B, double *x, int m,
   sbai_ws w;
   int info, one = 1;
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 0)) return 0;
   if (!ws_get(&w, m, 1, 0, 0, (size_t)m)) return 0;
   memcpy(w.d, A, (size_t)m * m * sizeof(double));
   dgetrf_(&m, &m, w.d, &m, w.i, &info);
@@ -266,10 +303,10 @@ SBA_PUBLIC int sba_Axb_SVD(double *A, double *B, double *x, int m,
   double tol;
   int info, one = 1, lw = -1, lwork, k;
   if (!A) return 1;
-  if (!args_ok(B, x, m)) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 0)) return 0;
   dgesvd_("O", "A", &m, &m, &dummy, &m, &dummy, &dummy, &m, &dummy, &m, &q,
           &lw, &info, 1, 1);
-  lwork = lwork_of(q, 5 * m);
+  lwork = lwork_of(q, 5.0 * m);
   if (!ws_get(&w, m, 2, 2, (size_t)lwork, 0)) return 0;
   a = w.d;
   vt = a + (size_t)m * m;
@@ -332,7 +369,7 @@ SBA_PUBLIC int sba_Axb_CG(double *A, double *B, double *x, int m, int niter,
   double d0 = 0.0;
   int i, k, one = 1;
   if (!A) return 1;
-  if (!args_ok(B, x, m) || niter < 1) return 0;
+  if (!args_ok(A, B, x, m, iscolmaj, 0) || niter < 1) return 0;
   if (prec != SBA_CG_NOPREC && prec != SBA_CG_JACOBI && prec != SBA_CG_SSOR)
     return 0;
   if (!ws_get(&w, m, 0, 5, 0, 0)) return 0;
@@ -384,7 +421,7 @@ SBA_PUBLIC int sba_symat_invert_LU(double *A, int m)
   int info, lw = -1, idummy = 0, lwork;
   size_t i, j, n = (size_t)m;
   if (!A) return 1;
-  if (m < 1) return 0;
+  if (!mat_ok(A, m)) return 0;
   dgetri_(&m, &dummy, &m, &idummy, &q, &lw, &info);
   lwork = lwork_of(q, m);
   if (!ws_get(&w, m, 0, 0, (size_t)lwork, (size_t)m)) return 0;
@@ -405,7 +442,7 @@ SBA_PUBLIC int sba_symat_invert_Chol(double *A, int m)
 {
   int info;
   if (!A) return 1;
-  if (m < 1) return 0;
+  if (!mat_ok(A, m)) return 0;
   dpotrf_("U", &m, A, &m, &info, 1);
   if (info == 0) dpotri_("U", &m, A, &m, &info, 1);
   if (info != 0) return 0; /* info > 0: not positive definite */
@@ -421,7 +458,7 @@ SBA_PUBLIC int sba_symat_invert_BK(double *A, int m)
   double q = 0.0, dummy = 0.0;
   int info, lw = -1, idummy = 0, lwork;
   if (!A) return 1;
-  if (m < 1) return 0;
+  if (!mat_ok(A, m)) return 0;
   dsytrf_("U", &m, &dummy, &m, &idummy, &q, &lw, &info, 1);
   lwork = lwork_of(q, m); /* dsytri needs m */
   if (!ws_get(&w, m, 0, 0, (size_t)lwork, (size_t)m)) return 0;
@@ -453,7 +490,7 @@ SBA_PUBLIC int sba_mat_cholinv(double *A, double *B, int m)
   size_t i, j, n = (size_t)m;
   int info;
   if (!A) return 1;
-  if (!B || m < 1) return 0;
+  if (!B || !mat_ok(A, m)) return 0;
   if (B != A) memcpy(B, A, n * n * sizeof(double));
   reverse(B, n * n); /* B = J A J (A symmetric: either layout) */
   dpotrf_("L", &m, B, &m, &info, 1); /* lower(B) = L, column-major */

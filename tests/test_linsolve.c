@@ -5,6 +5,7 @@
  * the pseudo-inverse with one built from known singular vectors, and the
  * failure cases (not positive definite, singular, bad arguments).
  */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -319,6 +320,50 @@ static void test_failures(void)
   check(sba_mat_cholinv(a, s, 0) == 0, "cholinv: m == 0", 0, 0);
 }
 
+/* a NaN or an Inf in A or B: every helper fails promptly (issue 11:
+   dgesvd looped for ever on a NaN, others returned NaNs as a success);
+   and a huge m is refused before A is read (its m*m does not fit) */
+static void test_nonfinite(void)
+{
+  double a[36], s[36], b[6] = {1, 2, 3, 4, 5, 6}, bb[6], x[6];
+  const double bad[2] = {NAN, -INFINITY};
+  int k, m = 6, colmaj, v;
+  for (v = 0; v < 2; v++)
+    for (colmaj = 0; colmaj <= 1; colmaj++) {
+      for (k = 0; k < NSOLVERS; k++) {
+        gen_spd(a, m);
+        memcpy(s, a, sizeof s);
+        s[7] = bad[v];
+        check(solvers[k].f(s, b, x, m, colmaj) == 0, "a non-finite A fails",
+              m, colmaj);
+        memcpy(s, a, sizeof s);
+        memcpy(bb, b, sizeof bb);
+        bb[5] = bad[v];
+        check(solvers[k].f(s, bb, x, m, colmaj) == 0, "a non-finite B fails",
+              m, colmaj);
+      }
+      gen_spd(a, m);
+      a[35] = bad[v];
+      memcpy(s, a, sizeof s);
+      check(sba_Axb_CG(s, b, x, m, 10, 1e-10, 0, colmaj) == 0,
+            "CG: a non-finite A fails", m, colmaj);
+      memcpy(s, a, sizeof s);
+      check(sba_symat_invert_LU(s, m) == 0, "invert_LU: non-finite A", m, 0);
+      memcpy(s, a, sizeof s);
+      check(sba_symat_invert_Chol(s, m) == 0, "invert_Chol: non-finite A", m,
+            0);
+      memcpy(s, a, sizeof s);
+      check(sba_symat_invert_BK(s, m) == 0, "invert_BK: non-finite A", m, 0);
+      check(sba_mat_cholinv(a, s, m) == 0, "cholinv: non-finite A", m, 0);
+    }
+  gen_spd(a, m);
+  for (k = 0; k < NSOLVERS; k++) /* A is far smaller: must not be read */
+    check(solvers[k].f(a, b, x, INT_MAX, 0) == 0, "m = INT_MAX fails",
+          INT_MAX, 0);
+  check(sba_symat_invert_LU(a, INT_MAX) == 0, "invert_LU: m = INT_MAX",
+        INT_MAX, 0);
+}
+
 /* the pseudo-inverse of a rank-deficient A = H1 S H2, H Householder
    reflections, S diagonal with zeros: x = H2 S^+ H1 B */
 static void test_svd_pinv(void)
@@ -509,6 +554,7 @@ int main(void)
   test_solvers();
   test_triangles();
   test_failures();
+  test_nonfinite();
   test_svd_pinv();
   test_cg();
   test_inverses();
