@@ -442,7 +442,7 @@ SBA_PUBLIC int sba_symat_invert_Chol(double *A, int m)
 {
   int info;
   if (!A) return 1;
-  if (!mat_ok(A, m)) return 0;
+  if (!tri_ok(A, m, 0, 'L')) return 0; /* what is read */
   dpotrf_("U", &m, A, &m, &info, 1);
   if (info == 0) dpotri_("U", &m, A, &m, &info, 1);
   if (info != 0) return 0; /* info > 0: not positive definite */
@@ -458,7 +458,7 @@ SBA_PUBLIC int sba_symat_invert_BK(double *A, int m)
   double q = 0.0, dummy = 0.0;
   int info, lw = -1, idummy = 0, lwork;
   if (!A) return 1;
-  if (!mat_ok(A, m)) return 0;
+  if (!tri_ok(A, m, 0, 'L')) return 0; /* what is read */
   dsytrf_("U", &m, &dummy, &m, &idummy, &q, &lw, &info, 1);
   lwork = lwork_of(q, m); /* dsytri needs m */
   if (!ws_get(&w, m, 0, 0, (size_t)lwork, (size_t)m)) return 0;
@@ -490,7 +490,7 @@ SBA_PUBLIC int sba_mat_cholinv(double *A, double *B, int m)
   size_t i, j, n = (size_t)m;
   int info;
   if (!A) return 1;
-  if (!B || !mat_ok(A, m)) return 0;
+  if (!B || !tri_ok(A, m, 0, 'L')) return 0; /* what is read */
   if (B != A) memcpy(B, A, n * n * sizeof(double));
   reverse(B, n * n); /* B = J A J (A symmetric: either layout) */
   dpotrf_("L", &m, B, &m, &info, 1); /* lower(B) = L, column-major */
