@@ -7,12 +7,47 @@
  * through msg.c with the default destination: always written, to stdout.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sba_internal.h"
 
 #define CHK_RELTOL 1e-3 /* beyond this, the analytic Jacobian is wrong */
+
+/* The index structure as the check needs it: nr points and nc cameras
+   (>= 1), rowptr from 0 to nnz and non-decreasing, each row's cameras in
+   0 .. nc-1 and increasing, val a permutation of 0 .. nnz-1 (each
+   measurement once).  NULL, or what is wrong. */
+static const char *bad_index(const struct sba_crsm *idx)
+{
+  int i, k, *seen;
+  if (idx->nr < 1 || idx->nc < 1) return "nr or nc < 1";
+  if (idx->nnz < 0) return "nnz < 0";
+  if (!idx->rowptr || (idx->nnz > 0 && (!idx->colidx || !idx->val)))
+    return "rowptr, colidx or val is NULL";
+  if (idx->rowptr[0] != 0 || idx->rowptr[idx->nr] != idx->nnz)
+    return "rowptr does not run from 0 to nnz";
+  for (i = 0; i < idx->nr; ++i) /* first: then 0 <= rowptr <= nnz */
+    if (idx->rowptr[i + 1] < idx->rowptr[i]) return "rowptr decreases";
+  for (i = 0; i < idx->nr; ++i) {
+    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k)
+      if (idx->colidx[k] < 0 || idx->colidx[k] >= idx->nc ||
+          (k > idx->rowptr[i] && idx->colidx[k] <= idx->colidx[k - 1]))
+        return "a column index is out of range or not increasing";
+  }
+  seen = calloc((size_t)idx->nnz + 1, sizeof(int));
+  if (!seen) return "out of memory";
+  for (k = 0; k < idx->nnz; ++k) {
+    if (idx->val[k] < 0 || idx->val[k] >= idx->nnz || seen[idx->val[k]]) {
+      free(seen);
+      return "val is not a permutation of the measurements";
+    }
+    seen[idx->val[k]] = 1;
+  }
+  free(seen);
+  return NULL;
+}
 
 /* Compares each Jacobian entry with its central difference (fdjac.c) and
    prints, per parameter, the worst relative disagreement. */
@@ -28,13 +63,22 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
   int wpar = 0, wmeas = 0, i, k, c, r, nvis;
   size_t jstride, nj, nx;
   struct sbai_log lg;
-
+  const char *why = NULL;
   sbai_log_init(&lg, who, NULL);
   lg.verbose = SBA_MSG_INFO; /* the report is the output: always written */
-  if (!func || !fjac || !p || !idx || !idx->rowptr || idx->nnz < 0 ||
-      mnp < 1 || cnp < 0 || pnp < 0 || ncon < 0 || mcon < 0) {
-    sbai_say(&lg, SBA_MSG_INFO, "%s: invalid arguments, nothing checked",
-             who);
+  if (!func || !fjac || !p || !idx || !rcidxs || !rcsubs)
+    why = "a NULL argument";
+  else if (mnp < 1 || cnp < 0 || pnp < 0 || cnp + pnp < 1)
+    why = "cnp, pnp or mnp out of range";
+  else if (!(why = bad_index(idx)) &&
+           (ncon < 0 || ncon > idx->nr || mcon < 0 || mcon > idx->nc))
+    why = "ncon or mcon out of range";
+  else if (!why && (double)idx->nnz * mnp * (cnp + pnp) >
+                       (double)(SIZE_MAX / sizeof(double) / 2))
+    why = "the Jacobian is too large";
+  if (why) {
+    sbai_say(&lg, SBA_MSG_INFO, "%s: invalid arguments (%s), nothing checked",
+             who, why);
     return;
   }
   memset(&pb, 0, sizeof pb);

@@ -213,6 +213,77 @@ done:
   free(rcsubs);
 }
 
+/* a broken index structure (issue 11): refused with its reason, no
+   callback called, nothing read out of bounds (ASan in CI) */
+static void chkjac_bad_index(const synth_scene *sc)
+{
+  static const char *const what[] = {
+      "val NULL",       "colidx NULL",        "rowptr NULL",
+      "rowptr[0] != 0", "rowptr decreasing",  "column index = nc",
+      "column index < 0", "columns repeated", "val out of range",
+      "val repeated",   "nr = 0",             "rcidxs NULL",
+      "rowptr past nnz, then back"};
+  const int nbad = (int)(sizeof what / sizeof what[0]);
+  size_t plen = synth_plen(sc, SYNTH_MOTSTR);
+  double *p = malloc(plen * sizeof(double));
+  int *rcidxs = malloc((size_t)(sc->n > sc->m ? sc->n : sc->m) * sizeof(int));
+  int *rcsubs = malloc((size_t)(sc->n > sc->m ? sc->n : sc->m) * sizeof(int));
+  struct sba_crsm idx, bad;
+  int b, *rp = NULL, *ci = NULL, *va = NULL;
+  memset(&idx, 0, sizeof idx);
+  if (!p || !rcidxs || !rcsubs || synth_build_idxij(sc, &idx) != 0 ||
+      !(rp = malloc(((size_t)idx.nr + 1) * sizeof(int))) ||
+      !(ci = malloc((size_t)idx.nnz * sizeof(int))) ||
+      !(va = malloc((size_t)idx.nnz * sizeof(int)))) {
+    CHECK(0, "out of memory in the test");
+    goto done;
+  }
+  synth_start(sc, SYNTH_MOTSTR, 0, 0, 0, p);
+  for (b = 0; b < nbad; ++b) {
+    synth_adata ad;
+    char *out;
+    int *rci = rcidxs;
+    memcpy(rp, idx.rowptr, ((size_t)idx.nr + 1) * sizeof(int));
+    memcpy(ci, idx.colidx, (size_t)idx.nnz * sizeof(int));
+    memcpy(va, idx.val, (size_t)idx.nnz * sizeof(int));
+    bad = idx;
+    bad.rowptr = rp, bad.colidx = ci, bad.val = va;
+    switch (b) {
+    case 0: bad.val = NULL; break;
+    case 1: bad.colidx = NULL; break;
+    case 2: bad.rowptr = NULL; break;
+    case 3: rp[0] = 1; break;
+    case 4: rp[2] = rp[1] - 1; break;
+    case 5: ci[0] = idx.nc; break;
+    case 6: ci[1] = -1; break;
+    case 7: ci[1] = ci[0]; break;
+    case 8: va[3] = idx.nnz; break;
+    case 9: va[3] = va[4]; break;
+    case 10: bad.nr = 0; break;
+    case 11: rci = NULL; break;
+    default: rp[1] = idx.nnz + 1000; break;
+    }
+    synth_adata_init(&ad, sc, SYNTH_MOTSTR);
+    capture_begin();
+    sba_motstr_chkjac_x(synth_func_motstr, synth_fjac_motstr, p, &bad, rci,
+                        rcsubs, 0, 0, 6, 3, 2, &ad, &ad);
+    out = capture_end();
+    CHECK(out && has(out, "invalid arguments"),
+          "chkjac with %s: not refused", what[b]);
+    CHECK(ad.njac == 0 && ad.nfunc == 0,
+          "chkjac with %s: the callbacks were called", what[b]);
+    free(out);
+  }
+done:
+  sba_crsm_free(&idx);
+  free(rp);
+  free(ci);
+  free(va);
+  free(p);
+  free(rcidxs);
+  free(rcsubs);
+}
+
 /* ---- 3. itmax == 0 in the drivers ---- */
 static void itmax0_case(const synth_scene *sc, int mode, int expert,
                         int wrong)
@@ -286,6 +357,7 @@ int main(void)
   chkjac_case(&sc, SYNTH_MOTSTR, 2, 0, 1, 0);
   chkjac_case(&sc, SYNTH_STR, 2, 0, 1, 0);
   chkjac_case(&sc, SYNTH_MOT, 2, 1, 0, 0);
+  chkjac_bad_index(&sc);
   for (mode = 0; mode < 3; mode++)
     for (expert = 1; expert >= 0; expert--) {
       itmax0_case(&sc, mode, expert, 0);
