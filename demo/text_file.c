@@ -70,6 +70,21 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
       cap = ncap;
     }
     got = fread(buf + len, 1, cap - len - 1, f);
+    { /* binary data is refused at its first NUL, not after the whole file
+         (a device such as /dev/zero never ends) */
+      const char *z = memchr(buf + len, '\0', got);
+      if (z != NULL) {
+        int line = 1;
+        const char *c;
+        for (c = buf; c < z; ++c)
+          line += *c == '\n';
+        free(buf);
+        fclose(f);
+        return textfile_fail(err, errsz, path, line,
+                             "expected a text file, found a NUL byte "
+                             "(binary data?)");
+      }
+    }
     len += got;
     if (got == 0)
       break;
@@ -81,12 +96,6 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
     return textfile_fail(err, errsz, path, 0, "read error");
   }
   buf[len] = '\0';
-  if (memchr(buf, '\0', len) != NULL) {
-    free(buf);
-    return textfile_fail(err, errsz, path, 0,
-                         "expected a text file, found a NUL byte (binary "
-                         "data?)");
-  }
   *bufp = buf;
   *lenp = len;
   return 0;

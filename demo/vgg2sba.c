@@ -232,7 +232,13 @@ static int *read_nview(const char *path, int *n_out, int *m_out)
     for (k = 0; k < m; ++k) {
       while (*s == ' ' || *s == '\t' || *s == '\r')
         ++s;
-      if (*s == '*') {
+      if (*s == '*') { /* alone: "*0" is no index, nor two columns */
+        if (s[1] != '\0' && s[1] != ' ' && s[1] != '\t' && s[1] != '\r') {
+          fprintf(stderr, "vgg2sba: %s:%d: column %d: '*' followed by "
+                  "'%c': expected a corner index or '*' alone\n", path, line,
+                  k + 1, s[1]);
+          goto bad;
+        }
         a[(size_t)n * m + k] = -1;
         ++s;
       } else {

@@ -24,6 +24,7 @@
  * (PCG is sba_ext_levmar's choice only).
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -78,6 +79,15 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
     BAD("the projection callback%s is NULL", ext ? " func" : "");
   if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp > 2147483647.0)
     BAD("too many parameters for an int index");
+  { /* the blocks' sizes are ints: every product of two of them must be */
+    const double c = pr->cnp > 0 ? pr->cnp : 0, q = pr->pnp > 0 ? pr->pnp : 0;
+    const double r = pr->mnp, lim = 2147483647.0;
+    if (r * r > lim || c * c > lim || q * q > lim || r * (c + q) > lim ||
+        c * q > lim)
+      BAD("cnp = %d, pnp = %d, mnp = %d: blocks too large (a product of two "
+          "exceeds an int)",
+          pr->cnp, pr->pnp, pr->mnp);
+  }
 #undef BAD
   return 0;
 }
@@ -156,6 +166,14 @@ static int check_numbers(const struct sbai_problem *pb,
   const struct sbai_log *lg = &pb->log;
   const size_t mnp = (size_t)pb->mnp, nx = (size_t)pb->nvis * mnp;
   const size_t mc = (size_t)pb->m * pb->cnp;
+  /* the largest arrays of the call, nvis blocks of mnp (cnp + pnp) or mnp^2
+     doubles, must be addressable */
+  if ((double)pb->nvis * pb->mnp * ((double)pb->cnp + pb->pnp + pb->mnp) >
+      (double)(SIZE_MAX / sizeof(double) / 4)) {
+    sbai_error(lg, "%d measurements of %d numbers: the Jacobian does not fit "
+               "in memory", pb->nvis, pb->mnp);
+    return SBA_ERROR;
+  }
   if (all_finite(lg, "x", pb->x, nx, 0, mnp, "measurement") ||
       (prob->covx && all_finite(lg, "covx", prob->covx, nx * mnp, 0,
                                 mnp * mnp, "measurement")) ||

@@ -116,6 +116,11 @@ add_test(NAME test_regression_sba_demo
 set_tests_properties(test_regression_sba_demo PROPERTIES SKIP_RETURN_CODE 77
                      TIMEOUT 300)
 if(EXISTS ${SBA_SHARED_DATA}/vgg-model-house/2D/house.nview-corners)
+  add_test(NAME vgg2sba_glued_star
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vgg2sba_glued.sh
+                   $<TARGET_FILE:vgg2sba> ${SBA_SHARED_DATA}/vgg-model-house
+                   ${CMAKE_CURRENT_BINARY_DIR}/vgg2sba-glued)
+  set_tests_properties(vgg2sba_glued_star PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME vgg2sba_model_house
            COMMAND vgg2sba ${SBA_SHARED_DATA}/vgg-model-house
                    ${CMAKE_CURRENT_BINARY_DIR}/house)

@@ -180,6 +180,25 @@ static void e_cov_nan(args *a, const synth_scene *s, int md)
   a->covx = g_badcov;
 }
 
+/* sizes at the limits (issue 11): refused before any product wraps (the
+   UBSan build in CI checks that none overflows on the way) */
+static void e_mnp_big(args *a, const synth_scene *s, int md)
+{
+  (void)s, (void)md;
+  a->mnp = 65536; /* mnp * mnp wraps to 0 in 32 bits */
+}
+static void e_cnp_max(args *a, const synth_scene *s, int md)
+{
+  (void)s;
+  if (md != SYNTH_STR) a->cnp = 2147483647;
+  else a->pnp = 2147483647;
+}
+static void e_mnp_max(args *a, const synth_scene *s, int md)
+{
+  (void)s, (void)md;
+  a->mnp = 2147483647;
+}
+
 /* non-finite numbers in the input (issue 11): refused up front */
 static double *g_badx, *g_badp;
 static void e_x_nan(args *a, const synth_scene *s, int md)
@@ -230,6 +249,9 @@ static void bad_inputs(const synth_scene *sc)
     expect_error(sc, mode, "zero covariance", e_cov_zero);
     expect_error(sc, mode, "negative variance", e_cov_negdiag);
     expect_error(sc, mode, "NaN in a covariance", e_cov_nan);
+    expect_error(sc, mode, "mnp = 65536", e_mnp_big);
+    expect_error(sc, mode, "cnp (pnp) = INT_MAX", e_cnp_max);
+    expect_error(sc, mode, "mnp = INT_MAX", e_mnp_max);
     expect_error(sc, mode, "NaN in x", e_x_nan);
     expect_error(sc, mode, "-Inf in x", e_x_inf);
     expect_error(sc, mode, "NaN in the initial p", e_p_nan);

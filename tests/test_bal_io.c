@@ -283,10 +283,22 @@ static void test_bad_files(void)
     char err[256];
     if (put("bal_bad_nul.txt", t, sizeof t - 1) == 0) {
       CHECK(bal_read("bal_bad_nul.txt", 0, &bp, err, sizeof err) == -1 &&
-                strstr(err, "bal_bad_nul.txt: ") == err &&
+                strstr(err, "bal_bad_nul.txt:3: ") == err &&
                 strstr(err, "NUL") != NULL,
-            "NUL byte: '%s'", err);
+            "NUL byte (named with its line, 3): '%s'", err);
       remove("bal_bad_nul.txt");
+    }
+  }
+  /* a device that never ends: refused at its first bytes (issue 11) */
+  {
+    struct bal_problem bp;
+    char err[256];
+    FILE *z = fopen("/dev/zero", "rb");
+    if (z != NULL) {
+      fclose(z);
+      CHECK(bal_read("/dev/zero", 0, &bp, err, sizeof err) == -1 &&
+                strstr(err, "/dev/zero:1: ") == err && strstr(err, "NUL"),
+            "/dev/zero: '%s'", err);
     }
   }
   /* err may be NULL or tiny */
