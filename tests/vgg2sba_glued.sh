@@ -10,7 +10,7 @@ rm -rf "$work" && mkdir -p "$work"
 cp -r "$data/2D" "$data/3D" "$work/"
 nv="$work/2D/house.nview-corners"
 # the first line holding "* " gets its first such '*' glued to a 0
-line=$(grep -n '\* ' "$nv" | head -1 | cut -d: -f1)
+line=$(grep -n -m1 '\* ' "$nv" | cut -d: -f1)
 [ -n "$line" ] || { echo "no '*' in $nv"; exit 1; }
 sed -i "${line}s/\* /*0 /" "$nv"
 if "$prog" "$work" "$work/out" > "$work/log" 2>&1; then
