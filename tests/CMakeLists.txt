@@ -90,12 +90,12 @@ if(SBA_OPENMP AND OpenMP_C_FOUND AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
 endif()
 target_link_libraries(test_threads PRIVATE Threads::Threads)
 # Allocation failures injected by wrapping malloc & co. in the static link
-# (not with the sanitizers, which intercept the allocator themselves).
-if(NOT SBA_SANITIZE)
-  sba_add_test(test_alloc_fail test_alloc_fail.c synth_scene.c)
-  target_link_options(test_alloc_fail PRIVATE
-    "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
-endif()
+# (the references of libsba.a and the test; with the sanitizers the
+# wrapped calls reach their allocator, so leaks and bad frees are caught
+# twice).
+sba_add_test(test_alloc_fail test_alloc_fail.c synth_scene.c)
+target_link_options(test_alloc_fail PRIVATE
+  "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
 
 # ---- demo tests ----
 # File readers/writers: hand-made and malformed files, round trips; and the

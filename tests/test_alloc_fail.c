@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "sba.h"
+#include "sba_ext.h"
 #include "synth_scene.h"
 
 void *__real_malloc(size_t size);
@@ -117,21 +118,69 @@ void __wrap_free(void *ptr)
 typedef struct {
   const char *name;
   int mode, expert, analytic, cov, mcon, ncon, itmax;
+  int ext; /* 0: the sba 1.6 drivers; else sba_ext_levmar (motstr) with
+              linear solver ext - 1 (SBA_SOLVER_*), mcon cameras fixed by
+              mask */
+  int lists; /* ext: the observations as sparse lists, not the mask */
 } scenario;
 
 static const scenario scen[] = {
-    {"motstr expert analytic cov", SYNTH_MOTSTR, 1, 1, 1, 1, 2, 100},
-    {"motstr simple analytic cov", SYNTH_MOTSTR, 0, 1, 1, 1, 2, 100},
-    {"motstr expert fd cov", SYNTH_MOTSTR, 1, 0, 1, 1, 0, 100},
-    {"motstr simple fd", SYNTH_MOTSTR, 0, 0, 0, 2, 0, 100},
-    {"motstr expert analytic free gauge", SYNTH_MOTSTR, 1, 1, 0, 0, 0, 100},
-    {"mot expert analytic cov", SYNTH_MOT, 1, 1, 1, 1, 0, 100},
-    {"mot simple fd", SYNTH_MOT, 0, 0, 0, 0, 0, 100},
-    {"str expert analytic cov", SYNTH_STR, 1, 1, 1, 0, 1, 100},
-    {"str simple fd cov", SYNTH_STR, 0, 0, 1, 0, 0, 100},
-    {"motstr expert itmax=0 (Jacobian check)", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 0},
-    {"str simple itmax=0 (Jacobian check)", SYNTH_STR, 0, 1, 0, 0, 0, 0},
+    {"motstr expert analytic cov", SYNTH_MOTSTR, 1, 1, 1, 1, 2, 100, 0, 0},
+    {"motstr simple analytic cov", SYNTH_MOTSTR, 0, 1, 1, 1, 2, 100, 0, 0},
+    {"motstr expert fd cov", SYNTH_MOTSTR, 1, 0, 1, 1, 0, 100, 0, 0},
+    {"motstr simple fd", SYNTH_MOTSTR, 0, 0, 0, 2, 0, 100, 0, 0},
+    {"motstr expert analytic free gauge", SYNTH_MOTSTR, 1, 1, 0, 0, 0, 100, 0, 0},
+    {"mot expert analytic cov", SYNTH_MOT, 1, 1, 1, 1, 0, 100, 0, 0},
+    {"mot simple fd", SYNTH_MOT, 0, 0, 0, 0, 0, 100, 0, 0},
+    {"str expert analytic cov", SYNTH_STR, 1, 1, 1, 0, 1, 100, 0, 0},
+    {"str simple fd cov", SYNTH_STR, 0, 0, 1, 0, 0, 100, 0, 0},
+    {"motstr expert itmax=0 (Jacobian check)", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 0, 0, 0},
+    {"str simple itmax=0 (Jacobian check)", SYNTH_STR, 0, 1, 0, 0, 0, 0, 0, 0},
+    /* the extended driver, every solver, mask and sparse lists */
+    {"ext dense", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_DENSE, 0},
+    {"ext envelope", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_SPARSE, 0},
+    {"ext envelope, lists", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 100,
+     1 + SBA_SOLVER_SPARSE, 1},
+    {"ext PCG", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_PCG, 0},
+    {"ext PCG, lists, fd", SYNTH_MOTSTR, 1, 0, 0, 1, 0, 100,
+     1 + SBA_SOLVER_PCG, 1},
+    {"ext CHOLMOD", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_CHOLMOD, 0},
+    {"ext CHOLMOD, lists", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 100,
+     1 + SBA_SOLVER_CHOLMOD, 1},
 };
+
+/* the sparse lists of sc's mask (made before arming: the test's own) */
+static int *g_obs_ptr, *g_obs_cam;
+static char *g_cam_fixed;
+
+static int ext_run(const synth_scene *sc, const scenario *s, double *p,
+                   synth_adata *ad, double *info)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_result r;
+  int j, ret;
+  memset(&pr, 0, sizeof pr);
+  pr.n = sc->n, pr.m = sc->m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
+  if (s->lists)
+    pr.obs_ptr = g_obs_ptr, pr.obs_cam = g_obs_cam;
+  else
+    pr.vmask = sc->vmask;
+  pr.x = sc->x;
+  pr.covx = s->cov ? sc->covx : NULL;
+  pr.func = synth_func_motstr;
+  pr.fjac = s->analytic ? synth_fjac_motstr : NULL;
+  pr.adata = ad;
+  sba_options_default(&o);
+  o.linear_solver = s->ext - 1;
+  o.itmax = s->itmax;
+  o.pcg_eta = 1e-10;
+  for (j = 0; j < sc->m; ++j) g_cam_fixed[j] = j < s->mcon;
+  o.cam_fixed = g_cam_fixed;
+  ret = sba_ext_levmar(&pr, p, &o, &r);
+  if (ret >= 0) memcpy(info, r.info, sizeof r.info);
+  return ret;
+}
 
 /* one armed call; stdout is sent to /dev/null for the Jacobian checks */
 static int armed_run(const synth_scene *sc, const scenario *s, double *p,
@@ -155,8 +204,11 @@ static int armed_run(const synth_scene *sc, const scenario *s, double *p,
   g_hit = 0;
   g_badfree = 0;
   g_armed = 1;
-  ret = synth_run(s->mode, s->expert, s->analytic, sc, s->mcon, s->ncon, p,
-                  s->cov ? sc->covx : NULL, &ad, s->itmax, 0, NULL, info);
+  if (s->ext)
+    ret = ext_run(sc, s, p, &ad, info);
+  else
+    ret = synth_run(s->mode, s->expert, s->analytic, sc, s->mcon, s->ncon, p,
+                    s->cov ? sc->covx : NULL, &ad, s->itmax, 0, NULL, info);
   g_armed = 0;
   if (saved >= 0) {
     fflush(stdout);
@@ -256,8 +308,24 @@ int main(void)
     printf("test_alloc_fail: cannot make the scene\n");
     return 1;
   }
+  { /* the sparse lists of the mask, point-major */
+    int i, j, k = 0;
+    g_obs_ptr = malloc(((size_t)sc.n + 1) * sizeof(int));
+    g_obs_cam = malloc(((size_t)sc.nvis + 1) * sizeof(int));
+    g_cam_fixed = malloc((size_t)sc.m);
+    if (!g_obs_ptr || !g_obs_cam || !g_cam_fixed) return 1;
+    for (i = 0; i < sc.n; ++i) {
+      g_obs_ptr[i] = k;
+      for (j = 0; j < sc.m; ++j)
+        if (sc.vmask[(size_t)i * sc.m + j]) g_obs_cam[k++] = j;
+    }
+    g_obs_ptr[sc.n] = k;
+  }
   for (s = 0; s < sizeof scen / sizeof scen[0]; s++)
     run_scenario(&sc, &scen[s]);
+  free(g_obs_ptr);
+  free(g_obs_cam);
+  free(g_cam_fixed);
   synth_free_scene(&sc);
   return synth_finish("test_alloc_fail");
 }
