@@ -51,6 +51,7 @@
  */
 #include "euc_camera.h"
 #include "euc_io.h"
+#include "text_file.h"
 
 #include <errno.h>
 #include <math.h>
@@ -63,40 +64,17 @@
 /* ------------------------------------------------------------------------ */
 /* Small text-file helpers (these inputs are tiny; clarity over speed). */
 
-/* Reads a whole file into a NUL-terminated buffer; NULL on failure. */
+/* Reads a whole file into a NUL-terminated buffer (text_file.c: binary
+   data refused at its first NUL, with its line); NULL on failure, with a
+   message. */
 static char *slurp(const char *path)
 {
-  FILE *f = fopen(path, "rb");
-  char *buf = NULL, *nb;
-  size_t len = 0, cap = 0, got;
-
-  if (f == NULL) {
-    fprintf(stderr, "vgg2sba: %s: cannot open: %s\n", path, strerror(errno));
+  char *buf = NULL, err[512];
+  size_t len = 0;
+  if (textfile_read(path, 16384, &buf, &len, err, sizeof err)) {
+    fprintf(stderr, "vgg2sba: %s\n", err);
     return NULL;
   }
-  do {
-    if (cap - len < 2) {
-      cap = cap ? 2 * cap : 16384;
-      nb = realloc(buf, cap);
-      if (nb == NULL) {
-        fprintf(stderr, "vgg2sba: %s: out of memory\n", path);
-        free(buf);
-        fclose(f);
-        return NULL;
-      }
-      buf = nb;
-    }
-    got = fread(buf + len, 1, cap - len - 1, f);
-    len += got;
-  } while (got > 0);
-  if (ferror(f)) {
-    fprintf(stderr, "vgg2sba: %s: read error\n", path);
-    free(buf);
-    fclose(f);
-    return NULL;
-  }
-  fclose(f);
-  buf[len] = '\0';
   return buf;
 }
 
