@@ -53,7 +53,6 @@
 #include "euc_io.h"
 #include "text_file.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
