@@ -66,16 +66,18 @@ static void chkjac(const char *who, sbai_func_t func, sbai_fjac_t fjac,
   const char *why = NULL;
   sbai_log_init(&lg, who, NULL);
   lg.verbose = SBA_MSG_INFO; /* the report is the output: always written */
-  if (!func || !fjac || !p || !idx || !rcidxs || !rcsubs)
+  if (!func || !fjac || !p || !idx)
     why = "a NULL argument";
-  else if (mnp < 1 || cnp < 0 || pnp < 0 || cnp + pnp < 1)
+  else if (mnp < 1 || cnp < 0 || pnp < 0 || (cnp == 0 && pnp == 0) ||
+           !sbai_blocks_ok(cnp, pnp, mnp))
     why = "cnp, pnp or mnp out of range";
-  else if (!(why = bad_index(idx)) &&
-           (ncon < 0 || ncon > idx->nr || mcon < 0 || mcon > idx->nc))
+  else
+    why = bad_index(idx);
+  if (!why && (ncon < 0 || ncon > idx->nr || mcon < 0 || mcon > idx->nc))
     why = "ncon or mcon out of range";
-  else if (!why && (double)idx->nnz * mnp * (cnp + pnp) >
-                       (double)(SIZE_MAX / sizeof(double) / 2))
-    why = "the Jacobian is too large";
+  if (!why && (double)idx->nnz * mnp * ((double)cnp + pnp) >
+                  (double)(SIZE_MAX / sizeof(double) / 2))
+    why = "the Jacobian is too large to address";
   if (why) {
     sbai_say(&lg, SBA_MSG_INFO, "%s: invalid arguments (%s), nothing checked",
              who, why);

@@ -45,7 +45,7 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
   if (pr->n < 1) BAD("n = %d: need at least one point", pr->n);
   if (pr->m < 1) BAD("m = %d: need at least one camera", pr->m);
   if (ext) {
-    if (pr->cnp < 0 || pr->pnp < 0 || pr->cnp + pr->pnp < 1)
+    if (pr->cnp < 0 || pr->pnp < 0 || (pr->cnp == 0 && pr->pnp == 0))
       BAD("cnp = %d, pnp = %d: need cnp, pnp >= 0, not both 0", pr->cnp,
           pr->pnp);
   } else {
@@ -62,7 +62,9 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
   if (ext) {
     if (pr->vmask ? pr->obs_ptr || pr->obs_cam : !(pr->obs_ptr && pr->obs_cam))
       BAD("give either vmask or obs_ptr and obs_cam, not %s",
-          pr->vmask ? "both" : "neither");
+          pr->vmask                      ? "both"
+          : pr->obs_ptr || pr->obs_cam ? "one of obs_ptr and obs_cam"
+                                       : "neither");
   } else {
     if (how->mode == SBAI_FRONT_MOT && how->mcon == pr->m)
       BAD("all %d cameras are fixed: nothing to adjust", pr->m);
@@ -79,15 +81,10 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
     BAD("the projection callback%s is NULL", ext ? " func" : "");
   if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp > 2147483647.0)
     BAD("too many parameters for an int index");
-  { /* the blocks' sizes are ints: every product of two of them must be */
-    const double c = pr->cnp > 0 ? pr->cnp : 0, q = pr->pnp > 0 ? pr->pnp : 0;
-    const double r = pr->mnp, lim = 2147483647.0;
-    if (r * r > lim || c * c > lim || q * q > lim || r * (c + q) > lim ||
-        c * q > lim)
-      BAD("cnp = %d, pnp = %d, mnp = %d: blocks too large (a product of two "
-          "exceeds an int)",
-          pr->cnp, pr->pnp, pr->mnp);
-  }
+  if (!sbai_blocks_ok(pr->cnp, pr->pnp, pr->mnp))
+    BAD("cnp = %d, pnp = %d, mnp = %d: blocks too large (a product of two "
+        "exceeds an int)",
+        pr->cnp, pr->pnp, pr->mnp);
 #undef BAD
   return 0;
 }
@@ -150,9 +147,10 @@ static int all_finite(const struct sbai_log *lg, const char *name,
   size_t q;
   for (q = 0; q < len; ++q)
     if (!isfinite(v[q])) {
-      sbai_error(lg, "%s[%lu] = %g is not finite (%s %lu, its number %lu)",
-                 name, (unsigned long)(first + q), v[q], what,
-                 (unsigned long)(q / per), (unsigned long)(q % per));
+      sbai_error(lg, "%s[%llu] = %g is not finite (%s %llu, its number %llu)",
+                 name, (unsigned long long)(first + q), v[q], what,
+                 (unsigned long long)(q / per),
+                 (unsigned long long)(q % per));
       return SBA_ERROR;
     }
   return 0;
@@ -170,8 +168,8 @@ static int check_numbers(const struct sbai_problem *pb,
      doubles, must be addressable */
   if ((double)pb->nvis * pb->mnp * ((double)pb->cnp + pb->pnp + pb->mnp) >
       (double)(SIZE_MAX / sizeof(double) / 4)) {
-    sbai_error(lg, "%d measurements of %d numbers: the Jacobian does not fit "
-               "in memory", pb->nvis, pb->mnp);
+    sbai_error(lg, "%d measurements of %d numbers: the Jacobian is too "
+               "large to address", pb->nvis, pb->mnp);
     return SBA_ERROR;
   }
   if (all_finite(lg, "x", pb->x, nx, 0, mnp, "measurement") ||

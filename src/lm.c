@@ -338,11 +338,11 @@ static int levmar(struct sbai_problem *pb, double *p,
     stop = SBA_STOP_NONFINITE;
     goto done;
   }
-  if (!isfinite(e2) || !isfinite(sq)) { /* finite predictions, yet: */
+  if (!isfinite(e2)) { /* finite predictions, yet: */
     sbai_error(&pb->log,
-               "the initial cost is not finite (%g, squared error %g): the "
-               "residuals or the robust scales are out of range",
-               e2, sq);
+               "the initial cost is not finite (%g): the residuals, the "
+               "covariances' weights or the robust scales are out of range",
+               e2);
     work_free(&w);
     return SBA_ERROR;
   }
@@ -377,7 +377,7 @@ static int levmar(struct sbai_problem *pb, double *p,
       in.mu = mu, in.gnorm = gnorm, in.gnorm0 = gnorm0;
       TIMED(ts, st = w.solver.type->solve(w.solver.state, pb, &w.ne, &in,
                                             w.dp, &out));
-      if (st == SBAI_FATAL) goto nomem;
+      if (st == SBAI_FATAL) goto fatal;
       fail = st != SBAI_OK;
       cgits += out.iters;
       dL = out.dL; /* of the scaled problem: dp = D^-1/2 dp' */
@@ -486,6 +486,11 @@ done:
   return k;
 #undef TIMED
 
+fatal: /* a solver's SBAI_FATAL */
+  sbai_error(&pb->log, "the linear solver failed (out of memory, or its "
+             "library reported an error)");
+  work_free(&w);
+  return SBA_ERROR;
 nomem:
   sbai_error(&pb->log, "out of memory");
   work_free(&w);

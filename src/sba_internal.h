@@ -64,6 +64,16 @@ static inline int sbai_scale_ok(double c)
   return c > 0.0 && c2 >= DBL_MIN && c2 <= DBL_MAX;
 }
 
+/* block sizes whose pairwise products (the sizes of A_ij, B_ij, W_ij,
+   U_j, V_i and a covariance, as ints in the kernels) fit an int; cnp, pnp
+   >= 0, mnp >= 1 */
+static inline int sbai_blocks_ok(int cnp, int pnp, int mnp)
+{
+  const double c = cnp, q = pnp, r = mnp, lim = 2147483647.0;
+  return r * r <= lim && c * c <= lim && q * q <= lim && r * (c + q) <= lim &&
+         c * q <= lim;
+}
+
 /* callback types of the expert drivers */
 typedef void (*sbai_func_t)(double *p, struct sba_crsm *idxij, int *rcidxs,
                             int *rcsubs, double *hx, void *adata);

@@ -238,12 +238,16 @@ int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
   return pnp == 3 ? sbai_spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
 }
 
-/* the scratch of the calling thread */
-static int thread_id(void)
+/* the slot of the calling thread in the per-thread scratch: its number in
+   the library's team, 0 when the library runs no team (then the caller may
+   itself be a thread of an OpenMP team of its own, whose number is not
+   ours) */
+static int thread_id(const struct sbai_schur *sc)
 {
 #ifdef _OPENMP
-  return omp_get_thread_num();
+  return sc->nthreads > 1 ? omp_get_thread_num() : 0;
 #else
+  (void)sc;
   return 0;
 #endif
 }
@@ -260,7 +264,7 @@ static int form_columns(const struct sbai_problem *pb,
   const size_t ucnt = (size_t)cnp * cnp;
   const size_t ycnt = (size_t)pnp * w;
   const double *ga = ne->g, *gb = ne->g + (size_t)pb->m * cnp;
-  const int *act = sc->act, tid = thread_id();
+  const int *act = sc->act, tid = thread_id(sc);
   double *ybuf = sc->tmp + (size_t)tid * sc->tmpsz;
   double *wbuf = ybuf + (size_t)sc->maxq * ycnt;
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
@@ -434,7 +438,7 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
 
   /* eq. 23 */
   SBAI_PARALLEL_FOR(nt, schedule(dynamic, 256) reduction(| : bad), i, ncon, n,
-    double *vi = sc->tmp + (size_t)thread_id() * sc->tmpsz;
+    double *vi = sc->tmp + (size_t)thread_id(sc) * sc->tmpsz;
     double *r = vi + (size_t)pnp * pnp;
     double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
     int k;

@@ -86,7 +86,8 @@ sba_add_test(test_threads test_threads.c synth_scene.c)
 if(SBA_OPENMP AND OpenMP_C_FOUND AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
   sba_add_test(test_one_thread test_one_thread.c synth_scene.c)
   target_link_libraries(test_one_thread PRIVATE OpenMP::OpenMP_C)
-  target_link_options(test_one_thread PRIVATE "-Wl,--wrap=GOMP_parallel")
+  target_link_options(test_one_thread PRIVATE
+    "-Wl,--wrap=GOMP_parallel,--wrap=GOMP_parallel_loop_nonmonotonic_dynamic")
 endif()
 target_link_libraries(test_threads PRIVATE Threads::Threads)
 # Allocation failures injected by wrapping malloc & co. in the static link

@@ -221,7 +221,7 @@ static void chkjac_bad_index(const synth_scene *sc)
       "val NULL",       "colidx NULL",        "rowptr NULL",
       "rowptr[0] != 0", "rowptr decreasing",  "column index = nc",
       "column index < 0", "columns repeated", "val out of range",
-      "val repeated",   "nr = 0",             "rcidxs NULL",
+      "val repeated",   "nr = 0",             "p NULL",
       "rowptr past nnz, then back"};
   const int nbad = (int)(sizeof what / sizeof what[0]);
   size_t plen = synth_plen(sc, SYNTH_MOTSTR);
@@ -242,7 +242,7 @@ static void chkjac_bad_index(const synth_scene *sc)
   for (b = 0; b < nbad; ++b) {
     synth_adata ad;
     char *out;
-    int *rci = rcidxs;
+    double *pp = p;
     memcpy(rp, idx.rowptr, ((size_t)idx.nr + 1) * sizeof(int));
     memcpy(ci, idx.colidx, (size_t)idx.nnz * sizeof(int));
     memcpy(va, idx.val, (size_t)idx.nnz * sizeof(int));
@@ -260,13 +260,13 @@ static void chkjac_bad_index(const synth_scene *sc)
     case 8: va[3] = idx.nnz; break;
     case 9: va[3] = va[4]; break;
     case 10: bad.nr = 0; break;
-    case 11: rci = NULL; break;
+    case 11: pp = NULL; break;
     default: rp[1] = idx.nnz + 1000; break;
     }
     synth_adata_init(&ad, sc, SYNTH_MOTSTR);
     capture_begin();
-    sba_motstr_chkjac_x(synth_func_motstr, synth_fjac_motstr, p, &bad, rci,
-                        rcsubs, 0, 0, 6, 3, 2, &ad, &ad);
+    sba_motstr_chkjac_x(synth_func_motstr, synth_fjac_motstr, pp, &bad,
+                        rcidxs, rcsubs, 0, 0, 6, 3, 2, &ad, &ad);
     out = capture_end();
     CHECK(out && has(out, "invalid arguments"),
           "chkjac with %s: not refused", what[b]);

@@ -3,8 +3,8 @@
  * at all (issue 11): an OpenMP runtime allocates a team for every region,
  * even of one thread, and libgomp exits the process when that allocation
  * fails, which a library call must never risk.  GOMP_parallel, the entry
- * of every region of libsba.a (built by GCC), is wrapped
- * (-Wl,--wrap=GOMP_parallel) to count the regions: none with nthreads = 1
+ * of libsba.a's regions (built by GCC), and the dynamic combined loop's,
+ * are wrapped (-Wl,--wrap=...) to count the regions: none with nthreads = 1
  * (and with the compatible drivers under omp_set_num_threads(1)), some with
  * two threads, which shows that the count works.
  *
@@ -30,6 +30,23 @@ void __wrap_GOMP_parallel(void (*fn)(void *), void *data, unsigned nthreads,
 {
   ++g_regions;
   __real_GOMP_parallel(fn, data, nthreads, flags);
+}
+
+/* the combined parallel loop with a dynamic schedule (schur.c's back
+   substitution) enters through this one */
+void __real_GOMP_parallel_loop_nonmonotonic_dynamic(
+    void (*fn)(void *), void *data, unsigned nthreads, long start, long end,
+    long incr, long chunk, unsigned flags);
+void __wrap_GOMP_parallel_loop_nonmonotonic_dynamic(
+    void (*fn)(void *), void *data, unsigned nthreads, long start, long end,
+    long incr, long chunk, unsigned flags);
+void __wrap_GOMP_parallel_loop_nonmonotonic_dynamic(
+    void (*fn)(void *), void *data, unsigned nthreads, long start, long end,
+    long incr, long chunk, unsigned flags)
+{
+  ++g_regions;
+  __real_GOMP_parallel_loop_nonmonotonic_dynamic(fn, data, nthreads, start,
+                                                 end, incr, chunk, flags);
 }
 
 static long regions_of(const synth_scene *sc, synth_adata *ad, int solver,
@@ -68,7 +85,7 @@ int main(void)
   int s, ret;
 
   synth_begin("test_one_thread");
-  synth_default_params(&sp, 200, 20, 7);
+  synth_default_params(&sp, 600, 20, 7); /* big enough for S's threads */
   if (synth_make_scene(&sc, &sp)) return 1;
   synth_adata_init(&ad, &sc, SYNTH_MOTSTR);
   len = synth_plen(&sc, SYNTH_MOTSTR);
@@ -85,6 +102,41 @@ int main(void)
           "the wrap in effect?", solvers[s]);
     printf("test_one_thread: solver %d: %ld regions with 1 thread, %ld with "
            "2\n", solvers[s], r1, r2);
+  }
+  /* called from the threads of the caller's own OpenMP team, each with
+     its own copy: the library's scratch slots must not follow the
+     caller's thread numbers (nthreads 1: no team of the library's; 0: the
+     nested default) */
+  {
+    int bad = 0, nt;
+    for (nt = 0; nt <= 1; ++nt) {
+#pragma omp parallel num_threads(3) reduction(+ : bad)
+      {
+        double *q = malloc(len * sizeof(double));
+        synth_adata adt;
+        struct sba_problem pr;
+        struct sba_options o;
+        synth_adata_init(&adt, &sc, SYNTH_MOTSTR);
+        memset(&pr, 0, sizeof pr);
+        pr.n = sc.n, pr.m = sc.m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
+        pr.vmask = sc.vmask, pr.x = sc.x;
+        pr.func = synth_func_motstr, pr.fjac = synth_fjac_motstr;
+        pr.adata = &adt;
+        sba_options_default(&o);
+        o.linear_solver = SBA_SOLVER_SPARSE;
+        o.itmax = 5;
+        o.nthreads = nt;
+        if (!q) {
+          bad += 1;
+        } else {
+          memcpy(q, p0, len * sizeof(double));
+          bad += sba_ext_levmar(&pr, q, &o, NULL) <= 0;
+          free(q);
+        }
+      }
+    }
+    CHECK(bad == 0, "calls from the caller's own OpenMP threads: %d failed",
+          bad);
   }
   /* the compatible drivers: their threads are the OpenMP default */
   omp_set_num_threads(1);
