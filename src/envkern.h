@@ -113,31 +113,23 @@ KATTR KINLINE void KN(rank3)(double *c, int ldc, const double *a, int w,
 }
 
 /* the same as rank3 for ncol = nv VW + rem, 0 < rem < VW (a block whose
-   rows are not padded: the dense storage), nv <= 16 / VW:
-   the last rem columns one by one, from b's rows (bt: their start) */
+   rows are not padded: the dense storage), nv <= 16 / VW: rank3 on the
+   nv vectors, then the last rem columns one by one, from b's rows (bt:
+   their start) */
 KATTR KINLINE void KN(rank3t)(double *c, int ldc, const double *a, int w,
                               int nr, const VT *b0, const VT *b1,
                               const VT *b2, const double *bt, int nv,
                               int rem, int up)
 {
-  int i, v, r;
+  int i, r;
+  KN(rank3)(c, ldc, a, w, nr, b0, b1, b2, nv, up);
   for (i = 0; i < nr; ++i) {
-    const VT s0 = VSET1(a[i]), s1 = VSET1(a[w + i]), s2 = VSET1(a[2 * w + i]);
-    const double a0 = a[i], a1 = a[w + i], a2 = a[2 * w + i];
-    double *ci = c + (size_t)i * ldc, *ct = ci + nv * VW;
-    for (v = 0; v < nv; ++v)
-      if (!up || (v + 1) * VW > i) {
-        VT x = VLOAD(ci + v * VW);
-        x = VFNMA(x, s0, b0[v]);
-        x = VFNMA(x, s1, b1[v]);
-        x = VFNMA(x, s2, b2[v]);
-        VSTORE(ci + v * VW, x);
-      }
+    double *ct = c + (size_t)i * ldc + nv * VW;
     for (r = 0; r < rem; ++r) {
       double x = ct[r];
-      x -= a0 * bt[r];
-      x -= a1 * bt[w + r];
-      x -= a2 * bt[2 * w + r];
+      x -= a[i] * bt[r];
+      x -= a[w + i] * bt[w + r];
+      x -= a[2 * w + i] * bt[2 * w + r];
       ct[r] = x;
     }
   }

@@ -81,18 +81,14 @@ static int pattern(const struct sbai_problem *pb, int nfc, const int *perm,
   int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL;
   int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
   int *ptof = malloc(((size_t)pb->nvis + 1) * sizeof(int)); /* k: point */
-  int i, k, l, q, K, pass;
+  int i, k, l, K, pass;
   size_t tot = 0;
   *maxq = 0;
   if (!kptr || !mark || !ptof || (perm && !iperm)) goto fail;
   for (K = 0; perm && K < nfc; ++K) iperm[perm[K]] = K;
-  for (i = 0; i < pb->n; ++i) {
-    for (k = pb->idx.rowptr[i], q = 0; k < pb->idx.rowptr[i + 1]; ++k) {
-      ptof[k] = i;
-      q += pb->idx.colidx[k] >= mcon;
-    }
-    if (i >= pb->ncon && q > *maxq) *maxq = q;
-  }
+  *maxq = sbai_schur_maxq(pb);
+  for (i = 0; i < pb->n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) ptof[k] = i;
   for (pass = 0; pass < 2; ++pass) { /* count, then fill */
     for (K = 0; K < nfc; ++K) mark[K] = -1;
     for (K = 0; K < nfc; ++K) {
