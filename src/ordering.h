@@ -32,7 +32,10 @@ int sbai_order_rcm(const struct sbai_problem *pb, int *perm);
 /* The order of the free cameras in the envelope solver's S
    (camera_order.c): *perm NULL (the given numbering, when its envelope
    costs at most 1.1 times RCM's), or RCM's perm (malloc'ed, m - mcon
-   entries; the caller frees it).  0 or SBA_ERROR (out of memory). */
-int sbai_camera_order(const struct sbai_problem *pb, int **perm);
+   entries); and, when first is not NULL, the envelope of S in that order
+   (as sbai_schur_envelope's).  The caller frees both.  0 or SBA_ERROR
+   (out of memory). */
+int sbai_camera_order(const struct sbai_problem *pb, int **perm,
+                      int **first);
 
 #endif /* SBA_ORDERING_H */

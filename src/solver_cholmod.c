@@ -148,7 +148,7 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
   (void)o;
   *state = c;
   if (!c) return SBA_ERROR;
-  if (sbai_camera_order(pb, &perm) ||
+  if (sbai_camera_order(pb, &perm, NULL) ||
       pattern(pb, nfc, perm, &kptr, &rows, &maxq) ||
       sbai_store_bsparse(&c->st, nfc, kptr, rows, pb->cnp) ||
       sbai_schur_init(&c->sc, pb, perm, maxq))

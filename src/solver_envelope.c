@@ -42,13 +42,12 @@ static int env_alloc(void **state, const struct sbai_problem *pb,
                      const struct sba_options *o)
 {
   struct envsolver *e = calloc(1, sizeof *e);
-  int *first = NULL, *perm = NULL, maxq = 0;
+  int *first = NULL, *perm = NULL;
   (void)o;
   *state = e;
-  if (!e || sbai_camera_order(pb, &perm) ||
-      sbai_schur_envelope(pb, perm, &first, &maxq) ||
+  if (!e || sbai_camera_order(pb, &perm, &first) ||
       sbai_store_envelope(&e->st, pb->m - pb->mcon, first, pb->cnp) ||
-      sbai_schur_init(&e->sc, pb, perm, maxq)) {
+      sbai_schur_init(&e->sc, pb, perm, sbai_schur_maxq(pb))) {
     free(first);
     free(perm);
     env_free(e);
