@@ -62,6 +62,7 @@ set(SBA_SOURCES
   src/envchol.c
   src/fdjac.c
   src/lm.c
+  src/tuner.c
   src/front.c
   src/drivers.c
   src/ext.c

@@ -38,6 +38,7 @@
 
 #include "sba_internal.h"
 #include "solver.h"
+#include "tuner.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -283,15 +284,18 @@ static double grad_inf(const struct lm_work *w, size_t np)
 }
 
 static int levmar(struct sbai_problem *pb, double *p,
-                  const struct sba_options *o, struct sba_result *res);
+                  const struct sba_options *o, struct sba_result *res,
+                  struct sbai_tuner *tu);
 
 /* The one place the threads of a call are decided: o->nthreads (0: the
-   OpenMP default of the calling thread), kept in pb->nthreads for every
-   parallel region of the call, which names it; the caller's OpenMP
-   settings are not changed. */
+   OpenMP default of the calling thread, used or not as tuner.h says;
+   n: n, at most that default), kept in pb->nthreads for the call's work
+   ranges and scratch, and in pb->team for each phase; the caller's
+   OpenMP settings are not changed. */
 int sbai_levmar(struct sbai_problem *pb, double *p,
                 const struct sba_options *o, struct sba_result *res)
 {
+  struct sbai_tuner tu;
 #ifdef _OPENMP
   const int nmax = omp_get_max_threads();
   pb->nthreads = o->nthreads > 0 && o->nthreads < nmax ? o->nthreads : nmax;
@@ -299,11 +303,13 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   pb->nthreads = 1;
 #endif
   if (pb->nthreads < 1) pb->nthreads = 1;
-  return levmar(pb, p, o, res);
+  pb->team = sbai_tune_init(&tu, pb->nthreads, o->nthreads > 0);
+  return levmar(pb, p, o, res, &tu);
 }
 
 static int levmar(struct sbai_problem *pb, double *p,
-                  const struct sba_options *o, struct sba_result *res)
+                  const struct sba_options *o, struct sba_result *res,
+                  struct sbai_tuner *tu)
 {
   const double eps1 = o->eps1, eps2 = o->eps2, eps3 = o->eps3;
   const double eps4 = o->eps4;
@@ -321,7 +327,8 @@ static int levmar(struct sbai_problem *pb, double *p,
   struct sbai_solve_out out;
   size_t q;
 
-#define TIMED(acc, stmt) (t0 = now(), (stmt), (acc) += now() - t0)
+#define TIMED(acc, stmt) (t0 = now(), (stmt), t0 = now() - t0, (acc) += t0)
+#define TUNED(ph, acc, stmt) (TIMED(acc, stmt), sbai_tune_add(tu, ph, t0, 1))
   if (work_alloc(pb, o, &w)) {
     sbai_error(&pb->log, "out of memory");
     return SBA_ERROR;
@@ -329,7 +336,8 @@ static int levmar(struct sbai_problem *pb, double *p,
 
   /* the predictions go straight into the residual buffer, which
      residuals() turns into x - hx in place */
-  TIMED(tf, pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.e, pb->adata));
+  TUNED(PH_FUNC, tf,
+        pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.e, pb->adata));
   ++nfev;
   rc = all_finite(w.e, nx);
   e2init = e2 = residuals(pb, o, w.e, w.e, w.sw, &sq);
@@ -346,14 +354,14 @@ static int levmar(struct sbai_problem *pb, double *p,
     work_free(&w);
     return SBA_ERROR;
   }
-  TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
+  TUNED(PH_JAC, tj, rc = jacobian(pb, o, p, &w, &nfev));
   if (rc == SBA_ERROR) goto nomem;
   ++njev;
   if (rc) {
     stop = rc;
     goto done;
   }
-  TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+  TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
   ginf = grad_inf(&w, np);
   gnorm0 = gnorm = sqrt(sq_norm(w.ne.g, np));
   if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
@@ -372,11 +380,15 @@ static int levmar(struct sbai_problem *pb, double *p,
       break;
     }
     ++k;
+    pb->team = sbai_tune_choose(tu, &pb->log, k);
     for (;;) { /* until a step is accepted or a stop test holds */
       ++nlss;
       in.mu = mu, in.gnorm = gnorm, in.gnorm0 = gnorm0;
+      out.iters = 0;
       TIMED(ts, st = w.solver.type->solve(w.solver.state, pb, &w.ne, &in,
                                             w.dp, &out));
+      sbai_tune_add(tu, PH_SOLVE, t0,
+                    w.solver.type->iterative ? 2 + out.iters : 1);
       if (st == SBAI_FATAL) goto fatal;
       fail = st != SBAI_OK;
       cgits += out.iters;
@@ -390,8 +402,9 @@ static int levmar(struct sbai_problem *pb, double *p,
           break;
         }
         for (q = 0; q < np; ++q) w.pnew[q] = p[q] + w.dp[q];
-        TIMED(tf, pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.e,
-                           pb->adata));
+        TUNED(PH_FUNC, tf,
+              pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.e,
+                       pb->adata));
         ++nfev;
         if (!all_finite(w.e, nx)) {
           stop = SBA_STOP_NONFINITE;
@@ -423,14 +436,14 @@ static int levmar(struct sbai_problem *pb, double *p,
         mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
         nu = 2.0;
         if (!stop) {
-          TIMED(tj, rc = jacobian(pb, o, p, &w, &nfev));
+          TUNED(PH_JAC, tj, rc = jacobian(pb, o, p, &w, &nfev));
           if (rc == SBA_ERROR) goto nomem;
           ++njev;
           if (rc) {
             stop = rc;
             break;
           }
-          TIMED(tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+          TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
           ginf = grad_inf(&w, np);
           gnorm = sqrt(sq_norm(w.ne.g, np));
           if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
@@ -485,6 +498,7 @@ done:
   work_free(&w);
   return k;
 #undef TIMED
+#undef TUNED
 
 fatal: /* a solver's SBAI_FATAL */
   sbai_error(&pb->log, "the linear solver failed (out of memory, or its "

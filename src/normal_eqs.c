@@ -137,8 +137,8 @@ static int range_start(const int *ptr, int len, int t, int nt)
   static void passes##SUF(const struct sbai_problem *pb, const double *jac,   \
                           const double *e, struct sbai_normal *ne)            \
   {                                                                           \
-    if (pb->nthreads > 1) { /* else no parallel region at all */              \
-      SBAI_OMP(omp parallel num_threads(pb->nthreads))                        \
+    if (pb->team > 1) { /* else no parallel region at all */                  \
+      SBAI_OMP(omp parallel num_threads(pb->team))                            \
       range##SUF(pb, jac, e, ne, sbai_thread_num(), sbai_num_threads());      \
     } else {                                                                  \
       range##SUF(pb, jac, e, ne, 0, 1);                                       \

@@ -131,9 +131,21 @@ struct sbai_problem {
   int *rcidxs, *rcsubs; /* scratch for the callbacks, max(n, m) each */
   int direct_only; /* the compatible drivers: SBA_SOLVER_AUTO means exact
                       (Cholesky) solves, as sba 1.6's */
-  int nthreads;    /* OpenMP threads of this call, >= 1 (set once, by
-                      sbai_levmar, from sba_options.nthreads) */
+  int nthreads;    /* the most OpenMP threads of this call, >= 1 (set
+                      once, by sbai_levmar, from sba_options.nthreads):
+                      what per-thread scratch and work ranges are sized
+                      for */
+  int team;        /* the threads of the phase now running, 1 ..
+                      nthreads: set by the LM loop before each phase
+                      (lm.c, the automatic choice); results never depend
+                      on it */
 };
+
+/* the threads a parallel region of `parts` work ranges runs on */
+static inline int sbai_team(const struct sbai_problem *pb, int parts)
+{
+  return pb->team < parts ? pb->team : parts;
+}
 
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
 /* Fills idx, cam_ptr, cam_meas, rcidxs, rcsubs.

@@ -242,12 +242,13 @@ int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
    the library's team, 0 when the library runs no team (then the caller may
    itself be a thread of an OpenMP team of its own, whose number is not
    ours) */
-static int thread_id(const struct sbai_schur *sc)
+static int thread_id(const struct sbai_schur *sc,
+                     const struct sbai_problem *pb)
 {
 #ifdef _OPENMP
-  return sc->nthreads > 1 ? omp_get_thread_num() : 0;
+  return sbai_team(pb, sc->nthreads) > 1 ? omp_get_thread_num() : 0;
 #else
-  (void)sc;
+  (void)sc, (void)pb;
   return 0;
 #endif
 }
@@ -264,7 +265,7 @@ static int form_columns(const struct sbai_problem *pb,
   const size_t ucnt = (size_t)cnp * cnp;
   const size_t ycnt = (size_t)pnp * w;
   const double *ga = ne->g, *gb = ne->g + (size_t)pb->m * cnp;
-  const int *act = sc->act, tid = thread_id(sc);
+  const int *act = sc->act, tid = thread_id(sc, pb);
   double *ybuf = sc->tmp + (size_t)tid * sc->tmpsz;
   double *wbuf = ybuf + (size_t)sc->maxq * ycnt;
   double *vi = wbuf + (size_t)sc->maxq * ycnt;
@@ -407,7 +408,8 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
   const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
   const int nt = sc->nthreads;
   int t, bad = 0;
-  SBAI_PARALLEL_FOR(nt, schedule(static, 1) reduction(| : bad), t, 0, nt,
+  SBAI_PARALLEL_FOR(sbai_team(pb, nt), schedule(static, 1)
+                    reduction(| : bad), t, 0, nt,
                     bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t],
                                         sc->krange[t + 1], rankcol););
   return bad;
@@ -437,8 +439,9 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   }
 
   /* eq. 23 */
-  SBAI_PARALLEL_FOR(nt, schedule(dynamic, 256) reduction(| : bad), i, ncon, n,
-    double *vi = sc->tmp + (size_t)thread_id(sc) * sc->tmpsz;
+  SBAI_PARALLEL_FOR(sbai_team(pb, nt), schedule(dynamic, 256)
+                    reduction(| : bad), i, ncon, n,
+    double *vi = sc->tmp + (size_t)thread_id(sc, pb) * sc->tmpsz;
     double *r = vi + (size_t)pnp * pnp;
     double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
     int k;

@@ -35,8 +35,10 @@ int sbai_direct_solve(struct sbai_schur *sc, const struct sbai_direct_ops *ops,
   if (formS && ops->layout(fs, bs)) return SBAI_FATAL;
   if (sbai_schur_eliminate(sc, pb, ne, mu, formS ? ops->store(fs) : NULL))
     return SBAI_NOT_PD;
-  if (formS && (st = ops->factor_solve(fs, sc->rhs, sc->nthreads)) != SBAI_OK)
-    return st;
+  if (formS) {
+    st = ops->factor_solve(fs, sc->rhs, sbai_team(pb, sc->nthreads));
+    if (st != SBAI_OK) return st;
+  }
   if (sbai_schur_back(sc, pb, ne, mu, dp)) return SBAI_NOT_PD;
   for (q = 0; q < np; ++q)
     if (!isfinite(dp[q])) return SBAI_NOT_PD;

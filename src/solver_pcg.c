@@ -95,11 +95,12 @@ static int pcg_alloc(void **state, const struct sbai_problem *pb,
   return 0;
 }
 
-/* the loops, on w->nt threads (none with one: SBAI_PARALLEL_FOR) */
+/* the loops, on the phase's threads, at most w->nt (none with one:
+   SBAI_PARALLEL_FOR) */
 #define PCG_FOR(i, lo, hi, ...)                                               \
-  SBAI_PARALLEL_FOR(w->nt, schedule(static), i, lo, hi, __VA_ARGS__)
+  SBAI_PARALLEL_FOR(sbai_team(pb, w->nt), schedule(static), i, lo, hi, __VA_ARGS__)
 #define PCG_FOR_OR(i, lo, hi, ...)                                            \
-  SBAI_PARALLEL_FOR(w->nt, schedule(static) reduction(| : fail), i, lo, hi,  \
+  SBAI_PARALLEL_FOR(sbai_team(pb, w->nt), schedule(static) reduction(| : fail), i, lo, hi,  \
                     __VA_ARGS__)
 
 /* s = gb_i + sum_j B_ij^T (A_ij x_j) over the free cameras of point i

@@ -5,8 +5,9 @@
  * fails, which a library call must never risk.  GOMP_parallel, the entry
  * of libsba.a's regions (built by GCC), and the dynamic combined loop's,
  * are wrapped (-Wl,--wrap=...) to count the regions: none with nthreads = 1
- * (and with the compatible drivers under omp_set_num_threads(1)), some with
- * two threads, which shows that the count works.
+ * (and with the compatible drivers under omp_set_num_threads(1)), none
+ * with the automatic count (nthreads = 0, the default) on a problem this
+ * small, some with two threads, which shows that the count works.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -81,7 +82,7 @@ int main(void)
   synth_adata ad;
   double *p0, *p, info[SBA_INFOSZ];
   size_t len;
-  long r1, r2;
+  long r0, r1, r2;
   int s, ret;
 
   synth_begin("test_one_thread");
@@ -94,8 +95,13 @@ int main(void)
   if (!p0 || !p) return 1;
   synth_start(&sc, SYNTH_MOTSTR, 1, 0, 1, p0);
   for (s = 0; s < 4; ++s) {
+    r0 = regions_of(&sc, &ad, solvers[s], 0, p0, p);
     r1 = regions_of(&sc, &ad, solvers[s], 1, p0, p);
     r2 = regions_of(&sc, &ad, solvers[s], 2, p0, p);
+    /* the automatic count (tuner.h): a few milliseconds of parallel work
+       an iteration never start a team */
+    CHECK(r0 == 0, "solver %d, nthreads 0 (automatic) on a small problem: "
+          "%ld parallel regions", solvers[s], r0);
     CHECK(r1 == 0, "solver %d, nthreads 1: %ld parallel regions", solvers[s],
           r1);
     CHECK(r2 > 0, "solver %d, nthreads 2: no parallel region counted: is "

@@ -1,0 +1,83 @@
+/*
+ * tuner.c: the automatic thread count (tuner.h).
+ */
+#include <string.h>
+
+#include "tuner.h"
+
+int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed)
+{
+  memset(tu, 0, sizeof *tu);
+  tu->nmax = nmax > 1 ? nmax : 1;
+  tu->fixed = fixed;
+  tu->mode = fixed && tu->nmax > 1;
+  tu->best = -1;
+  tu->most = tu->mode ? tu->nmax : 1;
+  return tu->most;
+}
+
+void sbai_tune_add(struct sbai_tuner *tu, int ph, double dt, long units)
+{
+  tu->t[tu->mode][ph] += dt;
+  tu->c[tu->mode][ph] += units;
+  tu->tall[ph] += dt;
+  tu->call[ph] += units;
+}
+
+/* the time of the call's work so far had it all run in mode md, from md's
+   latest stretch (a phase not measured in md: the other mode's mean, so
+   that it cancels) */
+static double score(const struct sbai_tuner *tu, int md)
+{
+  double s = 0.0;
+  int ph;
+  for (ph = 0; ph < PH_COUNT; ++ph) {
+    const int u = tu->c[md][ph] ? md : 1 - md;
+    if (tu->c[u][ph])
+      s += tu->t[u][ph] / (double)tu->c[u][ph] * (double)tu->call[ph];
+  }
+  return s;
+}
+
+int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
+{
+  int md = tu->mode, ph;
+  if (tu->nmax > 1 && !tu->fixed) {
+    if (k == 2) {
+      const double par = tu->tall[PH_NORMAL] + tu->tall[PH_SOLVE];
+      md = par >= SBAI_TUNE_MIN_PARALLEL;
+      if (lg)
+        sbai_say(lg, SBA_MSG_DEBUG,
+                 "sba: parallel phases %.3g s up to iteration 1: %s", par,
+                 md ? "trying all threads" : "one thread from now on");
+      if (!md) tu->nmax = 1;
+    } else if (k == 3) {
+      md = 0;
+    } else if (k > 3 && (tu->best < 0 || md != tu->best)) {
+      /* the first two stretches, or a trial, have ended */
+      const double s0 = score(tu, 0), s1 = score(tu, 1);
+      const int win = s1 < SBAI_TUNE_MARGIN * s0;
+      if (lg)
+        sbai_say(lg, SBA_MSG_DEBUG,
+                 "sba: measured %.3g s an iteration on one thread, %.3g s "
+                 "on %d", s0 / (k - 1), s1 / (k - 1), tu->nmax);
+      if (tu->best < 0 || win != tu->best)
+        tu->gap = SBAI_TUNE_GAP;
+      else if (tu->gap < (1 << 24))
+        tu->gap *= 2;
+      tu->best = win;
+      tu->next = k + tu->gap;
+      md = win;
+    } else if (k > 3 && k >= tu->next) {
+      md = 1 - tu->best; /* a trial */
+    }
+    if (md != tu->mode) /* a new stretch of md */
+      for (ph = 0; ph < PH_COUNT; ++ph) tu->t[md][ph] = 0.0, tu->c[md][ph] = 0;
+  }
+  if (lg && !tu->fixed && (md != tu->mode || k == 1))
+    sbai_say(lg, SBA_MSG_DEBUG, "sba: iteration %d on %d thread%s", k,
+             md ? tu->nmax : 1, md ? "s" : "");
+  tu->mode = md;
+  if (md && tu->nmax > tu->most) tu->most = tu->nmax;
+  return md ? tu->nmax : 1;
+}
