@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sba VERSION 3.0.0 LANGUAGES C)
+project(sba VERSION 4.0.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 
@@ -63,6 +63,7 @@ set(SBA_SOURCES
   src/fdjac.c
   src/lm.c
   src/tuner.c
+  src/report.c
   src/front.c
   src/drivers.c
   src/ext.c

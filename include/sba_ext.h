@@ -72,14 +72,25 @@ enum sba_message_level {
   SBA_MSG_DEBUG = 2  /* verbose >= 2: every step tried */
 };
 
-/* What the iteration callback sees after each iteration. */
+/* What the iteration callback sees: the initial state (iteration 0, before
+   any step), then the state after each iteration, the last one included.
+   The members up to p are those of version 3; the rest were added in 4. */
 struct sba_iteration {
-  int iteration;     /* 1, 2, ... */
-  double error;      /* cost at the current estimate (robust if chosen) */
+  int iteration;     /* 0 (the start), 1, 2, ... */
+  double error;      /* cost at the current estimate: the sum of rho(s) over
+                        the measurements, s the squared (Mahalanobis) error;
+                        rho(s) = s without a robust cost */
   double mu;         /* damping after the iteration */
-  double dp_norm2;   /* ||dp||^2 of the last step tried */
+  double dp_norm2;   /* ||dp||^2 of the last step tried (0 at the start) */
   int accepted;      /* the iteration ended with an accepted step */
   const double *p;   /* the current estimate (read only) */
+  double sqerror;    /* the plain sum of s at the current estimate */
+  double grad_inf;   /* ||J^T e||_inf at the current estimate */
+  double elapsed;    /* wall-clock seconds since the call began */
+  int solves;        /* linear systems solved in this iteration */
+  long cg_iterations; /* CG iterations of those solves (PCG; else 0) */
+  int stop_reason;   /* 0, or the SBA_STOP_* that ends the call after this
+                        iteration (the callback's return is then ignored) */
 };
 
 struct sba_options {
@@ -89,7 +100,8 @@ struct sba_options {
   double eps3; /* stop when ||e|| <= eps3; default 1e-12 */
   double eps4; /* stop when (||e|| - ||e_new||) < eps4 ||e||; default 0 */
   int itmax;   /* at most this many iterations; default 100 */
-  int verbose; /* 0 silent (default), 1 a line per iteration on stdout */
+  int verbose; /* 0 silent (default); 1 a line per iteration on stdout;
+                  2 also every step tried and the thread choices */
   int damping; /* SBA_DAMP_*; default SBA_DAMP_ADDITIVE */
   int robust;  /* SBA_ROBUST_*; default SBA_ROBUST_NONE */
   double robust_scale;          /* c, in the units of x (pixels), or of the
@@ -97,8 +109,9 @@ struct sba_options {
   const double *robust_scales;  /* NULL, or one c per measurement */
   const char *cam_fixed;  /* NULL, or m flags: nonzero holds camera j fixed */
   const char *pt_fixed;   /* NULL, or n flags: nonzero holds point i fixed */
-  /* called after every iteration; a nonzero return stops with
-     SBA_STOP_CALLBACK.  NULL: none. */
+  /* called with the initial state and after every iteration (struct
+     sba_iteration); a nonzero return stops with SBA_STOP_CALLBACK.  NULL:
+     none. */
   int (*callback)(const struct sba_iteration *it, void *cbdata);
   void *cbdata;
   int linear_solver; /* SBA_SOLVER_*; default SBA_SOLVER_AUTO */
@@ -106,10 +119,12 @@ struct sba_options {
                         residual, eta_k = min(pcg_eta, sqrt(||g_k||/||g_0||));
                         default 0.1 */
   int pcg_maxit;     /* PCG: most CG iterations per step; default 500 */
-  int nthreads;      /* OpenMP threads of the adjustment: 0 (default) the
-                        OpenMP default (OMP_NUM_THREADS, else one per
-                        core); n >= 1 at most n.  Results do not depend on
-                        it.  Without OpenMP the library uses one. */
+  int nthreads;      /* OpenMP threads of the adjustment: 0 (default)
+                        automatic: one, or the OpenMP default
+                        (OMP_NUM_THREADS, else one per core) where this
+                        call measures that they pay (docs/api.md);
+                        n >= 1: n (at most the OpenMP default).  Results
+                        do not depend on it.  Without OpenMP: one. */
   /* Where the library's messages go: NULL (default) writes errors
      (SBA_MSG_ERROR) to stderr and the verbose lines to stdout, as sba
      1.6's drivers do; otherwise each message, one line of text without
@@ -131,7 +146,28 @@ struct sba_result {
   long cg_iterations; /* PCG: CG iterations in all */
   /* wall-clock seconds */
   double time_total, time_func, time_jac, time_normal, time_solve;
+  /* added in version 4: */
+  int cameras, points;    /* of the problem (m, n) */
+  long measurements;      /* image points */
+  long parameters;        /* free parameters: those of the cameras and
+                             points not held fixed */
+  int accepted, rejected; /* steps: accepted, and tried but rejected (a
+                             system not positive definite included) */
+  int threads;            /* the most threads an iteration ran on */
 };
+
+/* A report of a finished adjustment as text, in the manner of
+   snprintf: the text (lines ending in newline) is written into buf, at
+   most size bytes with its terminating NUL (buf may be NULL when size
+   is 0); returns the length of the whole text, so that a buffer of that
+   plus one holds it.  full == 0: one line (sizes, iterations, the final
+   cost, the stop reason); full != 0: a table with the problem's size, the
+   solver and threads, iterations, accepted and rejected steps, initial
+   and final cost and sum of squared errors (and their means per
+   measurement), the stop reason in words, the time of each phase, and CG
+   iterations.  r NULL: returns 0 and writes "" (if size > 0). */
+extern size_t sba_report(const struct sba_result *r, int full, char *buf,
+                         size_t size);
 
 /* The observations and the model. */
 struct sba_problem {

@@ -31,6 +31,7 @@
  */
 #define _POSIX_C_SOURCE 199309L
 #include <float.h>
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -307,6 +308,45 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   return levmar(pb, p, o, res, &tu);
 }
 
+/* the parameters of the cameras and points not held fixed */
+static long free_parameters(const struct sbai_problem *pb,
+                            const struct sba_options *o)
+{
+  long cams = 0, pts = 0;
+  int j, i;
+  for (j = pb->mcon; j < pb->m; ++j) cams += !(o->cam_fixed && o->cam_fixed[j]);
+  for (i = pb->ncon; i < pb->n; ++i) pts += !(o->pt_fixed && o->pt_fixed[i]);
+  return cams * pb->cnp + pts * pb->pnp;
+}
+
+/* The state after iteration it->iteration (0: the start): the progress
+   line (verbose >= 1) and the callback.  Returns SBA_STOP_CALLBACK when
+   the callback asks to stop an adjustment that would go on, else 0. */
+static int tell(const struct sbai_problem *pb, const struct sba_options *o,
+                const struct sbai_solver *sv, struct sba_iteration *it)
+{
+  char cg[48] = "", sq[48] = "";
+  if (sv->type->iterative)
+    snprintf(cg, sizeof cg, ", %ld CG iterations", it->cg_iterations);
+  if (o->robust != SBA_ROBUST_NONE)
+    snprintf(sq, sizeof sq, " (squared error %.6g)", it->sqerror);
+  if (it->iteration == 0)
+    sbai_say(&pb->log, SBA_MSG_INFO,
+             "sba: start: cost %.6g%s, ||J^T e||_inf %.4g, mu %.4g, "
+             "solver %s", it->error, sq, it->grad_inf, it->mu,
+             sv->type->name);
+  else
+    sbai_say(&pb->log, SBA_MSG_INFO,
+             "sba: iteration %d: cost %.6g%s, ||J^T e||_inf %.4g, ||dp|| "
+             "%.4g, mu %.4g, %s (%d solve%s%s), %.3f s",
+             it->iteration, it->error, sq, it->grad_inf, sqrt(it->dp_norm2),
+             it->mu, it->accepted ? "step accepted" : "no step accepted",
+             it->solves, it->solves == 1 ? "" : "s", cg, it->elapsed);
+  if (o->callback && o->callback(it, o->cbdata) && !it->stop_reason)
+    return SBA_STOP_CALLBACK;
+  return 0;
+}
+
 static int levmar(struct sbai_problem *pb, double *p,
                   const struct sba_options *o, struct sba_result *res,
                   struct sbai_tuner *tu)
@@ -322,7 +362,9 @@ static int levmar(struct sbai_problem *pb, double *p,
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
   double gnorm = 0.0, gnorm0 = 1.0;
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail, st;
+  int nacc = 0;
   long cgits = 0;
+  struct sba_iteration it;
   struct sbai_solve_in in;
   struct sbai_solve_out out;
   size_t q;
@@ -367,18 +409,19 @@ static int levmar(struct sbai_problem *pb, double *p,
   if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
   mu = o->tau * w.ne.diagmax;
   p2 = sq_norm(p, np);
-  sbai_say(&pb->log, SBA_MSG_INFO,
-           "sba: initial error %.6g, ||J^T e||_inf %.6g, mu %.6g", e2, ginf,
-           mu);
   if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
   else if (e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
+  else if (o->itmax <= 0) stop = SBA_STOP_ITMAX;
+  memset(&it, 0, sizeof it);
+  it.error = e2, it.sqerror = sq, it.grad_inf = ginf, it.mu = mu, it.p = p;
+  it.elapsed = now() - tstart, it.stop_reason = stop;
+  rc = tell(pb, o, &w.solver, &it);
+  if (!stop) stop = rc;
 
   while (!stop) {
     int accepted = 0;
-    if (k >= o->itmax) {
-      stop = SBA_STOP_ITMAX;
-      break;
-    }
+    const int nlss0 = nlss;
+    const long cg0 = cgits;
     ++k;
     pb->team = sbai_tune_choose(tu, &pb->log, k);
     for (;;) { /* until a step is accepted or a stop test holds */
@@ -457,18 +500,15 @@ static int levmar(struct sbai_problem *pb, double *p,
         break;
       }
     }
-    sbai_say(&pb->log, SBA_MSG_INFO,
-             "sba: iteration %d: error %.6g, mu %.6g, ||dp||^2 %.6g%s%s%s", k,
-             e2, mu, dp2, w.solver.type->iterative ? " (" : "",
-             w.solver.type->iterative ? w.solver.type->name : "",
-             w.solver.type->iterative ? ")" : "");
+    if (accepted) ++nacc;
     if (!stop && e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
-    if (!stop && o->callback) {
-      struct sba_iteration it;
-      it.iteration = k, it.error = e2, it.mu = mu, it.dp_norm2 = dp2;
-      it.accepted = accepted, it.p = p;
-      if (o->callback(&it, o->cbdata)) stop = SBA_STOP_CALLBACK;
-    }
+    if (!stop && k >= o->itmax) stop = SBA_STOP_ITMAX;
+    it.iteration = k, it.error = e2, it.sqerror = sq, it.grad_inf = ginf;
+    it.mu = mu, it.dp_norm2 = dp2, it.accepted = accepted, it.p = p;
+    it.elapsed = now() - tstart, it.solves = nlss - nlss0;
+    it.cg_iterations = cgits - cg0, it.stop_reason = stop;
+    rc = tell(pb, o, &w.solver, &it);
+    if (!stop) stop = rc;
   }
 
 done:
@@ -491,10 +531,15 @@ done:
   res->time_total = now() - tstart;
   res->linear_solver = w.solver.type->id;
   res->cg_iterations = cgits;
+  res->cameras = pb->m, res->points = pb->n;
+  res->measurements = pb->nvis;
+  res->parameters = free_parameters(pb, o);
+  res->accepted = nacc, res->rejected = nlss - nacc;
+  res->threads = tu->most;
   sbai_say(&pb->log, SBA_MSG_INFO,
-           "sba: stopped after %d iterations, reason %d, error %.6g "
+           "sba: stopped after %d iterations: %s (reason %d); cost %.6g "
            "(initial %.6g)",
-           k, stop, e2, e2init);
+           k, sba_stop_text(stop), stop, e2, e2init);
   work_free(&w);
   return k;
 #undef TIMED

@@ -51,6 +51,8 @@ sba_add_test(test_envchol test_envchol.c)
 if(SBA_CHOLMOD_LIBRARIES) # the CHOLMOD solver is tested too
   target_compile_definitions(test_envchol PRIVATE SBA_HAVE_CHOLMOD)
 endif()
+# sba_report: snprintf's contract and the result's figures in the text.
+sba_add_test(test_report test_report.c)
 # The automatic thread count's decisions (tuner.c) on made-up timings.
 sba_add_test(test_tuner test_tuner.c)
 # The reverse Cuthill-McKee ordering of the free cameras (ordering.c): the

@@ -65,13 +65,25 @@ static void nan_fixed_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
 
 struct cbstate {
   int calls, stop_at, last;
+  int out_of_order, solves, last_stop, stops_seen;
+  double first_error, last_error, last_sq, last_ginf, last_dp2, elapsed;
 };
 
 static int callback(const struct sba_iteration *it, void *data)
 {
   struct cbstate *s = data;
+  if (it->iteration != s->calls || it->elapsed < s->elapsed ||
+      (it->iteration == 0 && (it->solves || it->dp_norm2 != 0.0)))
+    s->out_of_order = 1;
+  if (it->iteration == 0) s->first_error = it->error;
   ++s->calls;
   s->last = it->iteration;
+  s->solves += it->solves;
+  s->stops_seen += it->stop_reason != 0;
+  s->last_stop = it->stop_reason;
+  s->last_error = it->error, s->last_sq = it->sqerror;
+  s->last_ginf = it->grad_inf, s->last_dp2 = it->dp_norm2;
+  s->elapsed = it->elapsed;
   return s->stop_at > 0 && it->iteration >= s->stop_at;
 }
 
@@ -255,19 +267,38 @@ int main(void)
         "NaN in the fixed blocks: %d vs %d iterations, reason %g", ret, ret2,
         r2.info[6]);
 
-  /* 4. the callback sees each iteration and stops at the third */
+  /* 4. the callback sees the start (iteration 0) and each iteration, the
+     last with the stop reason and the state the result reports, and
+     stops at the third */
   {
-    struct cbstate s = {0, 0, 0};
+    struct cbstate s;
+    memset(&s, 0, sizeof s);
     sba_options_default(&o);
     o.callback = callback, o.cbdata = &s;
     memcpy(q, p0, len * sizeof(double));
     ret2 = sba_ext_levmar(&pr, q, &o, &r2);
-    CHECK(s.calls == ret2 || s.calls == ret2 - 1,
-          "callback called %d times in %d iterations", s.calls, ret2);
-    s.calls = 0, s.stop_at = 3;
+    CHECK(s.calls == ret2 + 1 && !s.out_of_order,
+          "callback called %d times in %d iterations (in order: %d)",
+          s.calls, ret2, !s.out_of_order);
+    CHECK(s.stops_seen == 1 && s.last_stop == r2.stop_reason &&
+              s.first_error == r2.initial_error &&
+              s.last_error == r2.final_error &&
+              s.last_sq == r2.final_sqerror && s.last_ginf == r2.info[2] &&
+              s.last_dp2 == r2.info[3] && s.solves == (int)r2.info[9],
+          "the callback's last state differs from the result's (stop %d "
+          "vs %d, solves %d vs %g)", s.last_stop, r2.stop_reason, s.solves,
+          r2.info[9]);
+    CHECK(r2.accepted + r2.rejected == (int)r2.info[9] &&
+              r2.accepted <= r2.iterations && r2.cameras == sc.m &&
+              r2.points == sc.n && r2.measurements == sc.nvis &&
+              r2.parameters == (long)len && r2.threads >= 1,
+          "result counts: %d accepted, %d rejected, %g systems; %ld "
+          "parameters", r2.accepted, r2.rejected, r2.info[9], r2.parameters);
+    memset(&s, 0, sizeof s);
+    s.stop_at = 3;
     memcpy(q, p0, len * sizeof(double));
     ret2 = sba_ext_levmar(&pr, q, &o, &r2);
-    CHECK(ret2 == 3 && r2.stop_reason == SBA_STOP_CALLBACK && s.calls == 3,
+    CHECK(ret2 == 3 && r2.stop_reason == SBA_STOP_CALLBACK && s.calls == 4,
           "callback stop: %d iterations, reason %d", ret2, r2.stop_reason);
   }
 
