@@ -17,6 +17,7 @@
 #define _POSIX_C_SOURCE 200112L /* clock_gettime */
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,8 +51,10 @@ struct options {
   int damping;         /* --damping: SBA_DAMP_* */
   int solver;          /* --solver: SBA_SOLVER_* */
   int ext;             /* run sba_ext_levmar instead of the sba 1.6 driver */
-  int opts_given, damping_given;
+  int opts_given;      /* bit k: --opts gave opts[k] */
+  int damping_given;
   int nthreads;        /* --threads */
+  const char *trace;   /* --trace FILE.csv */
 };
 
 static const char *progname = "eucsbademo";
@@ -80,9 +83,14 @@ static void usage(FILE *f)
       "                       100 for mot and str; 0 checks the Jacobian)\n"
       "      --opts T,E1,E2,E3,E4\n"
       "                       tau and the stopping thresholds eps1..eps4\n"
-      "                       (default 1e-3,1e-12,1e-12,1e-12,0)\n"
-      "  -v, --verbose        print the progress of the iterations (repeat\n"
-      "                       for more)\n"
+      "                       (default 1e-3,1e-12,1e-12,1e-12,0); fewer\n"
+      "                       than five numbers keep the remaining defaults\n"
+      "                       (those of --bal with --bal), e.g. --opts 1e-2\n"
+      "  -v, --verbose        print a line per iteration and a report of the\n"
+      "                       run at the end; -vv (or -v -v) also every step\n"
+      "                       tried and the choice of threads\n"
+      "      --trace FILE     write one CSV row per iteration to FILE\n"
+      "                       (demo/plot_trace.py draws it)\n"
       "      --out-cams FILE  write the refined cameras to FILE\n"
       "      --out-pts FILE   write the refined points to FILE\n"
       "      --robust KIND[:C] robust cost huber, cauchy or none, with the\n"
@@ -92,12 +100,20 @@ static void usage(FILE *f)
       "                       1e-4,1e-12,1e-12,1e-12,5e-7 by default)\n"
       "      --solver KIND    reduced camera system: auto (default), dense,\n"
       "                       sparse (envelope), cholmod or pcg\n"
-      "      --threads N      at most N threads (default: OMP_NUM_THREADS,\n"
-      "                       else one per core)\n"
+      "      --threads N      N threads (default: automatic, one unless\n"
+      "                       more are measured to pay, at most\n"
+      "                       OMP_NUM_THREADS, else one per core)\n"
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
       "                       problem in FILE instead (motstr only)\n"
       "      --out-bal FILE   write the refined BAL problem to FILE\n"
-      "  -h, --help           print this help and exit\n",
+      "  -h, --help           print this help and exit\n"
+      "      --version        print the library's version and exit\n"
+      "\n"
+      "\"error\" in the summary line is the mean squared reprojection error\n"
+      "per image projection, in pixels^2, after [and before] the adjustment\n"
+      "(sba's demo's convention); \"cost\" in the progress lines and the\n"
+      "report is the sum over the projections (of the robust cost, with\n"
+      "--robust).\n",
       progname, progname);
 }
 
@@ -124,7 +140,7 @@ static int parse_int(const char *s, const char *opt, int lo, int hi)
   return (int)v;
 }
 
-static void parse_opts(const char *s, double opts[SBA_OPTSSZ])
+static void parse_opts(const char *s, double opts[SBA_OPTSSZ], int *given)
 {
   const char *q = s;
   int k = 0;
@@ -135,12 +151,39 @@ static void parse_opts(const char *s, double opts[SBA_OPTSSZ])
     if (errno || end == q || (*end != ',' && *end != '\0') || opts[k] < 0.0)
       bad_usage("--opts: bad list '%s' (up to 5 non-negative numbers "
                 "separated by commas)", s);
+    *given |= 1 << k;
     ++k;
     if (*end == '\0')
       return;
     q = end + 1;
   }
   bad_usage("--opts: more than 5 numbers in '%s'", s);
+}
+
+/* The file's first line is three counts and nothing else, as a BAL
+   file's "cameras points observations" header (sba's camera files have
+   7, 12 or 17 numbers a line). */
+static int looks_like_bal(const char *path)
+{
+  char line[256], rest[2];
+  long a, b, c;
+  FILE *f = fopen(path, "r");
+  int yes = 0;
+  if (!f) return 0;
+  if (fgets(line, sizeof line, f))
+    yes = sscanf(line, "%ld %ld %ld %1s", &a, &b, &c, rest) == 3 && a > 0 &&
+          b > 0 && c > 0;
+  fclose(f);
+  return yes;
+}
+
+static void bal_hint(const char *path)
+{
+  if (looks_like_bal(path))
+    fprintf(stderr,
+            "%s: hint: %s looks like a BAL problem (its first line holds "
+            "three counts): use --bal %s\n",
+            progname, path, path);
 }
 
 static void parse_args(int argc, char **argv, struct options *o)
@@ -167,6 +210,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->ext = 0;
   o->opts_given = o->damping_given = 0;
   o->nthreads = 0;
+  o->trace = NULL;
 
   for (a = 1; a < argc; ++a) {
     const char *arg = argv[a];
@@ -203,10 +247,16 @@ static void parse_args(int argc, char **argv, struct options *o)
       usage(stdout);
       exit(0);
     }
-    if (!strcmp(name, "-v") || !strcmp(name, "--verbose")) {
+    if (!strcmp(name, "--version")) {
+      printf("%s (sba library %s)\n", progname, SBA_VERSION);
+      exit(0);
+    }
+    if (!strcmp(name, "--verbose") ||
+        (name[0] == '-' && name[1] == 'v' &&
+         strspn(name + 1, "v") == strlen(name + 1))) { /* -v, -vv, ... */
       if (val)
         bad_usage("option '%s' takes no value", name);
-      ++o->verbose;
+      o->verbose += name[1] == '-' ? 1 : (int)strlen(name + 1);
       continue;
     }
     if (!strcmp(name, "--simple") || !strcmp(name, "--fd")) {
@@ -226,7 +276,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
         !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
         !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
-        !strcmp(name, "--threads")) {
+        !strcmp(name, "--threads") || !strcmp(name, "--trace")) {
       if (!val) {
         if (a + 1 >= argc)
           bad_usage("option '%s' needs a value", name);
@@ -254,8 +304,7 @@ static void parse_args(int argc, char **argv, struct options *o)
     } else if (!strcmp(name, "--itmax")) {
       o->itmax = parse_int(val, name, 0, 1000000000);
     } else if (!strcmp(name, "--opts")) {
-      parse_opts(val, o->opts);
-      o->opts_given = 1;
+      parse_opts(val, o->opts, &o->opts_given);
     } else if (!strcmp(name, "--out-cams")) {
       o->outcams = val;
     } else if (!strcmp(name, "--bal")) {
@@ -280,6 +329,9 @@ static void parse_args(int argc, char **argv, struct options *o)
             o->robust_scale > 1e300)
           bad_usage("--robust: bad scale in '%s' (a number > 0)", val);
       }
+      o->ext = 1;
+    } else if (!strcmp(name, "--trace")) {
+      o->trace = val;
       o->ext = 1;
     } else if (!strcmp(name, "--threads")) {
       o->nthreads = parse_int(val, name, 1, 1024);
@@ -318,6 +370,10 @@ static void parse_args(int argc, char **argv, struct options *o)
     bad_usage("--out-bal '%s' needs --bal", o->outbal);
   if (o->nfiles < 2 && !o->bal) {
     fprintf(stderr, "%s: missing file arguments\n", progname);
+    if (o->nfiles == 1 && looks_like_bal(o->files[0])) {
+      bal_hint(o->files[0]);
+      exit(1);
+    }
     usage(stderr);
     exit(1);
   }
@@ -330,11 +386,12 @@ static void parse_args(int argc, char **argv, struct options *o)
      tolerance) */
   if (o->bal && !o->simple) {
     if (!o->damping_given) o->damping = SBA_DAMP_MARQUARDT;
-    if (!o->opts_given) o->opts[0] = 1e-4, o->opts[4] = 5e-7;
+    if (!(o->opts_given & 1)) o->opts[0] = 1e-4;
+    if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
   if (o->ext && o->simple)
-    bad_usage("--robust, --damping, --solver and --threads go with the "
-              "expert driver, not %s", "--simple");
+    bad_usage("--robust, --damping, --solver, --threads and --trace go "
+              "with the expert driver, not %s", "--simple");
   /* the extended driver prints the progress through its callback, with
      the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
      Jacobian check */
@@ -342,15 +399,23 @@ static void parse_args(int argc, char **argv, struct options *o)
   if (o->itmax == 0) o->ext = 0;
 }
 
-/* -v with the extended driver: one line per iteration */
-static int print_iteration(const struct sba_iteration *it, void *data)
+/* --trace: one CSV row per iteration (0: the start); the columns are
+   those of struct sba_iteration, docs/formats.md */
+struct trace {
+  FILE *f;
+  long nvis;
+  int failed;
+};
+
+static int trace_row(const struct sba_iteration *it, void *data)
 {
-  const int nvis = *(const int *)data;
-  printf("iteration %d: error %.6g [%.6g per projection], mu %.4g, "
-         "||dp||^2 %.4g%s\n",
-         it->iteration, it->error, it->error / nvis, it->mu, it->dp_norm2,
-         it->accepted ? "" : ", no step accepted");
-  fflush(stdout);
+  struct trace *t = data;
+  if (fprintf(t->f, "%d,%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%ld,%d\n",
+              it->iteration, it->elapsed, it->error, it->sqerror,
+              it->error / (double)t->nvis, it->grad_inf, sqrt(it->dp_norm2),
+              it->mu, it->accepted, it->solves, it->cg_iterations,
+              it->stop_reason) < 0)
+    t->failed = 1;
   return 0;
 }
 
@@ -361,6 +426,7 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
 {
   struct sba_options so;
   struct sba_result res;
+  struct trace tr;
   char *fixed = NULL;
   int nvis = 0, ret, i, j;
 
@@ -381,39 +447,42 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   else
     for (i = 0; i < pr->n; ++i)
       for (j = 0; j < pr->m; ++j) nvis += pr->vmask[(size_t)i * pr->m + j] != 0;
-  if (o->verbose) {
-    so.callback = print_iteration;
-    so.cbdata = &nvis;
-    if (o->verbose > 1) so.verbose = 1;
+  so.verbose = o->verbose > 2 ? 2 : o->verbose;
+  tr.f = NULL, tr.nvis = nvis > 0 ? nvis : 1, tr.failed = 0;
+  if (o->trace) {
+    tr.f = fopen(o->trace, "w");
+    if (!tr.f) {
+      fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
+              strerror(errno));
+      return SBA_ERROR;
+    }
+    fprintf(tr.f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
+                  "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,stop\n");
+    so.callback = trace_row;
+    so.cbdata = &tr;
   }
   if (mcon > 0 && pr->cnp > 0) {
     fixed = calloc((size_t)pr->m, 1);
-    if (!fixed) return SBA_ERROR;
+    if (!fixed) {
+      if (tr.f) fclose(tr.f);
+      return SBA_ERROR;
+    }
     memset(fixed, 1, (size_t)mcon);
     so.cam_fixed = fixed;
   }
   ret = sba_ext_levmar(pr, p, &so, &res);
   free(fixed);
+  if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
+    fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
+    if (ret != SBA_ERROR) ret = SBA_ERROR;
+  }
   if (ret != SBA_ERROR) {
-    char cgtext[64] = "";
-    if (res.linear_solver == SBA_SOLVER_PCG)
-      snprintf(cgtext, sizeof cgtext, " (%ld CG iterations)",
-               res.cg_iterations);
     memcpy(info, res.info, sizeof res.info);
-    if (o->verbose)
-      printf("solver %s%s, %.3f s: %.3f in projections, %.3f in Jacobians, "
-             "%.3f forming, %.3f solving\n",
-             res.linear_solver == SBA_SOLVER_PCG       ? "pcg"
-             : res.linear_solver == SBA_SOLVER_DENSE   ? "dense Cholesky"
-             : res.linear_solver == SBA_SOLVER_CHOLMOD ? "CHOLMOD Cholesky"
-                                                       : "sparse Cholesky",
-             cgtext, res.time_total,
-             res.time_func, res.time_jac, res.time_normal, res.time_solve);
-    if (o->robust != SBA_ROBUST_NONE)
-      printf("robust cost %.6g [initial %.6g]; squared error %.6g [initial "
-             "%.6g] per projection\n",
-             res.final_error / nvis, res.initial_error / nvis,
-             res.final_sqerror / nvis, res.initial_sqerror / nvis);
+    if (o->verbose) {
+      char text[4096];
+      sba_report(&res, 1, text, sizeof text);
+      fputs(text, stdout);
+    }
   }
   return ret;
 }
@@ -556,6 +625,7 @@ int main(int argc, char **argv)
   if (eucio_read_cameras(o.files[0], o.nfiles == 3 ? EUCIO_CAM_FIXED : 0,
                          &cams, err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
+    bal_hint(o.files[0]);
     return 1;
   }
   switch (cams.nparams) {

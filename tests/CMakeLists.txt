@@ -170,5 +170,13 @@ if(TARGET eucsbademo)
   set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300)
 endif()
 
+# eucsbademo's --version, -v/-vv, --trace, partial --opts, the BAL hint
+if(TARGET eucsbademo)
+  add_test(NAME demo_flags
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_flags.sh
+            $<TARGET_FILE:eucsbademo> $<TARGET_FILE:gen_city>
+            ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_flags)
+endif()
+
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
 add_subdirectory(bench)
