@@ -304,7 +304,8 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   pb->nthreads = 1;
 #endif
   if (pb->nthreads < 1) pb->nthreads = 1;
-  pb->team = sbai_tune_init(&tu, pb->nthreads, o->nthreads > 0);
+  pb->team = sbai_tune_init(&tu, pb->nthreads, o->nthreads > 0,
+                            sbai_tune_work(pb));
   return levmar(pb, p, o, res, &tu);
 }
 

@@ -5,11 +5,29 @@
 
 #include "tuner.h"
 
-int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed)
+double sbai_tune_work(const struct sbai_problem *pb)
+{
+  const double c = pb->cnp, q = pb->pnp, mnp = pb->mnp;
+  double pairs = 0.0;
+  int i, k;
+  for (i = pb->ncon; i < pb->n; ++i) { /* free cameras of each free point */
+    double d = 0.0;
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
+      d += pb->idx.colidx[k] >= pb->mcon;
+    pairs += 0.5 * d * (d + 1.0);
+  }
+  /* J^T J blocks and J^T e; each camera pair's W V*^-1 W^T block */
+  return 2.0 * pb->nvis * mnp * (c + q) * (c + q + 1.0) +
+         2.0 * pairs * c * c * q;
+}
+
+int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work)
 {
   memset(tu, 0, sizeof *tu);
-  tu->nmax = nmax > 1 ? nmax : 1;
+  /* too little work: as if there were one thread */
+  tu->nmax = nmax > 1 && (fixed || work >= SBAI_TUNE_MIN_WORK) ? nmax : 1;
   tu->fixed = fixed;
+  tu->work = work;
   tu->mode = fixed && tu->nmax > 1;
   tu->best = -1;
   tu->most = tu->mode ? tu->nmax : 1;
@@ -44,13 +62,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
   int md = tu->mode, ph;
   if (tu->nmax > 1 && !tu->fixed) {
     if (k == 2) {
-      const double par = tu->tall[PH_NORMAL] + tu->tall[PH_SOLVE];
-      md = par >= SBAI_TUNE_MIN_PARALLEL;
-      if (lg)
-        sbai_say(lg, SBA_MSG_DEBUG,
-                 "sba: parallel phases %.3g s up to iteration 1: %s", par,
-                 md ? "trying all threads" : "one thread from now on");
-      if (!md) tu->nmax = 1;
+      md = 1; /* the trial */
     } else if (k == 3) {
       md = 0;
     } else if (k > 3 && (tu->best < 0 || md != tu->best)) {
@@ -74,7 +86,12 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
     if (md != tu->mode) /* a new stretch of md */
       for (ph = 0; ph < PH_COUNT; ++ph) tu->t[md][ph] = 0.0, tu->c[md][ph] = 0;
   }
-  if (lg && !tu->fixed && (md != tu->mode || k == 1))
+  if (lg && !tu->fixed && k == 1)
+    sbai_say(lg, SBA_MSG_DEBUG,
+             "sba: %.3g flops an iteration in parallel phases: %s", tu->work,
+             tu->nmax > 1 ? "all threads to be tried in iteration 2"
+                          : "one thread");
+  if (lg && !tu->fixed && md != tu->mode)
     sbai_say(lg, SBA_MSG_DEBUG, "sba: iteration %d on %d thread%s", k,
              md ? tu->nmax : 1, md ? "s" : "");
   tu->mode = md;

@@ -8,11 +8,14 @@
  * region costs up to a scheduling slice.  Since no result depends on the
  * thread count, each iteration may run on one thread or on all, and the
  * choice is made by measuring the call's own phases:
- * - iteration 1 runs on one thread; if the parallel phases (the normal
- *   equations and the solves) of the start and of iteration 1 took under
- *   SBAI_TUNE_MIN_PARALLEL seconds, the call stays on one thread (small
- *   problems never start a team: a trial would cost more than it can gain);
- * - otherwise iteration 2 runs on all threads and iteration 3 on one, and
+ * - problems whose parallel phases (the normal equations, forming the
+ *   reduced camera system) take under SBAI_TUNE_MIN_WORK floating-point
+ *   operations an iteration, as counted from the problem's structure, stay
+ *   on one thread: a trial would cost more than it can gain (a parallel
+ *   region costs up to a scheduling slice, milliseconds, where a core is
+ *   busy); counted, not timed, so that this does not depend on the load;
+ * - otherwise iteration 1 runs on one thread,
+ *   iteration 2 on all threads and iteration 3 on one, and
  *   from then on the faster of the two; the other is tried again for one
  *   iteration SBAI_TUNE_GAP iterations later, then twice as many each time
  *   it loses (so trials cost a bounded share of the call);
@@ -31,7 +34,7 @@
 
 #include "sba_internal.h"
 
-#define SBAI_TUNE_MIN_PARALLEL 0.04 /* s */
+#define SBAI_TUNE_MIN_WORK 1e8 /* flops an iteration */
 #define SBAI_TUNE_GAP 16
 #define SBAI_TUNE_MARGIN 0.85
 
@@ -48,11 +51,15 @@ struct sbai_tuner {
   double tall[PH_COUNT]; /* and over the call */
   long call[PH_COUNT];
   int most;              /* the most threads an iteration ran on */
+  double work;           /* flops of an iteration's parallel phases */
 };
 
-/* nmax >= 1 threads at most; fixed: the caller's count, always nmax.
-   Returns the team of the start (before iteration 1). */
-int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed);
+/* nmax >= 1 threads at most; fixed: the caller's count, always nmax;
+   work: the flops of an iteration's parallel phases.  Returns the team of
+   the start (before iteration 1). */
+int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work);
+/* the work of the normal equations and of forming S, for the above */
+double sbai_tune_work(const struct sbai_problem *pb);
 /* phase ph took dt seconds for `units` units of work */
 void sbai_tune_add(struct sbai_tuner *tu, int ph, double dt, long units);
 /* the team of iteration k = 1, 2, ... (its choices said on lg at

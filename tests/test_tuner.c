@@ -1,7 +1,7 @@
 /*
  * test_tuner.c: the automatic thread count's decisions (src/tuner.h), fed
  * with made-up phase times, against the rules written out by hand: small
- * problems stay on one thread; otherwise all threads are tried in
+ * problems (by their work) stay on one thread, however slow; otherwise all threads are tried in
  * iteration 2, one in iteration 3, and the faster (all threads only by the
  * margin) runs, the other tried again after 16 iterations, then 32, ...;
  * a change of load is followed; a caller's count is kept.
@@ -36,12 +36,12 @@ static void start(struct sbai_tuner *tu, double t1)
 
 /* the teams of iterations 1..K with times t1, tn (switching to u1, un
    from iteration `change` on) into team[1..K] */
-static void run(int nmax, int fixed, double t1, double tn, int change,
-                double u1, double un, int K, int *team)
+static void run(int nmax, int fixed, double work, double t1, double tn,
+                int change, double u1, double un, int K, int *team)
 {
   struct sbai_tuner tu;
   int k;
-  team[0] = sbai_tune_init(&tu, nmax, fixed);
+  team[0] = sbai_tune_init(&tu, nmax, fixed, work);
   start(&tu, t1);
   for (k = 1; k <= K; ++k)
     team[k] = k < change ? iterate(&tu, k, t1, tn) : iterate(&tu, k, u1, un);
@@ -69,43 +69,48 @@ int main(void)
 {
   enum { K = 80 };
   int team[K + 1], on[K + 1], k, q;
-  const double big = 0.2; /* s an iteration: the parallel phases (70%,
-                             twice the start's) pass the threshold */
+  const double big = 0.2;     /* s an iteration */
+  const double work = 1e9;    /* flops an iteration: above the threshold */
 
-  /* small: 1 ms an iteration: never a team */
-  run(2, 0, 1e-3, 0.5e-3, K + 1, 0, 0, K, team);
+  /* small: work below the threshold, even when slow: never a team */
+  run(2, 0, 0.5 * SBAI_TUNE_MIN_WORK, 10.0, 1.0, K + 1, 0, 0, K, team);
   on[0] = 0;
   expect("small problem", team, K, 2, on);
   CHECK(team[0] == 1, "small problem: start on %d threads", team[0]);
+  /* unless the caller asks */
+  run(2, 1, 1e3, big, big, K + 1, 0, 0, K, team);
+  for (k = 0; k <= K; ++k)
+    CHECK(team[k] == 2, "caller's 2 threads, small problem: iteration %d "
+          "on %d", k, team[k]);
 
   /* one thread to choose from, or the caller's count */
-  run(1, 0, big, big / 2, K + 1, 0, 0, K, team);
+  run(1, 0, work, big, big / 2, K + 1, 0, 0, K, team);
   expect("nmax 1", team, K, 1, on);
-  run(4, 1, big, 3 * big, K + 1, 0, 0, K, team);
+  run(4, 1, work, big, 3 * big, K + 1, 0, 0, K, team);
   for (k = 0; k <= K; ++k)
     CHECK(team[k] == 4, "caller's 4 threads: iteration %d on %d", k, team[k]);
 
   /* two threads twice as fast: tried in 2, one thread in 3, then two,
      one thread tried at 4 + 16 = 20, at 21 + 32 = 53 */
-  run(2, 0, big, big / 2, K + 1, 0, 0, K, team);
+  run(2, 0, work, big, big / 2, K + 1, 0, 0, K, team);
   for (k = 1, q = 0; k <= K; ++k)
     if (k == 2 || (k >= 4 && k != 20 && k != 53)) on[q++] = k;
   on[q] = 0;
   expect("two threads faster", team, K, 2, on);
 
   /* two threads slower (a busy machine): tried in 2, at 20, at 53 */
-  run(2, 0, big, 1.5 * big, K + 1, 0, 0, K, team);
+  run(2, 0, work, big, 1.5 * big, K + 1, 0, 0, K, team);
   on[0] = 2, on[1] = 20, on[2] = 53, on[3] = 0;
   expect("two threads slower", team, K, 2, on);
 
   /* two threads faster, but not by the margin: as slower */
-  run(2, 0, big, 0.9 * big, K + 1, 0, 0, K, team);
+  run(2, 0, work, big, 0.9 * big, K + 1, 0, 0, K, team);
   expect("two threads 10% faster", team, K, 2, on);
 
   /* idle, then from iteration 10 busy: two threads from 4 to 19; the
      trial of one thread at 20 wins, so one thread from 20, two tried
      again at 21 + 16 = 37 and 38 + 32 = 70 */
-  run(2, 0, big, big / 2, 10, big, 2 * big, K, team);
+  run(2, 0, work, big, big / 2, 10, big, 2 * big, K, team);
   for (k = 1, q = 0; k <= K; ++k)
     if (k == 2 || (k >= 4 && k < 20) || k == 37 || k == 70) on[q++] = k;
   on[q] = 0;
