@@ -112,6 +112,8 @@ typedef double envc_vt;
 #define VFMA(acc, s, b) ((acc) + (s) * (b))
 #define VFNMA(acc, s, b) ((acc) - (s) * (b))
 #define VSUB(a, b) ((a) - (b))
+#define VMUL(a, b) ((a) * (b))
+#define VADD(a, b) ((a) + (b))
 #define KRB(cw) ((cw) <= 4 ? 4 : (cw) <= 8 ? 2 : 1)
 #include "envkern.h"
 #undef KN
@@ -125,6 +127,8 @@ typedef double envc_vt;
 #undef VFMA
 #undef VFNMA
 #undef VSUB
+#undef VMUL
+#undef VADD
 #undef KRB
 #endif
 
@@ -154,6 +158,8 @@ static inline envv_vt envv_set1(double x)
 #define VFMA(acc, s, b) ((acc) + (s) * (b))
 #define VFNMA(acc, s, b) ((acc) - (s) * (b))
 #define VSUB(a, b) ((a) - (b))
+#define VMUL(a, b) ((a) * (b))
+#define VADD(a, b) ((a) + (b))
 #define KRB(cw) ((cw) <= 4 ? 4 : (cw) <= 8 ? 3 : 2)
 #include "envkern.h"
 #undef KN
@@ -167,6 +173,8 @@ static inline envv_vt envv_set1(double x)
 #undef VFMA
 #undef VFNMA
 #undef VSUB
+#undef VMUL
+#undef VADD
 #undef KRB
 #endif
 
@@ -182,6 +190,8 @@ static inline envv_vt envv_set1(double x)
 #define VFMA(acc, s, b) _mm256_fmadd_pd(s, b, acc)
 #define VFNMA(acc, s, b) _mm256_fnmadd_pd(s, b, acc)
 #define VSUB(a, b) _mm256_sub_pd(a, b)
+#define VMUL(a, b) _mm256_mul_pd(a, b)
+#define VADD(a, b) _mm256_add_pd(a, b)
 #define KRB(cw) ((cw) <= 12 ? 4 : 3)
 #include "envkern.h"
 #undef KN
@@ -195,6 +205,8 @@ static inline envv_vt envv_set1(double x)
 #undef VFMA
 #undef VFNMA
 #undef VSUB
+#undef VMUL
+#undef VADD
 #undef KRB
 #endif
 
@@ -247,6 +259,18 @@ sbai_env_rankcol_fn sbai_env_rankcol_kernel(void)
   return rankcol_v;
 #else
   return rankcol_c;
+#endif
+}
+
+sbai_env_yw_fn sbai_env_yw_kernel(void)
+{
+#ifdef ENV_HAVE_AVX2
+  if (have_avx2()) return yw32_avx2;
+#endif
+#ifdef ENV_HAVE_VEC
+  return yw32_v;
+#else
+  return yw32_c;
 #endif
 }
 

@@ -84,4 +84,12 @@ typedef void (*sbai_env_rankcol_fn)(double *const *c, const int *ldc, int nq,
 sbai_env_rank_fn sbai_env_rank_kernel(void);
 sbai_env_rankcol_fn sbai_env_rankcol_kernel(void);
 
+/* The kernel of schur.c that forms one measurement's W_ij^T and Y_ij^T
+   (pnp = 3, mnp = 2, active parameters 0 .. bs-1; envkern.h, yw32), the
+   same numbers in every instruction set (no FMA). */
+typedef void (*sbai_env_yw_fn)(const double *A, int cnp, int bs,
+                               const double *vi, const double *g,
+                               double *rhs, double *wt, double *y, int w);
+sbai_env_yw_fn sbai_env_yw_kernel(void);
+
 #endif /* SBA_ENVCHOL_H */

@@ -214,3 +214,60 @@ KATTR static void KN(rankcol)(double *const *c, const int *ldc, int nq,
   for (q = 0; q < nq; ++q)
     KN(rank)(c[q], ldc[q], a + q * astride, b, l, nr, ncol, w, q == nq - 1);
 }
+
+/* One measurement's W_ij^T and Y_ij^T = V*_i^-1 W_ij^T (schur.c) for
+   pnp = 3, mnp = 2 and the active parameters 0 .. bs-1: A (2 x cnp), then
+   B (2 x 3) at A + 2 cnp; vi = V*_i^-1 (3 x 3); wt, y: 3 rows of stride
+   w, columns 0 .. bs-1 written (the padding is left alone); rhs != NULL:
+   rhs[a] -= (Y_ij eps_b_i)_a with eps_b_i at g.  Vectorized over a with
+   separate products and sums (no FMA), in the order of the scalar
+   loop, so every number is the same as the scalar code's. */
+KATTR static void KN(yw32)(const double *A, int cnp, int bs,
+                           const double *vi, const double *g, double *rhs,
+                           double *wt, double *y, int w)
+{
+  const double *A1 = A + cnp, *B = A + 2 * cnp;
+  int a = 0;
+  {
+    const VT b0 = VSET1(B[0]), b1 = VSET1(B[1]), b2 = VSET1(B[2]);
+    const VT b3 = VSET1(B[3]), b4 = VSET1(B[4]), b5 = VSET1(B[5]);
+    const VT v0 = VSET1(vi[0]), v1 = VSET1(vi[1]), v2 = VSET1(vi[2]);
+    const VT v3 = VSET1(vi[3]), v4 = VSET1(vi[4]), v5 = VSET1(vi[5]);
+    const VT v6 = VSET1(vi[6]), v7 = VSET1(vi[7]), v8 = VSET1(vi[8]);
+    for (; a + VW <= bs; a += VW) {
+      const VT a0 = VLOAD(A + a), a1 = VLOAD(A1 + a);
+      const VT w0 = VADD(VMUL(a0, b0), VMUL(a1, b3));
+      const VT w1 = VADD(VMUL(a0, b1), VMUL(a1, b4));
+      const VT w2 = VADD(VMUL(a0, b2), VMUL(a1, b5));
+      const VT u0 = VADD(VADD(VMUL(v0, w0), VMUL(v1, w1)), VMUL(v2, w2));
+      const VT u1 = VADD(VADD(VMUL(v3, w0), VMUL(v4, w1)), VMUL(v5, w2));
+      const VT u2 = VADD(VADD(VMUL(v6, w0), VMUL(v7, w1)), VMUL(v8, w2));
+      VSTORE(wt + a, w0);
+      VSTORE(wt + w + a, w1);
+      VSTORE(wt + 2 * w + a, w2);
+      VSTORE(y + a, u0);
+      VSTORE(y + w + a, u1);
+      VSTORE(y + 2 * w + a, u2);
+      if (rhs) {
+        const VT r = VADD(VADD(VMUL(u0, VSET1(g[0])), VMUL(u1, VSET1(g[1]))),
+                          VMUL(u2, VSET1(g[2])));
+        VSTORE(rhs + a, VSUB(VLOAD(rhs + a), r));
+      }
+    }
+  }
+  for (; a < bs; ++a) { /* the same, one at a time */
+    const double a0 = A[a], a1 = A1[a];
+    const double w0 = a0 * B[0] + a1 * B[3], w1 = a0 * B[1] + a1 * B[4];
+    const double w2 = a0 * B[2] + a1 * B[5];
+    const double u0 = vi[0] * w0 + vi[1] * w1 + vi[2] * w2;
+    const double u1 = vi[3] * w0 + vi[4] * w1 + vi[5] * w2;
+    const double u2 = vi[6] * w0 + vi[7] * w1 + vi[8] * w2;
+    wt[a] = w0;
+    wt[w + a] = w1;
+    wt[2 * w + a] = w2;
+    y[a] = u0;
+    y[w + a] = u1;
+    y[2 * w + a] = u2;
+    if (rhs) rhs[a] -= u0 * g[0] + u1 * g[1] + u2 * g[2];
+  }
+}

@@ -225,6 +225,7 @@ int sbai_schur_active(struct sbai_schur *sc, const struct sbai_problem *pb,
       if (ne->U[(size_t)j * ucnt + (size_t)a * (cnp + 1)] != 0.0) break;
     if (j < pb->m) sc->act[bs++] = a;
   }
+  sc->actid = bs == 0 || sc->act[bs - 1] == bs - 1;
   return sc->bs = bs;
 }
 
@@ -257,7 +258,8 @@ static int thread_id(const struct sbai_schur *sc)
 static int form_columns(const struct sbai_problem *pb,
                         const struct sbai_normal *ne, double mu,
                         struct sbai_schur *sc, const struct sbai_store *st,
-                        int K0, int K1, sbai_env_rankcol_fn rankcol)
+                        int K0, int K1, sbai_env_rankcol_fn rankcol,
+                        sbai_env_yw_fn yw)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mcon = pb->mcon;
   const int bs = sc->bs, w = sbai_env_width(bs), ncol = st ? st->ncol : 0;
@@ -337,6 +339,13 @@ static int form_columns(const struct sbai_problem *pb,
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
       if (J >= K1) continue;
       ++nq;
+      if (pnp == 3 && pb->mnp == 2 && sc->actid) { /* the same, W_ij
+                                                       formed on the spot,
+                                                       vectorized */
+        yw(ne->jac + (size_t)l * 2 * (cnp + 3), cnp, bs, vi, gbi,
+           J >= K0 ? sc->rhs + (size_t)J * bs : NULL, wt, y, w);
+        continue;
+      }
       if (pnp == 3 && pb->mnp == 2) { /* the same, unrolled, W_ij's row of
                                           each active parameter formed from
                                           A_ij, B_ij on the spot */
@@ -405,11 +414,12 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
                          const struct sbai_store *st)
 {
   const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
+  const sbai_env_yw_fn yw = sbai_env_yw_kernel();
   const int nt = sc->nthreads;
   int t, bad = 0;
   SBAI_PARALLEL_FOR(nt, schedule(static, 1) reduction(| : bad), t, 0, nt,
                     bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t],
-                                        sc->krange[t + 1], rankcol););
+                                        sc->krange[t + 1], rankcol, yw););
   return bad;
 }
 

@@ -24,6 +24,7 @@ struct sbai_schur {
   int nthreads;  /* threads of forming S and back substitution */
   int *act;      /* cnp: the active parameters (the others have zero
                     Jacobians) */
+  int actid;     /* act[a] == a for a < bs (the first bs parameters) */
   int *perm, *iperm; /* NULL, or the block of free camera J and back */
   int *krange;   /* nthreads + 1: the block columns each thread forms */
   double *Vinv;  /* n blocks pnp x pnp: (V_i + mu I)^-1 */
