@@ -423,6 +423,50 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
   return bad;
 }
 
+/* eq. 23 for the points i0 .. i1-1 (r, u: pnp and mnp scratch); 0, or 1
+   when some V*_i is not positive definite.  Compiled with constant block
+   sizes for the common models (so that the small products unroll; the
+   same operations in the same order), and once generic. */
+#define DEFINE_BACK(SUF, CNP, PNP, MNP)                                       \
+  static int back##SUF(const struct sbai_schur *sc,                           \
+                       const struct sbai_problem *pb,                         \
+                       const struct sbai_normal *ne, double mu, int i,        \
+                       const double *da, double *db, double *vt, double *r,   \
+                       double *u)                                             \
+  {                                                                           \
+    const int cnp = CNP, pnp = PNP, mnp = MNP, mcon = pb->mcon;              \
+    const size_t jstride = (size_t)mnp * (cnp + pnp);                        \
+    const double *gb = ne->g + (size_t)pb->m * pb->cnp + (size_t)i * pnp;   \
+    const double *vi = vt;                                                    \
+    const int k0 = pb->idx.rowptr[i], k1 = pb->idx.rowptr[i + 1];            \
+    int k, c;                                                                 \
+    for (k = k0; k < k1; ++k)                                                 \
+      if (pb->idx.colidx[k] >= mcon) break;                                   \
+    if (k < k1) /* V*_i^-1 kept by form_columns */                            \
+      vi = sc->Vinv + (size_t)i * pnp * pnp;                                  \
+    else if (sbai_vstar_inverse(ne, i, pnp, mu, vt))                          \
+      return 1;                                                               \
+    for (c = 0; c < pnp; ++c) r[c] = gb[c];                                   \
+    /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */   \
+    for (k = k0; k < k1; ++k) {                                               \
+      const int jj = pb->idx.colidx[k];                                       \
+      const double *A = ne->jac + (size_t)k * jstride;                        \
+      if (jj < mcon) continue;                                                \
+      sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,   \
+                    cnp, pnp, mnp);                                           \
+    }                                                                         \
+    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);                       \
+    return 0;                                                                 \
+  }
+#define BACK_FOR(a, b, C, P, M) DEFINE_BACK(_##C##_##P##_##M, C, P, M)
+SBAI_BLOCK_SIZES(BACK_FOR, ~, ~)
+DEFINE_BACK(_gen, pb->cnp, pb->pnp, pb->mnp)
+
+typedef int (*back_fn)(const struct sbai_schur *, const struct sbai_problem *,
+                       const struct sbai_normal *, double, int,
+                       const double *, double *, double *, double *,
+                       double *);
+
 int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
                     const struct sbai_normal *ne, double mu, double *dp)
 {
@@ -430,11 +474,16 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   const int mcon = pb->mcon, ncon = pb->ncon, bs = sc->bs;
   const int nt = sc->nthreads, mnp = pb->mnp;
   const size_t ucnt = (size_t)cnp * cnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
+  const double *ga = ne->g;
   double *da = dp, *db = dp + (size_t)m * cnp;
   const int *act = sc->act;
+  back_fn back = back_gen;
   int i, j, a, bad = 0;
+
+#define BACK_IF(a, b, C, P, M)                                                \
+  if (cnp == C && pnp == P && mnp == M) back = back_##C##_##P##_##M;
+  SBAI_BLOCK_SIZES(BACK_IF, ~, ~)
+#undef BACK_IF
 
   for (j = mcon; j < m; ++j) {
     const double *x = sc->rhs + (size_t)BLK(sc, j - mcon) * bs;
@@ -448,27 +497,8 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
 
   /* eq. 23 */
   SBAI_PARALLEL_FOR(nt, schedule(dynamic, 256) reduction(| : bad), i, ncon, n,
-    double *vi = sc->tmp + (size_t)thread_id(sc) * sc->tmpsz;
-    double *r = vi + (size_t)pnp * pnp;
-    double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
-    int k;
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
-      if (pb->idx.colidx[k] >= mcon) break;
-    if (k < pb->idx.rowptr[i + 1]) { /* V*_i^-1 kept by form_columns */
-      vi = sc->Vinv + (size_t)i * pnp * pnp;
-    } else if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) {
-      bad |= 1;
-      continue; /* the next point */
-    }
-    memcpy(r, gb + (size_t)i * pnp, (size_t)pnp * sizeof(double));
-    /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const int jj = pb->idx.colidx[k];
-      const double *A = ne->jac + (size_t)k * jstride;
-      if (jj < mcon) continue;
-      sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,
-                    cnp, pnp, mnp);
-    }
-    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp););
+    double *vt = sc->tmp + (size_t)thread_id(sc) * sc->tmpsz;
+    bad |= back(sc, pb, ne, mu, i, da, db, vt, vt + (size_t)pnp * pnp,
+                vt + sc->tmpsz - SCHUR_WLEN(pb)););
   return bad;
 }
