@@ -229,16 +229,6 @@ int sbai_schur_active(struct sbai_schur *sc, const struct sbai_problem *pb,
   return sc->bs = bs;
 }
 
-int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
-                         double mu, double *vi)
-{
-  const size_t vcnt = (size_t)pnp * pnp;
-  int a;
-  memcpy(vi, ne->V + (size_t)i * vcnt, vcnt * sizeof(double));
-  for (a = 0; a < pnp; ++a) vi[a * pnp + a] += mu;
-  return pnp == 3 ? sbai_spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
-}
-
 /* the slot of the calling thread in the per-thread scratch: its number in
    the library's team, 0 when the library runs no team (then the caller may
    itself be a thread of an OpenMP team of its own, whose number is not
@@ -269,7 +259,7 @@ static int form_columns(const struct sbai_problem *pb,
   const int *act = sc->act, tid = thread_id(sc);
   double *ybuf = sc->tmp + (size_t)tid * sc->tmpsz;
   double *wbuf = ybuf + (size_t)sc->maxq * ycnt;
-  double *vi = wbuf + (size_t)sc->maxq * ycnt;
+  double *const vscr = wbuf + (size_t)sc->maxq * ycnt;
   double *wblk = ybuf + sc->tmpsz - SCHUR_WLEN(pb);
   double **cptr = sc->cptr + (size_t)tid * sc->maxq;
   int *ldc = sc->iscr + (size_t)tid * 5 * sc->maxq;
@@ -300,6 +290,7 @@ static int form_columns(const struct sbai_problem *pb,
     const int *cam = pb->idx.colidx;
     const double *gbi = gb + (size_t)i * pnp;
     int q, qk, nq, nall, t, s, u;
+    double *vi;
     /* the point's free cameras by block: blk[q], measurement meas[q];
        slot[u]: the q of its u-th free camera in storage order */
     if (!sc->perm) { /* the cameras' own order: sorted already */
@@ -326,10 +317,10 @@ static int form_columns(const struct sbai_problem *pb,
     }
     if (nall == 0 || blk[0] >= K1 || blk[nall - 1] < K0)
       continue; /* no pair in these columns */
+    /* one thread keeps V*_i^-1 for the back substitution: the first
+       camera's */
+    vi = blk[0] >= K0 ? sc->Vinv + (size_t)i * pnp * pnp : vscr;
     if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) return 1;
-    if (blk[0] >= K0) /* one thread keeps it: the first camera's */
-      memcpy(sc->Vinv + (size_t)i * pnp * pnp, vi,
-             (size_t)pnp * pnp * sizeof(double));
     /* W_ij^T and Y_ij^T = V*_i^-1 W_ij^T for the cameras of blocks < K1,
        active parameters, rows padded with zeros to w, into their slots by
        block; in storage order, which reads the Jacobian blocks forward */

@@ -15,7 +15,10 @@
 #ifndef SBA_SCHUR_H
 #define SBA_SCHUR_H
 
+#include <string.h>
+
 #include "schur_store.h"
+#include "smallmat.h"
 
 struct sbai_schur {
   int nfc;       /* free cameras: the blocks of S */
@@ -70,7 +73,15 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
 
 /* vi := (V_i + mu I)^-1 (pnp x pnp); 0, or -1 when it is not positive
    definite */
-int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
-                       double mu, double *vi);
+SBAI_INLINE int sbai_vstar_inverse(const struct sbai_normal *ne, int i,
+                                   int pnp, double mu, double *vi)
+{
+  const size_t vcnt = (size_t)pnp * pnp;
+  int a;
+  if (pnp == 3) return sbai_shifted_inverse3(ne->V + (size_t)i * 9, mu, vi);
+  memcpy(vi, ne->V + (size_t)i * vcnt, vcnt * sizeof(double));
+  for (a = 0; a < pnp; ++a) vi[a * pnp + a] += mu;
+  return sbai_spd_inverse(vi, pnp);
+}
 
 #endif /* SBA_SCHUR_H */

@@ -23,6 +23,35 @@ int sbai_spd_inverse(double *a, int k);
    a^-1 = X^T D^-1 X.  0 or -1. */
 int sbai_spd_inverse3(double *a);
 
+/* x := (a + mu I)^-1 for the SPD 3 x 3 a (lower triangle read), by
+   sbai_spd_inverse3's operations on a + mu I (the same numbers); x != a.
+   0 or -1. */
+SBAI_INLINE int sbai_shifted_inverse3(const double *a, double mu, double *x)
+{
+  const double a0 = a[0] + mu, a4 = a[4] + mu, a8 = a[8] + mu;
+  double r0, r1, r2, l10, l20, l21, e21, d, x10, x20, x21;
+  if (!((d = a0) > 0.0)) return -1;
+  r0 = 1.0 / d;
+  l10 = a[3] * r0;
+  l20 = a[6] * r0;
+  if (!((d = a4 - l10 * a[3]) > 0.0)) return -1;
+  r1 = 1.0 / d;
+  e21 = a[7] - l20 * a[3];
+  l21 = e21 * r1;
+  if (!((d = a8 - l20 * a[6] - l21 * e21) > 0.0)) return -1;
+  r2 = 1.0 / d;
+  x10 = -l10;
+  x21 = -l21;
+  x20 = l21 * l10 - l20;
+  x[0] = r0 + x10 * x10 * r1 + x20 * x20 * r2;
+  x[1] = x[3] = x10 * r1 + x20 * x21 * r2;
+  x[2] = x[6] = x20 * r2;
+  x[4] = r1 + x21 * x21 * r2;
+  x[5] = x[7] = x21 * r2;
+  x[8] = r2;
+  return 0;
+}
+
 /* x := (L L^T)^-1 b for the factor L of sbai_chol_lower (x may be b) */
 SBAI_INLINE void sbai_chol_solve(const double *L, const double *b, double *x,
                                  const int k)
