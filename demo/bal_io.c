@@ -4,7 +4,7 @@
  * (format and conventions in bal_io.h).
  *
  * The file is read whole into memory and scanned once: integers by hand,
- * real numbers with strtod in place, white space skipped while counting the
+ * real numbers with textfile_strtod (strtod's results) in place, white space skipped while counting the
  * newlines (for the messages).  The observations are then put in sba's order
  * by two stable counting sorts (by camera, then by point), which also brings
  * a repeated (camera, point) pair next to its first occurrence.  No array
@@ -160,7 +160,7 @@ static int scan_long(struct scan *sc, long *v)
 static int scan_double(struct scan *sc, double *v)
 {
   char *e;
-  double d = strtod(sc->s, &e);
+  double d = textfile_strtod(sc->s, &e);
 
   if (e == sc->s || (*e != '\0' && !is_space(*e)))
     return -1;

@@ -4,7 +4,8 @@
  *
  * A file is read whole into memory, then walked once, line by line: each
  * line is cut at its newline and at its first '#', and its numbers are
- * converted in place with strtod/strtol.  Results go into growable arrays,
+ * converted in place with textfile_strtod (strtod's results, faster on
+ * plain decimals) and strtol.  Results go into growable arrays,
  * so no line length or count limits apply.  See euc_io.h for the formats
  * and the error conventions.
  */
@@ -148,7 +149,7 @@ static int scan_double(char **s, double *v)
   *s = p;
   if (*p == '\0')
     return SCAN_END;
-  *v = strtod(p, &e);
+  *v = textfile_strtod(p, &e);
   if (e == p || (*e != '\0' && !is_sp(*e)))
     return SCAN_BAD;
   if (!isfinite(*v))

@@ -100,3 +100,57 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
   *lenp = len;
   return 0;
 }
+
+double textfile_strtod(const char *s, char **end)
+{
+  static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,
+                                 1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
+                                 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char *p = s;
+  unsigned long long m = 0;
+  int neg = 0, nd = 0, digits = 0, e10 = 0;
+  double v;
+
+  if (*p == '-' || *p == '+')
+    neg = *p++ == '-';
+  for (; *p >= '0' && *p <= '9'; ++p, ++digits)
+    if (m || *p != '0') {
+      if (++nd > 19)
+        return strtod(s, end);
+      m = 10 * m + (unsigned)(*p - '0');
+    }
+  if (*p == '.')
+    for (++p; *p >= '0' && *p <= '9'; ++p, ++digits, --e10)
+      if (m || *p != '0') {
+        if (++nd > 19)
+          return strtod(s, end);
+        m = 10 * m + (unsigned)(*p - '0');
+      }
+  if (digits == 0)
+    return strtod(s, end);
+  if (*p == 'e' || *p == 'E') {
+    int eneg = 0, x = 0;
+    ++p;
+    if (*p == '-' || *p == '+')
+      eneg = *p++ == '-';
+    if (*p < '0' || *p > '9')
+      return strtod(s, end);
+    for (; *p >= '0' && *p <= '9'; ++p)
+      if ((x = 10 * x + (*p - '0')) > 1000)
+        return strtod(s, end);
+    e10 += eneg ? -x : x;
+  }
+  if (*p != '\0' && *p != ' ' && *p != '\t' && *p != '\n' && *p != '\r' &&
+      *p != '\v' && *p != '\f')
+    return strtod(s, end); /* more follows: strtod decides where it ends */
+  if (m == 0)
+    v = 0.0;
+  else if (m > (1ULL << 53) || e10 < -22 || e10 > 22)
+    return strtod(s, end);
+  else
+    v = e10 < 0 ? (double)m / p10[-e10] : (double)m * p10[e10];
+  if (end)
+    *end = (char *)p;
+  return neg ? -v : v;
+}

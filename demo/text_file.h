@@ -27,4 +27,13 @@ int textfile_fail(char *err, size_t errsz, const char *path, int line,
 int textfile_read(const char *path, size_t initial, char **buf, size_t *len,
                   char *err, size_t errsz);
 
+/* strtod for the readers: a plain decimal (optional sign, digits with an
+ * optional point, optional exponent) of at most 19 significant digits and
+ * a value m 10^e with m <= 2^53, |e| <= 22, followed by white space or the
+ * end of the string, is converted by one correctly rounded product or
+ * quotient of two exact doubles (Clinger's fast path), which is strtod's
+ * correctly rounded result; anything else is handed to strtod itself.  So
+ * the value and *end are always strtod's (in the C locale). */
+double textfile_strtod(const char *s, char **end);
+
 #endif /* TEXT_FILE_H */

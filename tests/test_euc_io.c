@@ -12,6 +12,7 @@
  * Temporary files are made in the current directory and removed.
  */
 #include "euc_io.h"
+#include "text_file.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -595,6 +596,54 @@ static int test_real(const char *dir)
   return nfail ? 1 : 0;
 }
 
+/* textfile_strtod gives strtod's value (bit for bit) and end, on the
+   plain decimals of its fast path and on everything it hands over */
+static void test_strtod(void)
+{
+  static const char *const fixed[] = {
+    "0", "-0", "+0", "0.0", "-0.000", "1", "-1", "1.", ".5", "-.5", "00012",
+    "489.143707", "0.001545", "-0.000006", "851.57945", "1e22", "1e23",
+    "9007199254740992", "9007199254740993", "12345678901234567890",
+    "1234567890123456789", "0.1", "0.3", "2.5e-3", "7E+2", "1e-22",
+    "1e-23", "4.9e-324", "1.7976931348623157e308", "1e309", "1e", "1e+",
+    ".", "-", "+", "", "inf", "-nan", "0x1p3", "1.5x", "2.5 ", "3\t",
+    "12e1000000", "0e5000", "1..2", "5e-0", "123456789012345678.5"};
+  unsigned long long r = 12345;
+  size_t k;
+  int bad = 0;
+  for (k = 0; k < sizeof fixed / sizeof *fixed + 20000; ++k) {
+    char buf[64], *e1, *e2;
+    const char *t = buf;
+    double v1, v2;
+    if (k < sizeof fixed / sizeof *fixed) {
+      t = fixed[k];
+    } else { /* random decimals: up to 20 digits, a point, an exponent */
+      int nd, i, pt, n = 0;
+      r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+      nd = 1 + (int)(r >> 59) % 20;
+      pt = (int)(r >> 40) % (nd + 1);
+      if ((r >> 20) & 1) buf[n++] = '-';
+      for (i = 0; i < nd; ++i) {
+        if (i == pt) buf[n++] = '.';
+        r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+        buf[n++] = (char)('0' + (int)(r >> 60) % 10);
+      }
+      if ((r >> 30) % 3 == 0)
+        n += sprintf(buf + n, "e%d", (int)((r >> 33) % 61) - 30);
+      buf[n] = '\0';
+    }
+    v1 = textfile_strtod(t, &e1);
+    v2 = strtod(t, &e2);
+    if (memcmp(&v1, &v2, sizeof v1) != 0 || e1 != e2) {
+      if (++bad <= 5)
+        fprintf(stderr, "textfile_strtod(\"%s\") = %.17g (end +%d), strtod "
+                "%.17g (end +%d)\n", t, v1, (int)(e1 - t), v2,
+                (int)(e2 - t));
+    }
+  }
+  CHECK(bad == 0, "textfile_strtod differs from strtod on %d strings", bad);
+}
+
 int main(int argc, char **argv)
 {
   if (argc == 3 && strcmp(argv[1], "--real") == 0) {
@@ -607,6 +656,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "usage: test_euc_io [--real SHARED_DATA_DIR]\n");
     return 2;
   }
+  test_strtod();
   test_bad_inputs();
   test_missing_file();
   test_points_details();
