@@ -225,17 +225,8 @@ int sbai_schur_active(struct sbai_schur *sc, const struct sbai_problem *pb,
       if (ne->U[(size_t)j * ucnt + (size_t)a * (cnp + 1)] != 0.0) break;
     if (j < pb->m) sc->act[bs++] = a;
   }
+  sc->actid = bs == 0 || sc->act[bs - 1] == bs - 1;
   return sc->bs = bs;
-}
-
-int sbai_vstar_inverse(const struct sbai_normal *ne, int i, int pnp,
-                         double mu, double *vi)
-{
-  const size_t vcnt = (size_t)pnp * pnp;
-  int a;
-  memcpy(vi, ne->V + (size_t)i * vcnt, vcnt * sizeof(double));
-  for (a = 0; a < pnp; ++a) vi[a * pnp + a] += mu;
-  return pnp == 3 ? sbai_spd_inverse3(vi) : sbai_spd_inverse(vi, pnp);
 }
 
 /* the slot of the calling thread in the per-thread scratch: its number in
@@ -258,7 +249,8 @@ static int thread_id(const struct sbai_schur *sc,
 static int form_columns(const struct sbai_problem *pb,
                         const struct sbai_normal *ne, double mu,
                         struct sbai_schur *sc, const struct sbai_store *st,
-                        int K0, int K1, sbai_env_rankcol_fn rankcol)
+                        int K0, int K1, sbai_env_rankcol_fn rankcol,
+                        sbai_env_yw_fn yw)
 {
   const int cnp = pb->cnp, pnp = pb->pnp, mcon = pb->mcon;
   const int bs = sc->bs, w = sbai_env_width(bs), ncol = st ? st->ncol : 0;
@@ -268,7 +260,7 @@ static int form_columns(const struct sbai_problem *pb,
   const int *act = sc->act, tid = thread_id(sc, pb);
   double *ybuf = sc->tmp + (size_t)tid * sc->tmpsz;
   double *wbuf = ybuf + (size_t)sc->maxq * ycnt;
-  double *vi = wbuf + (size_t)sc->maxq * ycnt;
+  double *const vscr = wbuf + (size_t)sc->maxq * ycnt;
   double *wblk = ybuf + sc->tmpsz - SCHUR_WLEN(pb);
   double **cptr = sc->cptr + (size_t)tid * sc->maxq;
   int *ldc = sc->iscr + (size_t)tid * 5 * sc->maxq;
@@ -299,6 +291,7 @@ static int form_columns(const struct sbai_problem *pb,
     const int *cam = pb->idx.colidx;
     const double *gbi = gb + (size_t)i * pnp;
     int q, qk, nq, nall, t, s, u;
+    double *vi;
     /* the point's free cameras by block: blk[q], measurement meas[q];
        slot[u]: the q of its u-th free camera in storage order */
     if (!sc->perm) { /* the cameras' own order: sorted already */
@@ -325,10 +318,10 @@ static int form_columns(const struct sbai_problem *pb,
     }
     if (nall == 0 || blk[0] >= K1 || blk[nall - 1] < K0)
       continue; /* no pair in these columns */
+    /* one thread keeps V*_i^-1 for the back substitution: the first
+       camera's */
+    vi = blk[0] >= K0 ? sc->Vinv + (size_t)i * pnp * pnp : vscr;
     if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) return 1;
-    if (blk[0] >= K0) /* one thread keeps it: the first camera's */
-      memcpy(sc->Vinv + (size_t)i * pnp * pnp, vi,
-             (size_t)pnp * pnp * sizeof(double));
     /* W_ij^T and Y_ij^T = V*_i^-1 W_ij^T for the cameras of blocks < K1,
        active parameters, rows padded with zeros to w, into their slots by
        block; in storage order, which reads the Jacobian blocks forward */
@@ -338,6 +331,13 @@ static int form_columns(const struct sbai_problem *pb,
       double *y = ybuf + (size_t)q * ycnt, *wt = wbuf + (size_t)q * ycnt;
       if (J >= K1) continue;
       ++nq;
+      if (pnp == 3 && pb->mnp == 2 && sc->actid) { /* the same, W_ij
+                                                       formed on the spot,
+                                                       vectorized */
+        yw(ne->jac + (size_t)l * 2 * (cnp + 3), cnp, bs, vi, gbi,
+           J >= K0 ? sc->rhs + (size_t)J * bs : NULL, wt, y, w);
+        continue;
+      }
       if (pnp == 3 && pb->mnp == 2) { /* the same, unrolled, W_ij's row of
                                           each active parameter formed from
                                           A_ij, B_ij on the spot */
@@ -406,14 +406,59 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
                          const struct sbai_store *st)
 {
   const sbai_env_rankcol_fn rankcol = sbai_env_rankcol_kernel();
+  const sbai_env_yw_fn yw = sbai_env_yw_kernel();
   const int nt = sc->nthreads;
   int t, bad = 0;
   SBAI_PARALLEL_FOR(sbai_team(pb, nt), schedule(static, 1)
                     reduction(| : bad), t, 0, nt,
                     bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t],
-                                        sc->krange[t + 1], rankcol););
+                                        sc->krange[t + 1], rankcol, yw););
   return bad;
 }
+
+/* eq. 23 for the points i0 .. i1-1 (r, u: pnp and mnp scratch); 0, or 1
+   when some V*_i is not positive definite.  Compiled with constant block
+   sizes for the common models (so that the small products unroll; the
+   same operations in the same order), and once generic. */
+#define DEFINE_BACK(SUF, CNP, PNP, MNP)                                       \
+  static int back##SUF(const struct sbai_schur *sc,                           \
+                       const struct sbai_problem *pb,                         \
+                       const struct sbai_normal *ne, double mu, int i,        \
+                       const double *da, double *db, double *vt, double *r,   \
+                       double *u)                                             \
+  {                                                                           \
+    const int cnp = CNP, pnp = PNP, mnp = MNP, mcon = pb->mcon;              \
+    const size_t jstride = (size_t)mnp * (cnp + pnp);                        \
+    const double *gb = ne->g + (size_t)pb->m * pb->cnp + (size_t)i * pnp;   \
+    const double *vi = vt;                                                    \
+    const int k0 = pb->idx.rowptr[i], k1 = pb->idx.rowptr[i + 1];            \
+    int k, c;                                                                 \
+    for (k = k0; k < k1; ++k)                                                 \
+      if (pb->idx.colidx[k] >= mcon) break;                                   \
+    if (k < k1) /* V*_i^-1 kept by form_columns */                            \
+      vi = sc->Vinv + (size_t)i * pnp * pnp;                                  \
+    else if (sbai_vstar_inverse(ne, i, pnp, mu, vt))                          \
+      return 1;                                                               \
+    for (c = 0; c < pnp; ++c) r[c] = gb[c];                                   \
+    /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */   \
+    for (k = k0; k < k1; ++k) {                                               \
+      const int jj = pb->idx.colidx[k];                                       \
+      const double *A = ne->jac + (size_t)k * jstride;                        \
+      if (jj < mcon) continue;                                                \
+      sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,   \
+                    cnp, pnp, mnp);                                           \
+    }                                                                         \
+    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp);                       \
+    return 0;                                                                 \
+  }
+#define BACK_FOR(a, b, C, P, M) DEFINE_BACK(_##C##_##P##_##M, C, P, M)
+SBAI_BLOCK_SIZES(BACK_FOR, ~, ~)
+DEFINE_BACK(_gen, pb->cnp, pb->pnp, pb->mnp)
+
+typedef int (*back_fn)(const struct sbai_schur *, const struct sbai_problem *,
+                       const struct sbai_normal *, double, int,
+                       const double *, double *, double *, double *,
+                       double *);
 
 int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
                     const struct sbai_normal *ne, double mu, double *dp)
@@ -422,11 +467,16 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   const int mcon = pb->mcon, ncon = pb->ncon, bs = sc->bs;
   const int nt = sc->nthreads, mnp = pb->mnp;
   const size_t ucnt = (size_t)cnp * cnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  const double *ga = ne->g, *gb = ne->g + (size_t)m * cnp;
+  const double *ga = ne->g;
   double *da = dp, *db = dp + (size_t)m * cnp;
   const int *act = sc->act;
+  back_fn back = back_gen;
   int i, j, a, bad = 0;
+
+#define BACK_IF(a, b, C, P, M)                                                \
+  if (cnp == C && pnp == P && mnp == M) back = back_##C##_##P##_##M;
+  SBAI_BLOCK_SIZES(BACK_IF, ~, ~)
+#undef BACK_IF
 
   for (j = mcon; j < m; ++j) {
     const double *x = sc->rhs + (size_t)BLK(sc, j - mcon) * bs;
@@ -441,27 +491,8 @@ int sbai_schur_back(const struct sbai_schur *sc, const struct sbai_problem *pb,
   /* eq. 23 */
   SBAI_PARALLEL_FOR(sbai_team(pb, nt), schedule(dynamic, 256)
                     reduction(| : bad), i, ncon, n,
-    double *vi = sc->tmp + (size_t)thread_id(sc, pb) * sc->tmpsz;
-    double *r = vi + (size_t)pnp * pnp;
-    double *u = vi + sc->tmpsz - SCHUR_WLEN(pb);
-    int k;
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
-      if (pb->idx.colidx[k] >= mcon) break;
-    if (k < pb->idx.rowptr[i + 1]) { /* V*_i^-1 kept by form_columns */
-      vi = sc->Vinv + (size_t)i * pnp * pnp;
-    } else if (sbai_vstar_inverse(ne, i, pnp, mu, vi)) {
-      bad |= 1;
-      continue; /* the next point */
-    }
-    memcpy(r, gb + (size_t)i * pnp, (size_t)pnp * sizeof(double));
-    /* r -= W_ij^T da_j = B_ij^T (A_ij da_j): cheaper than forming W_ij */
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const int jj = pb->idx.colidx[k];
-      const double *A = ne->jac + (size_t)k * jstride;
-      if (jj < mcon) continue;
-      sbai_sub_btax(r, A, A + (size_t)mnp * cnp, da + (size_t)jj * cnp, u,
-                    cnp, pnp, mnp);
-    }
-    sbai_matvec(db + (size_t)i * pnp, vi, r, pnp, pnp););
+    double *vt = sc->tmp + (size_t)thread_id(sc, pb) * sc->tmpsz;
+    bad |= back(sc, pb, ne, mu, i, da, db, vt, vt + (size_t)pnp * pnp,
+                vt + sc->tmpsz - SCHUR_WLEN(pb)););
   return bad;
 }
