@@ -8,7 +8,8 @@
 #   P/lib*/cmake/sba/{sbaConfig,sbaConfigVersion,sbaTargets*}.cmake
 #   P/lib*/pkgconfig/sba.pc
 #   P/bin/eucsbademo
-#   P/share/doc/sba/ (docs/ and LICENSE)
+#   P/share/doc/sba/ (README.md, LICENSE, docs/, data/README.md: the
+#   source tree's layout, so that the documents' relative links hold)
 
 include(CMakePackageConfigHelpers)
 
@@ -115,9 +116,14 @@ install(FILES "${PROJECT_BINARY_DIR}/sba.pc"
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 
 # ---- documentation ----
+# The documents keep the source tree's layout (README.md links docs/*.md,
+# docs/index.md links ../README.md and ../data/README.md), so every
+# relative link of an installed document names an installed file.
+install(FILES "${PROJECT_SOURCE_DIR}/README.md" "${PROJECT_SOURCE_DIR}/LICENSE"
+        DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 if(IS_DIRECTORY "${PROJECT_SOURCE_DIR}/docs")
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/docs/"
-          DESTINATION "${CMAKE_INSTALL_DOCDIR}")
+          DESTINATION "${CMAKE_INSTALL_DOCDIR}/docs")
 endif()
-install(FILES "${PROJECT_SOURCE_DIR}/LICENSE"
-        DESTINATION "${CMAKE_INSTALL_DOCDIR}")
+install(FILES "${PROJECT_SOURCE_DIR}/data/README.md"
+        DESTINATION "${CMAKE_INSTALL_DOCDIR}/data")

@@ -38,6 +38,11 @@ add_test(NAME install_package
           ${CMAKE_CURRENT_BINARY_DIR}/install-test)
 set_tests_properties(install_package PROPERTIES LABELS install
   SKIP_RETURN_CODE 77 TIMEOUT 600)
+# Every relative link of README.md, docs/*.md, data/ and tests/ names an
+# existing file and heading (the install test checks the installed copies).
+add_test(NAME doc_links
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(doc_links PROPERTIES LABELS docs)
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
 # Messages: the sba_options.message callback, the default stderr text, the

@@ -3,7 +3,8 @@
 #   1. configures and builds sba (library + demo, no tests) and installs it
 #      with `cmake --install` into a temporary prefix;
 #   2. checks the layout (header, versioned libsba.so, libsba.a,
-#      eucsbademo, CMake package, sba.pc, docs);
+#      eucsbademo, CMake package, sba.pc, docs) and that the installed
+#      documents' relative links name installed files;
 #   3. moves the prefix elsewhere (the package must be relocatable);
 #   4. builds c_find_package/ (C, find_package(sba CONFIG)) against
 #      sba::sba and sba::sba_static, and cxx_pkgconfig/main.cpp (C++, g++
@@ -70,7 +71,8 @@ for f in include/sba.h "lib/libsba.so.$ver" "lib/libsba.so.$major" \
          lib/libsba.so lib/libsba.a bin/eucsbademo \
          lib/cmake/sba/sbaConfig.cmake lib/cmake/sba/sbaConfigVersion.cmake \
          lib/cmake/sba/sbaTargets.cmake lib/pkgconfig/sba.pc \
-         share/doc/sba/LICENSE; do
+         share/doc/sba/LICENSE share/doc/sba/README.md \
+         share/doc/sba/data/README.md; do
   [ -e "$stage/$f" ] || fail "$f not installed"
 done
 [ -L "$stage/lib/libsba.so" ] && [ -L "$stage/lib/libsba.so.$major" ] ||
@@ -86,10 +88,12 @@ done
 if [ -d "$src/docs" ]; then
   for d in "$src"/docs/*; do
     [ -e "$d" ] || continue
-    [ -e "$stage/share/doc/sba/$(basename "$d")" ] ||
+    [ -e "$stage/share/doc/sba/docs/$(basename "$d")" ] ||
       fail "docs/$(basename "$d") not installed"
   done
 fi
+sh "$src/tests/check_doc_links.sh" "$stage/share/doc/sba" >"$work/log.txt" 2>&1 || {
+  cat "$work/log.txt" >&2; fail "installed documents link to files not installed"; }
 if grep -rq "$stage" "$stage/lib/cmake/sba"; then
   grep -rn "$stage" "$stage/lib/cmake/sba" >&2
   fail "the CMake package names its install prefix (not relocatable)"
