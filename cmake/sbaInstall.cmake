@@ -6,7 +6,7 @@
 #   P/include/sba.h (and the other headers of include/)
 #   P/lib*/libsba.so.X.Y.Z, libsba.so.X (SONAME), libsba.so, libsba.a
 #   P/lib*/cmake/sba/{sbaConfig,sbaConfigVersion,sbaTargets*}.cmake
-#   P/lib*/pkgconfig/sba.pc
+#   P/lib*/pkgconfig/sba.pc, sba-static.pc
 #   P/bin/eucsbademo
 #   P/share/doc/sba/ (README.md, LICENSE, docs/, data/README.md: the
 #   source tree's layout, so that the documents' relative links hold)
@@ -61,10 +61,13 @@ install(FILES "${PROJECT_BINARY_DIR}/sbaConfig.cmake"
               "${PROJECT_BINARY_DIR}/sbaConfigVersion.cmake"
         DESTINATION "${SBA_INSTALL_CMAKEDIR}")
 
-# ---- pkg-config: sba.pc ----
-# Libs.private is what linking libsba.a needs: the LAPACK/BLAS that CMake
-# found (BLA_VENDOR) and CHOLMOD if used, as -L/-l flags, then libm (and
-# -fopenmp).
+# ---- pkg-config: sba.pc and sba-static.pc ----
+# sba.pc: Libs -lsba, and Libs.private (for `pkg-config --static`, i.e. a
+# fully static link with -static) what linking libsba.a needs: the
+# LAPACK/BLAS that CMake found (BLA_VENDOR) and CHOLMOD if used, as -L/-l
+# flags, then libm (and -fopenmp).  sba-static.pc: libsba.a by its path
+# (the linker would take libsba.so for -lsba) followed by the same list, in
+# Libs: libsba.a with the shared system libraries, no flags to rewrite.
 if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
   set(SBA_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
 else()
@@ -103,17 +106,20 @@ list(REMOVE_DUPLICATES _pc_libs)
 list(JOIN _pc_dirs " " _pc_dirs)
 list(JOIN _pc_libs " " _pc_libs)
 string(STRIP "${_pc_dirs} ${_pc_libs}" SBA_PC_LIBS_PRIVATE)
+set(SBA_PC_STATIC_LIB "${CMAKE_STATIC_LIBRARY_PREFIX}sba${CMAKE_STATIC_LIBRARY_SUFFIX}")
 # prefix= is the prefix of the installation, which `cmake --install --prefix`
 # may change after configuring: it is filled in at install time.
 set(SBA_PC_PREFIX "@SBA_PC_PREFIX@")
-configure_file("${CMAKE_CURRENT_LIST_DIR}/sba.pc.in"
-               "${PROJECT_BINARY_DIR}/sba.pc.in" @ONLY)
-install(CODE "
-  set(SBA_PC_PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
-  configure_file(\"${PROJECT_BINARY_DIR}/sba.pc.in\"
-                 \"${PROJECT_BINARY_DIR}/sba.pc\" @ONLY)")
-install(FILES "${PROJECT_BINARY_DIR}/sba.pc"
-        DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+foreach(_pc sba sba-static)
+  configure_file("${CMAKE_CURRENT_LIST_DIR}/${_pc}.pc.in"
+                 "${PROJECT_BINARY_DIR}/${_pc}.pc.in" @ONLY)
+  install(CODE "
+    set(SBA_PC_PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+    configure_file(\"${PROJECT_BINARY_DIR}/${_pc}.pc.in\"
+                   \"${PROJECT_BINARY_DIR}/${_pc}.pc\" @ONLY)")
+  install(FILES "${PROJECT_BINARY_DIR}/${_pc}.pc"
+          DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+endforeach()
 
 # ---- documentation ----
 # The documents keep the source tree's layout (README.md links docs/*.md,

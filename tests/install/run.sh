@@ -3,13 +3,15 @@
 #   1. configures and builds sba (library + demo, no tests) and installs it
 #      with `cmake --install` into a temporary prefix;
 #   2. checks the layout (header, versioned libsba.so, libsba.a,
-#      eucsbademo, CMake package, sba.pc, docs) and that the installed
-#      documents' relative links name installed files;
+#      eucsbademo, CMake package, sba.pc, sba-static.pc, docs) and that
+#      the installed documents' relative links name installed files;
 #   3. moves the prefix elsewhere (the package must be relocatable);
 #   4. builds c_find_package/ (C, find_package(sba CONFIG)) against
 #      sba::sba and sba::sba_static, and cxx_pkgconfig/main.cpp (C++, g++
 #      with `pkg-config --cflags --libs sba`, and the static variant with
-#      `pkg-config --static`), and runs the four programs.
+#      `pkg-config --static`), and tests/example_readme.c (C, cc with
+#      `pkg-config --libs sba-static`: libsba.a, shared LAPACK/BLAS), and
+#      runs the five programs.
 #
 # Usage: tests/install/run.sh [WORKDIR]
 #   WORKDIR (default: a fresh mktemp -d) is emptied first and removed at the
@@ -71,8 +73,8 @@ for f in include/sba.h "lib/libsba.so.$ver" "lib/libsba.so.$major" \
          lib/libsba.so lib/libsba.a bin/eucsbademo \
          lib/cmake/sba/sbaConfig.cmake lib/cmake/sba/sbaConfigVersion.cmake \
          lib/cmake/sba/sbaTargets.cmake lib/pkgconfig/sba.pc \
-         share/doc/sba/LICENSE share/doc/sba/README.md \
-         share/doc/sba/data/README.md; do
+         lib/pkgconfig/sba-static.pc share/doc/sba/LICENSE \
+         share/doc/sba/README.md share/doc/sba/data/README.md; do
   [ -e "$stage/$f" ] || fail "$f not installed"
 done
 [ -L "$stage/lib/libsba.so" ] && [ -L "$stage/lib/libsba.so.$major" ] ||
@@ -134,10 +136,12 @@ quiet "$cxx" -std=c++11 -Wall -Wextra -pedantic -o "$work/cxx_shared" \
   "$here/cxx_pkgconfig/main.cpp" $(pc --cflags --libs)
 LD_LIBRARY_PATH="$prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
   "$work/cxx_shared" || fail "cxx_shared"
-# Static: libsba.a itself (-l:libsba.a, since -lsba finds the .so first),
-# with the Libs.private of `pkg-config --static` for LAPACK/BLAS/libm.
-static_libs=$(pc --static --libs | sed 's/\(^\| \)-lsba\( \|$\)/\1-l:libsba.a\2/')
-case "$static_libs" in *-l:libsba.a*) ;; *) fail "no -lsba in: $static_libs" ;; esac
+# Static: libsba.a itself (-Wl,-Bstatic -lsba -Wl,-Bdynamic, since -lsba
+# finds the .so first), with the Libs.private of `pkg-config --static` for
+# LAPACK/BLAS/libm, as docs/building.md says.
+static_libs=$(pc --static --libs |
+  sed 's/\(^\| \)-lsba\( \|$\)/\1-Wl,-Bstatic -lsba -Wl,-Bdynamic\2/')
+case "$static_libs" in *-Bstatic\ -lsba*) ;; *) fail "no -lsba in: $static_libs" ;; esac
 # shellcheck disable=SC2046,SC2086
 quiet "$cxx" -std=c++11 -Wall -Wextra -pedantic -o "$work/cxx_static" \
   "$here/cxx_pkgconfig/main.cpp" $(pc --cflags) $static_libs
@@ -146,5 +150,18 @@ if command -v readelf >/dev/null 2>&1; then
     fail "cxx_static links libsba.so, not libsba.a"
 fi
 env -u LD_LIBRARY_PATH "$work/cxx_static" || fail "cxx_static"
+
+step "C program with pkg-config sba-static"
+# sba-static.pc names libsba.a itself, then LAPACK/BLAS/libm: no rewriting.
+pcs() { pkg-config --define-variable=prefix="$prefix" "$@" sba-static; }
+[ "$(pcs --modversion)" = "$ver" ] || fail "pkg-config --modversion sba-static is not $ver"
+# shellcheck disable=SC2046
+quiet "${CC:-cc}" -std=c99 -Wall -Wextra -pedantic -o "$work/c_pc_static" \
+  "$src/tests/example_readme.c" $(pcs --cflags) $(pcs --libs)
+if command -v readelf >/dev/null 2>&1; then
+  ! readelf -d "$work/c_pc_static" | grep -q "NEEDED.*libsba" ||
+    fail "c_pc_static links libsba.so, not libsba.a"
+fi
+env -u LD_LIBRARY_PATH "$work/c_pc_static" >/dev/null || fail "c_pc_static"
 
 echo "install test: 1 passed, 0 failed"
