@@ -18,7 +18,26 @@ set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
-find_package(LAPACK REQUIRED)   # brings BLAS too; choose with -DBLA_VENDOR=...
+# LAPACK and BLAS: the reference ones (BLA_VENDOR=Generic) unless the user
+# chooses (-DBLA_VENDOR=OpenBLAS, ATLAS, All, ... or the environment's
+# BLA_VENDOR, which CMake's FindBLAS prefers): otherwise FindBLAS would take
+# ATLAS wherever its -dev files are installed, and results would depend on
+# what else the machine has (docs/building.md).  If the reference ones are
+# missing, whatever CMake finds.
+set(SBA_BLA_DEFAULTED OFF)
+if(NOT DEFINED BLA_VENDOR AND "$ENV{BLA_VENDOR}" STREQUAL "")
+  set(BLA_VENDOR Generic CACHE STRING
+      "LAPACK/BLAS implementation for FindLAPACK (Generic: the reference ones; All: the first found)")
+  set(SBA_BLA_DEFAULTED ON)
+endif()
+if(SBA_BLA_DEFAULTED)
+  find_package(LAPACK QUIET)
+  if(NOT LAPACK_FOUND)
+    message(STATUS "sba: no reference LAPACK/BLAS (BLA_VENDOR=Generic), taking the first found")
+    set(BLA_VENDOR All CACHE STRING "" FORCE)
+  endif()
+endif()
+find_package(LAPACK REQUIRED)   # brings BLAS too
 # Link the imported target where CMake has it (>= 3.18): the installed
 # package then names LAPACK::LAPACK, resolved on the consumer's machine,
 # instead of this machine's absolute library paths.
