@@ -43,6 +43,12 @@ set_tests_properties(install_package PROPERTIES LABELS install
 add_test(NAME doc_links
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(doc_links PROPERTIES LABELS docs)
+# docs/api.md's section "Declarations" is the headers' structs verbatim
+# (refresh: sh tests/api_declarations.sh).
+add_test(NAME api_declarations
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/api_declarations.sh --check
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(api_declarations PROPERTIES LABELS docs)
 sba_add_test(test_linsolve test_linsolve.c)
 sba_add_test(test_crsm test_crsm.c)
 # Messages: the sba_options.message callback, the default stderr text, the
