@@ -83,6 +83,7 @@ set(SBA_SOURCES
   src/lm.c
   src/tuner.c
   src/report.c
+  src/bigalloc.c
   src/front.c
   src/drivers.c
   src/ext.c

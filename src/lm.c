@@ -80,7 +80,7 @@ static int work_alloc(const struct sbai_problem *pb,
   const size_t nj = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) + 1;
   memset(w, 0, sizeof *w);
   w->e = malloc(nx * sizeof(double));
-  w->jac = malloc(nj * sizeof(double));
+  w->jac = sbai_big_alloc(nj * sizeof(double)); /* the largest buffer */
   w->pnew = malloc((pb->nparams + 1) * sizeof(double));
   w->dp = malloc((pb->nparams + 1) * sizeof(double));
   if (!pb->fjac) {

@@ -147,6 +147,12 @@ static inline int sbai_team(const struct sbai_problem *pb, int parts)
   return pb->team < parts ? pb->team : parts;
 }
 
+/* ---- large buffers (bigalloc.c) ---- */
+#define SBAI_BIG_MIN ((size_t)2 << 20) /* bytes */
+/* bytes of memory, on transparent huge pages when at least SBAI_BIG_MIN
+   and the system has them; NULL when out of memory; freed with free() */
+void *sbai_big_alloc(size_t bytes);
+
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
 /* Fills idx, cam_ptr, cam_meas, rcidxs, rcsubs.
    Returns 0, or SBA_ERROR when out of memory (nothing left allocated). */
