@@ -19,6 +19,8 @@
  *   exactly one of vmask and the lists (checked by index.c), a free point
  *   with fewer measured numbers than parameters, every camera and point
  *   fixed by cam_fixed/pt_fixed, robust_scales out of range.
+ * sba_rcs_pattern (rcs_pattern.c) comes through the first half,
+ * sbai_front_open, with the checks of sba_ext_levmar that need no numbers.
  * The compatible drivers keep sba 1.6's results exactly: they fix by
  * ncon/mcon, never by masks, and always factor the reduced camera system
  * (PCG is sba_ext_levmar's choice only).
@@ -35,7 +37,8 @@
 static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
                       const double *p, const struct sbai_front *how)
 {
-  const int ext = how->mode == SBAI_FRONT_EXT;
+  const int pattern = how->mode == SBAI_FRONT_PATTERN;
+  const int ext = how->mode == SBAI_FRONT_EXT || pattern;
 #define BAD(...)                                                              \
   do {                                                                        \
     sbai_error(lg, __VA_ARGS__);                                              \
@@ -75,10 +78,12 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
       BAD("all cameras and points are fixed: nothing to adjust");
     if (!pr->vmask) BAD("vmask is NULL");
   }
-  if (!p) BAD("p is NULL");
-  if (!pr->x) BAD("x is NULL");
-  if (!pr->func)
-    BAD("the projection callback%s is NULL", ext ? " func" : "");
+  if (!pattern) { /* sba_rcs_pattern reads no numbers */
+    if (!p) BAD("p is NULL");
+    if (!pr->x) BAD("x is NULL");
+    if (!pr->func)
+      BAD("the projection callback%s is NULL", ext ? " func" : "");
+  }
   if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp > 2147483647.0)
     BAD("too many parameters for an int index");
   if (!sbai_blocks_ok(pr->cnp, pr->pnp, pr->mnp))
@@ -202,46 +207,66 @@ static void check_jacobian(struct sbai_problem *pb, double *p, int mode)
   }
 }
 
+int sbai_front_open(struct sbai_problem *pb, const struct sba_problem *prob,
+                    const double *p, const struct sba_options *o,
+                    const struct sbai_front *how)
+{
+  const int ext = how->mode == SBAI_FRONT_EXT ||
+                  how->mode == SBAI_FRONT_PATTERN;
+
+  memset(pb, 0, sizeof *pb);
+  sbai_log_init(&pb->log, how->who, o);
+  if (check_args(&pb->log, prob, p, how)) return SBA_ERROR;
+  if (sbai_options_check(&pb->log, o)) return SBA_ERROR;
+
+  pb->n = prob->n, pb->m = prob->m;
+  pb->ncon = ext ? 0 : how->ncon, pb->mcon = ext ? 0 : how->mcon;
+  pb->cnp = prob->cnp, pb->pnp = prob->pnp, pb->mnp = prob->mnp;
+  pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
+  pb->x = prob->x;
+  pb->func = prob->func, pb->fjac = prob->fjac, pb->adata = prob->adata;
+  pb->direct_only = !ext; /* the compatible drivers: exact steps, as sba
+                            1.6's (solver.c resolves AUTO) */
+  if (prob->vmask) {
+    if (sbai_index_from_mask(pb, prob->vmask)) {
+      sbai_error(&pb->log, "out of memory");
+      return SBA_ERROR;
+    }
+  } else if (sbai_index_from_lists(pb, prob->obs_ptr, prob->obs_cam)) {
+    return SBA_ERROR; /* it says what is wrong */
+  }
+  if (check_counts(pb, o, ext)) {
+    sbai_front_close(pb);
+    return SBA_ERROR;
+  }
+  return 0;
+}
+
+void sbai_front_close(struct sbai_problem *pb)
+{
+  free(pb->wfac);
+  pb->wfac = NULL;
+  sbai_index_free(pb);
+}
+
 int sbai_adjust(const struct sba_problem *prob, double *p,
                 const struct sba_options *o, const struct sbai_front *how,
                 struct sba_result *res)
 {
-  const int ext = how->mode == SBAI_FRONT_EXT;
   struct sbai_problem pb;
   struct sba_result r;
   int ret;
 
-  memset(&pb, 0, sizeof pb);
-  sbai_log_init(&pb.log, how->who, o);
-  if (check_args(&pb.log, prob, p, how)) return SBA_ERROR;
-  if (sbai_options_check(&pb.log, o)) return SBA_ERROR;
-
-  pb.n = prob->n, pb.m = prob->m;
-  pb.ncon = ext ? 0 : how->ncon, pb.mcon = ext ? 0 : how->mcon;
-  pb.cnp = prob->cnp, pb.pnp = prob->pnp, pb.mnp = prob->mnp;
-  pb.nparams = (size_t)pb.m * pb.cnp + (size_t)pb.n * pb.pnp;
-  pb.x = prob->x;
-  pb.func = prob->func, pb.fjac = prob->fjac, pb.adata = prob->adata;
-  pb.direct_only = !ext; /* the compatible drivers: exact steps, as sba
-                           1.6's (solver.c resolves AUTO) */
-  if (prob->vmask) {
-    if (sbai_index_from_mask(&pb, prob->vmask)) {
-      sbai_error(&pb.log, "out of memory");
-      return SBA_ERROR;
-    }
-  } else if (sbai_index_from_lists(&pb, prob->obs_ptr, prob->obs_cam)) {
-    return SBA_ERROR; /* it says what is wrong */
-  }
-
+  if (sbai_front_open(&pb, prob, p, o, how)) return SBA_ERROR;
   ret = SBA_ERROR;
-  if (check_counts(&pb, o, ext) == 0 && check_numbers(&pb, prob, p) == 0 &&
+  if (check_numbers(&pb, prob, p) == 0 &&
       sbai_weights_from_cov(&pb, prob->covx) == 0) {
-    if (!ext && o->itmax == 0) check_jacobian(&pb, p, how->mode);
+    if (how->mode != SBAI_FRONT_EXT && o->itmax == 0)
+      check_jacobian(&pb, p, how->mode);
     /* itmax == 0: info as after zero iterations, the initial error */
     ret = sbai_levmar(&pb, p, o, &r); /* it says what went wrong */
     if (ret != SBA_ERROR && res) *res = r;
   }
-  free(pb.wfac);
-  sbai_index_free(&pb);
+  sbai_front_close(&pb);
   return ret;
 }

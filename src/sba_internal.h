@@ -168,7 +168,9 @@ enum sbai_front_mode {
   SBAI_FRONT_EXT = 0,
   SBAI_FRONT_MOTSTR = 1,
   SBAI_FRONT_MOT = 2, /* prob->pnp == 0 */
-  SBAI_FRONT_STR = 3  /* prob->cnp == 0 */
+  SBAI_FRONT_STR = 3,  /* prob->cnp == 0 */
+  SBAI_FRONT_PATTERN = 4 /* sba_rcs_pattern: the checks of EXT that need no
+                            numbers (p, x and func are not read) */
 };
 /* what differs between the drivers' calls */
 struct sbai_front {
@@ -185,6 +187,13 @@ struct sbai_front {
 int sbai_adjust(const struct sba_problem *prob, double *p,
                 const struct sba_options *o, const struct sbai_front *how,
                 struct sba_result *res);
+/* The first half of sbai_adjust: prob and o checked (except the numbers:
+   x, covx, p), pb made (its index; no weights yet).  0, or SBA_ERROR with
+   the message and nothing left allocated.  sbai_front_close frees pb. */
+int sbai_front_open(struct sbai_problem *pb, const struct sba_problem *prob,
+                    const double *p, const struct sba_options *o,
+                    const struct sbai_front *how);
+void sbai_front_close(struct sbai_problem *pb);
 
 /* ---- the Levenberg-Marquardt loop (lm.c) ---- */
 /* Options of the loop: the public struct sba_options, already validated

@@ -48,6 +48,15 @@ void sbai_schur_free(struct sbai_schur *sc);
 int sbai_schur_envelope(const struct sbai_problem *pb, const int *perm,
                         int **first, int *maxq);
 
+/* The block pattern of S in the order perm (NULL: camera order), by block
+   column K: rows[kptr[K] .. kptr[K+1]-1] the blocks J <= K sharing a free
+   point with K, increasing, ending with K (*kptr_out: m - mcon + 1 ints,
+   *rows_out: kptr[m - mcon]; malloc'ed, the caller frees them); *maxq as
+   sbai_schur_envelope's.  0 or SBA_ERROR (out of memory, or more blocks
+   than an int counts). */
+int sbai_schur_pattern(const struct sbai_problem *pb, const int *perm,
+                       int **kptr_out, int **rows_out, int *maxq);
+
 /* The most free cameras seeing one free point. */
 int sbai_schur_maxq(const struct sbai_problem *pb);
 

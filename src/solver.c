@@ -10,7 +10,9 @@
  *   where the given numbering is worse) is nearly full and large, where
  *   LAPACK's dense one is as good (with an optimized BLAS, better): the
  *   envelope solver is made first to know, and closed before the dense
- *   one is made;
+ *   one is made (sba_rcs_pattern, rcs_pattern.c, asks the same two
+ *   questions, sbai_solver_want and sbai_solver_auto_dense, without
+ *   making a solver);
  * - PCG where it does not apply (blocks larger than it takes): as AUTO
  *   without PCG; CHOLMOD in a build without it: the envelope.
  *
@@ -43,14 +45,10 @@ static int open_type(struct sbai_solver *s, const struct sbai_solver_type *t,
   return 0;
 }
 
-int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
+int sbai_solver_want(const struct sbai_problem *pb,
                      const struct sba_options *o)
 {
-  const double nc = (double)(pb->m - pb->mcon) * pb->cnp;
   int want = o->linear_solver;
-
-  memset(s, 0, sizeof *s);
-  if (!pb->cnp || !pb->pnp) return open_type(s, &sbai_solver_blockdiag, pb, o);
   if (want == SBA_SOLVER_AUTO && !pb->direct_only &&
       (double)pb->m * pb->cnp > SOLVER_PCG_FROM)
     want = SBA_SOLVER_PCG;
@@ -58,7 +56,21 @@ int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
 #ifndef SBA_HAVE_CHOLMOD
   if (want == SBA_SOLVER_CHOLMOD) want = SBA_SOLVER_SPARSE;
 #endif
-  switch (want) {
+  return want;
+}
+
+int sbai_solver_auto_dense(const struct sbai_problem *pb, double fill)
+{
+  const double nc = (double)(pb->m - pb->mcon) * pb->cnp;
+  return nc > SOLVER_ENV_SMALL && fill > SOLVER_ENV_FRACTION;
+}
+
+int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
+                     const struct sba_options *o)
+{
+  memset(s, 0, sizeof *s);
+  if (!pb->cnp || !pb->pnp) return open_type(s, &sbai_solver_blockdiag, pb, o);
+  switch (sbai_solver_want(pb, o)) {
   case SBA_SOLVER_DENSE:
     return open_type(s, &sbai_solver_dense, pb, o);
   case SBA_SOLVER_PCG:
@@ -71,8 +83,7 @@ int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
     return open_type(s, &sbai_solver_envelope, pb, o);
   default: /* AUTO among the Cholesky solvers */
     if (open_type(s, &sbai_solver_envelope, pb, o)) return SBA_ERROR;
-    if (nc > SOLVER_ENV_SMALL &&
-        sbai_envelope_fill(s->state) > SOLVER_ENV_FRACTION) {
+    if (sbai_solver_auto_dense(pb, sbai_envelope_fill(s->state))) {
       sbai_solver_close(s);
       return open_type(s, &sbai_solver_dense, pb, o);
     }

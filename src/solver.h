@@ -88,12 +88,30 @@ extern const struct sbai_solver_type sbai_solver_blockdiag;
 int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
                      const struct sba_options *o);
 void sbai_solver_close(struct sbai_solver *s);
+/* The factory's decisions, for a problem with motion and structure (the
+   others take the block-diagonal solver): the solver o->linear_solver
+   resolves to by the problem's size and what applies, SBA_SOLVER_DENSE,
+   SPARSE, PCG or CHOLMOD, or SBA_SOLVER_AUTO for "a Cholesky solver by
+   its envelope's fill"; then, for that case, whether the dense one is
+   taken for the envelope solver's fill (sbai_envelope_fill). */
+int sbai_solver_want(const struct sbai_problem *pb,
+                     const struct sba_options *o);
+int sbai_solver_auto_dense(const struct sbai_problem *pb, double fill);
 
+/* With CHOLMOD (solver_cholmod.c): the order of the free cameras in the
+   CHOLMOD solver's factorization of S with blocks of bs x bs, from the
+   analysis it makes (S's blocks in the envelope solver's camera order,
+   CHOLMOD's fill-reducing permutation of the scalars): order[P] = the
+   free camera (0 .. m-mcon-1) whose first scalar comes P-th among the
+   blocks'.  0 or SBA_ERROR (out of memory, or too large). */
+int sbai_cholmod_order(const struct sbai_problem *pb, int bs, int *order);
 /* PCG takes pb (blocks small enough; solver_pcg.c) */
 int sbai_pcg_applies(const struct sbai_problem *pb);
 /* the envelope solver's factorization work over the dense one's, in (0,
-   1] (solver_envelope.c) */
+   1] (solver_envelope.c); the same for an envelope env of S */
 double sbai_envelope_fill(const void *state);
+struct sbai_env;
+double sbai_envelope_fill_of(const struct sbai_env *env);
 
 /* ---- the step around a factorization of S (solver_direct.c) ---- */
 /* The factorization half of a Cholesky solver. */

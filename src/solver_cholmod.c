@@ -45,12 +45,6 @@ struct chm {
                         (a + 1, b) in A->x */
 };
 
-static int cmp_int(const void *a, const void *b)
-{
-  const int x = *(const int *)a, y = *(const int *)b;
-  return (x > y) - (x < y);
-}
-
 static void chm_free(void *state)
 {
   struct chm *c = state;
@@ -67,76 +61,12 @@ static void chm_free(void *state)
   free(c);
 }
 
-/* the block pattern of S by block column K: the free cameras J <= K that
-   share a free point with K (K itself always), increasing; and the most
-   free cameras of a point.  Each column is gathered once with a marker
-   per camera (camera K's points, their cameras), so the memory is that of
-   the distinct blocks, not of every camera pair of every point.  0 or
-   SBA_ERROR. */
-static int pattern(const struct sbai_problem *pb, int nfc, const int *perm,
-                   int **kptr_out, int **rows_out, int *maxq)
+/* CHOLMOD's settings of the solver */
+static void chm_start(cholmod_common *cm)
 {
-  const int mcon = pb->mcon;
-  int *iperm = perm ? malloc(((size_t)nfc + 1) * sizeof(int)) : NULL;
-  int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL;
-  int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
-  int *ptof = malloc(((size_t)pb->nvis + 1) * sizeof(int)); /* k: point */
-  int i, k, l, K, pass;
-  size_t tot = 0;
-  *maxq = 0;
-  if (!kptr || !mark || !ptof || (perm && !iperm)) goto fail;
-  for (K = 0; perm && K < nfc; ++K) iperm[perm[K]] = K;
-  *maxq = sbai_schur_maxq(pb);
-  for (i = 0; i < pb->n; ++i)
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) ptof[k] = i;
-  for (pass = 0; pass < 2; ++pass) { /* count, then fill */
-    for (K = 0; K < nfc; ++K) mark[K] = -1;
-    for (K = 0; K < nfc; ++K) {
-      const int j = (iperm ? iperm[K] : K) + mcon;
-      int n = 0, *col = pass ? rows + kptr[K] : NULL;
-      mark[K] = K;
-      if (col) col[n] = K;
-      ++n;
-      for (l = pb->cam_ptr[j]; l < pb->cam_ptr[j + 1]; ++l) {
-        const int pt = ptof[pb->cam_meas[l]];
-        if (pt < pb->ncon) continue;
-        for (k = pb->idx.rowptr[pt]; k < pb->idx.rowptr[pt + 1]; ++k) {
-          int J = pb->idx.colidx[k] - mcon;
-          if (J < 0) continue;
-          if (perm) {
-            J = perm[J];
-          } else if (J >= K) {
-            break; /* cameras increase within a point */
-          }
-          if (J > K || mark[J] == K) continue;
-          mark[J] = K;
-          if (col) col[n] = J;
-          ++n;
-        }
-      }
-      if (col) {
-        qsort(col, (size_t)n, sizeof(int), cmp_int);
-      } else {
-        tot += (size_t)n;
-        if (tot > INT_MAX) goto fail;
-        kptr[K + 1] = (int)tot;
-      }
-    }
-    if (!pass && !(rows = malloc((tot + 1) * sizeof(int)))) goto fail;
-  }
-  free(mark);
-  free(ptof);
-  free(iperm);
-  *kptr_out = kptr;
-  *rows_out = rows;
-  return 0;
-fail:
-  free(kptr);
-  free(rows);
-  free(mark);
-  free(ptof);
-  free(iperm);
-  return SBA_ERROR;
+  cholmod_start(cm);
+  cm->print = 0; /* never print */
+  cm->error_handler = NULL;
 }
 
 static int chm_alloc(void **state, const struct sbai_problem *pb,
@@ -149,7 +79,7 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
   *state = c;
   if (!c) return SBA_ERROR;
   if (sbai_camera_order(pb, &perm, NULL) ||
-      pattern(pb, nfc, perm, &kptr, &rows, &maxq) ||
+      sbai_schur_pattern(pb, perm, &kptr, &rows, &maxq) ||
       sbai_store_bsparse(&c->st, nfc, kptr, rows, pb->cnp) ||
       sbai_schur_init(&c->sc, pb, perm, maxq))
     goto fail;
@@ -160,10 +90,8 @@ static int chm_alloc(void **state, const struct sbai_problem *pb,
   if (!c->aoff || !c->ald) goto fail;
   free(kptr);
   free(rows);
-  cholmod_start(&c->cm);
+  chm_start(&c->cm);
   c->started = 1;
-  c->cm.print = 0; /* never print */
-  c->cm.error_handler = NULL;
   return 0;
 fail:
   free(kptr);
@@ -174,47 +102,45 @@ fail:
   return SBA_ERROR;
 }
 
-/* A's pattern for block size bs, where each block of st goes in it, and
-   its analysis.  Scalar column (J, a) of A holds, one after the other,
-   column a of the blocks S_KJ = S_JK^T for the K >= J of block row J
-   (increasing K), bs numbers each: element (a, b) of S_JK is at
-   aoff[t] + a ald[J] + b, ald[J] = bs times the blocks of row J. */
-static int chm_layout(void *fs, int bs)
+/* A, the lower triangle (stype -1) of S on the block pattern nb, kptr,
+   rows (as sbai_schur_pattern's) for block size bs, of xtype CHOLMOD_REAL
+   or CHOLMOD_PATTERN, and where each block t goes in it.  Scalar column
+   (J, a) of A holds, one after the other, column a of the blocks S_KJ =
+   S_JK^T for the K >= J of block row J (increasing K), bs numbers each:
+   element (a, b) of S_JK is at aoff[t] + a ald[J] + b, ald[J] = bs times
+   the blocks of row J.  NULL when out of memory or too large. */
+static cholmod_sparse *block_matrix(int nb, const int *kptr, const int *rows,
+                                    int bs, int xtype, size_t *aoff,
+                                    int *ald, cholmod_common *cm)
 {
-  struct chm *c = fs;
-  const struct sbai_store *st = &c->st;
-  const int nb = st->nb, nnz = st->kptr[nb];
+  const int nnz = kptr[nb];
   const size_t n = (size_t)nb * bs, b2 = (size_t)bs * bs;
   size_t len = 0, *base = NULL;
   int *cnt = NULL, *Ap, *Ai, K, t, a, b;
-  if (sbai_store_layout(&c->st, bs)) return SBA_ERROR;
-  if (c->bs == bs) return 0;
-  if (c->A) cholmod_free_sparse(&c->A, &c->cm);
-  if (c->L) cholmod_free_factor(&c->L, &c->cm);
-  c->bs = 0;
-  if ((size_t)nnz > INT_MAX / b2 || n > INT_MAX) return SBA_ERROR;
+  cholmod_sparse *A;
+  if ((size_t)nnz > INT_MAX / b2 || n > INT_MAX) return NULL;
   cnt = calloc((size_t)nb + 1, sizeof(int));
   base = malloc(((size_t)nb + 1) * sizeof(size_t));
-  c->A = cholmod_allocate_sparse(n, n, (size_t)nnz * b2, 1, 1, -1,
-                                 CHOLMOD_REAL, &c->cm);
-  if (!cnt || !base || !c->A) {
+  A = cholmod_allocate_sparse(n, n, (size_t)nnz * b2, 1, 1, -1, xtype, cm);
+  if (!cnt || !base || !A) {
     free(cnt);
     free(base);
-    return SBA_ERROR;
+    if (A) cholmod_free_sparse(&A, cm);
+    return NULL;
   }
-  for (t = 0; t < nnz; ++t) ++cnt[st->rows[t]];
+  for (t = 0; t < nnz; ++t) ++cnt[rows[t]];
   for (K = 0; K < nb; ++K) { /* block row K: its scalar columns' start */
     base[K] = len;
-    c->ald[K] = cnt[K] * bs;
+    ald[K] = cnt[K] * bs;
     len += (size_t)cnt[K] * b2;
     cnt[K] = 0; /* from now on: the blocks of row K placed so far */
   }
-  Ap = c->A->p;
-  Ai = c->A->i;
+  Ap = A->p;
+  Ai = A->i;
   for (K = 0; K < nb; ++K)
-    for (t = st->kptr[K]; t < st->kptr[K + 1]; ++t) {
-      const int J = st->rows[t], ld = c->ald[J];
-      const size_t o = c->aoff[t] = base[J] + (size_t)cnt[J]++ * bs;
+    for (t = kptr[K]; t < kptr[K + 1]; ++t) {
+      const int J = rows[t], ld = ald[J];
+      const size_t o = aoff[t] = base[J] + (size_t)cnt[J]++ * bs;
       if (J == K) /* the first block of scalar columns (J, a) */
         for (a = 0; a < bs; ++a)
           Ap[(size_t)J * bs + a] = (int)(o + (size_t)a * ld);
@@ -224,6 +150,23 @@ static int chm_layout(void *fs, int bs)
   Ap[n] = (int)len;
   free(cnt);
   free(base);
+  return A;
+}
+
+/* A's pattern for block size bs, where each block of st goes in it, and
+   its analysis. */
+static int chm_layout(void *fs, int bs)
+{
+  struct chm *c = fs;
+  const struct sbai_store *st = &c->st;
+  if (sbai_store_layout(&c->st, bs)) return SBA_ERROR;
+  if (c->bs == bs) return 0;
+  if (c->A) cholmod_free_sparse(&c->A, &c->cm);
+  if (c->L) cholmod_free_factor(&c->L, &c->cm);
+  c->bs = 0;
+  c->A = block_matrix(st->nb, st->kptr, st->rows, bs, CHOLMOD_REAL, c->aoff,
+                      c->ald, &c->cm);
+  if (!c->A) return SBA_ERROR;
   c->L = cholmod_analyze(c->A, &c->cm);
   if (!c->L) return SBA_ERROR;
   c->bs = bs;
@@ -268,6 +211,50 @@ static int chm_factor_solve(void *fs, double *rhs, int nthreads)
   memcpy(rhs, x->x, n * sizeof(double));
   cholmod_free_dense(&x, &c->cm);
   return SBAI_OK;
+}
+
+int sbai_cholmod_order(const struct sbai_problem *pb, int bs, int *order)
+{
+  const int nfc = pb->m - pb->mcon;
+  cholmod_common cm;
+  cholmod_sparse *A = NULL;
+  cholmod_factor *L = NULL;
+  int *perm = NULL, *kptr = NULL, *rows = NULL, *ald = NULL, *cam = NULL;
+  int J, P, maxq, ret = SBA_ERROR;
+  size_t q, *aoff = NULL;
+  if (nfc < 1) return 0;
+  if (bs < 1 || sbai_camera_order(pb, &perm, NULL) ||
+      sbai_schur_pattern(pb, perm, &kptr, &rows, &maxq))
+    goto done;
+  aoff = malloc(((size_t)kptr[nfc] + 1) * sizeof(size_t));
+  ald = malloc(((size_t)nfc + 1) * sizeof(int));
+  cam = malloc(((size_t)nfc + 1) * sizeof(int));
+  if (!aoff || !ald || !cam) goto done;
+  for (J = 0; J < nfc; ++J) cam[perm ? perm[J] : J] = J;
+  chm_start(&cm);
+  A = block_matrix(nfc, kptr, rows, bs, CHOLMOD_PATTERN, aoff, ald, &cm);
+  if (A) L = cholmod_analyze(A, &cm);
+  if (L) { /* each block where its first scalar column is */
+    const int *Perm = L->Perm;
+    for (q = 0, P = 0; q < (size_t)nfc * bs; ++q) {
+      const int B = (Perm ? Perm[q] : (int)q) / bs;
+      if (cam[B] < 0) continue;
+      order[P++] = cam[B];
+      cam[B] = -1;
+    }
+    ret = P == nfc ? 0 : SBA_ERROR;
+  }
+  if (A) cholmod_free_sparse(&A, &cm);
+  if (L) cholmod_free_factor(&L, &cm);
+  cholmod_finish(&cm);
+done:
+  free(perm);
+  free(kptr);
+  free(rows);
+  free(aoff);
+  free(ald);
+  free(cam);
+  return ret;
 }
 
 static const struct sbai_direct_ops chm_ops = {chm_layout, chm_store,

@@ -59,12 +59,16 @@ static int env_alloc(void **state, const struct sbai_problem *pb,
   return 0;
 }
 
+double sbai_envelope_fill_of(const struct sbai_env *env)
+{
+  const double nb = env->nb;
+  const double dense = nb * (nb + 1.0) * (nb + 2.0) / 6.0;
+  return dense > 0.0 ? sbai_env_work(env) / dense : 0.0;
+}
+
 double sbai_envelope_fill(const void *state)
 {
-  const struct envsolver *e = state;
-  const double nb = e->st.nb;
-  const double dense = nb * (nb + 1.0) * (nb + 2.0) / 6.0;
-  return dense > 0.0 ? sbai_env_work(&e->st.env) / dense : 0.0;
+  return sbai_envelope_fill_of(&((const struct envsolver *)state)->st.env);
 }
 
 static int env_layout(void *fs, int bs)
