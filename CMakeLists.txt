@@ -59,6 +59,7 @@ set(SBA_SOURCES
   src/solver_cholmod.c
   src/solver_pcg.c
   src/solver_blockdiag.c
+  src/rcs_pattern.c
   src/envchol.c
   src/fdjac.c
   src/lm.c

@@ -165,6 +165,57 @@ extern int sba_ext_levmar(const struct sba_problem *prob, double *p,
                           const struct sba_options *opt,
                           struct sba_result *res);
 
+/* ---- the pattern of the reduced camera system (rcs_pattern.c) ----
+   S (sba paper eq. 21) has a block row and column per free camera; block
+   (J, K) is nonzero when the cameras at J and K see a common free point.
+   sba_rcs_pattern() gives, for a problem and options as sba_ext_levmar
+   takes them, without adjusting anything (x, covx, func, fjac and adata
+   are not read, nor called): the solver sba_ext_levmar would use, the
+   order of the cameras in its factorization, the block pattern of S's
+   lower triangle in that order, and that of the Cholesky factor L
+   (S = L L^T).  Each pattern is by block rows: row K holds the columns
+   idx[ptr[K] .. ptr[K+1]-1], increasing, the last one K.  L's pattern:
+   SBA_SOLVER_SPARSE, the envelope (each row from its first block of S to
+   the diagonal: what the envelope solver stores); SBA_SOLVER_CHOLMOD, the
+   exact symbolic factor in CHOLMOD's order (CHOLMOD's supernodes may
+   store some zeros more); SBA_SOLVER_DENSE, the full triangle, or the
+   diagonal for motion only (the block-diagonal solver); SBA_SOLVER_PCG:
+   none (no factorization; l_ptr, l_idx NULL, l_blocks 0).  Held cameras
+   and points (cam_fixed, pt_fixed) are not unknowns of S: the pattern is
+   that of the free ones. */
+#ifdef __cplusplus
+} /* a header is included outside a linkage specification */
+#endif
+#include <stddef.h> /* size_t */
+#ifdef __cplusplus
+extern "C" {
+#endif
+struct sba_rcs_pattern {
+  int solver;     /* SBA_SOLVER_* (never AUTO), as sba_result's */
+  int ncams;      /* block rows of S: the free cameras (0 when cnp == 0) */
+  int block_size; /* numbers per block row and column: cnp */
+  int *order;     /* ncams: order[K] = the camera (0 .. m-1) at block K;
+                     the camera order for dense and PCG */
+  size_t s_blocks, l_blocks; /* blocks of S's lower triangle and of L,
+                                diagonal included; the fill is their
+                                difference */
+  size_t *s_ptr;  /* ncams + 1 */
+  int *s_idx;     /* s_blocks */
+  size_t *l_ptr;  /* ncams + 1, or NULL (PCG) */
+  int *l_idx;     /* l_blocks, or NULL (PCG) */
+};
+
+/* Fills *pat (its arrays allocated by the library: free them with
+   sba_rcs_pattern_free).  opt NULL: the defaults.  Returns 0, or
+   SBA_ERROR (with a message, as sba_ext_levmar's: prob or pat NULL, the
+   sizes, observations and options that sba_ext_levmar refuses, out of
+   memory), *pat then empty and nothing allocated. */
+extern int sba_rcs_pattern(const struct sba_problem *prob,
+                           const struct sba_options *opt,
+                           struct sba_rcs_pattern *pat);
+/* Frees pat's arrays and empties it; NULL or an empty pattern: nothing. */
+extern void sba_rcs_pattern_free(struct sba_rcs_pattern *pat);
+
 #ifdef __cplusplus
 }
 #endif

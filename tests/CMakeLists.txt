@@ -76,6 +76,13 @@ if(SBA_CHOLMOD_LIBRARIES)
   target_compile_definitions(test_solver_order PRIVATE SBA_HAVE_CHOLMOD)
   target_include_directories(test_solver_order PRIVATE ${CHOLMOD_INCLUDE_DIR})
 endif()
+# sba_rcs_pattern: S's pattern against a brute-force scan of the camera
+# pairs, L's against a dense symbolic Cholesky, the solver against
+# sba_ext_levmar's, bad input.
+sba_add_test(test_rcs_pattern test_rcs_pattern.c synth_scene.c)
+if(SBA_CHOLMOD_LIBRARIES)
+  target_compile_definitions(test_rcs_pattern PRIVATE SBA_HAVE_CHOLMOD)
+endif()
 sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
 sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)

@@ -16,7 +16,8 @@ set(expected
   sba_crsm_alloc sba_crsm_free sba_crsm_elmidx sba_crsm_elmidxp
   sba_crsm_row_elmidxs sba_crsm_col_elmidxs
   sba_motstr_chkjac_x sba_mot_chkjac_x sba_str_chkjac_x
-  sba_options_default sba_ext_levmar sba_stop_text)
+  sba_options_default sba_ext_levmar sba_stop_text
+  sba_rcs_pattern sba_rcs_pattern_free)
 string(REPLACE "\n" ";" lines "${out}")
 set(found "")
 foreach(line IN LISTS lines)

@@ -10,7 +10,7 @@
  * counted and tracked only while `g_armed` is set, i.e. during a driver
  * call.  For k = 1, 2, ... the k-th allocation of the call fails (and, in a
  * second pass, every allocation from the k-th on), until a run completes
- * without reaching the k-th allocation.
+ * without reaching the k-th allocation.  The same for sba_rcs_pattern.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -294,6 +294,90 @@ done:
   free(p);
 }
 
+/* sba_rcs_pattern with every solver, cameras and a point held or not:
+   each allocation failed in turn (and every one from it on) gives
+   SBA_ERROR and an empty pattern, or the reference pattern; no leak */
+static int same_pattern(const struct sba_rcs_pattern *a,
+                        const struct sba_rcs_pattern *b)
+{
+  const size_t nb = (size_t)a->ncams;
+  return a->solver == b->solver && a->ncams == b->ncams &&
+         a->s_blocks == b->s_blocks && a->l_blocks == b->l_blocks &&
+         !memcmp(a->order, b->order, nb * sizeof(int)) &&
+         !memcmp(a->s_ptr, b->s_ptr, (nb + 1) * sizeof(size_t)) &&
+         !memcmp(a->s_idx, b->s_idx, a->s_blocks * sizeof(int)) &&
+         (!a->l_ptr ||
+          (!memcmp(a->l_ptr, b->l_ptr, (nb + 1) * sizeof(size_t)) &&
+           !memcmp(a->l_idx, b->l_idx, a->l_blocks * sizeof(int))));
+}
+
+static void quiet(int level, const char *text, void *data)
+{
+  (void)level, (void)text, (void)data;
+}
+
+static void run_pattern(const synth_scene *sc, int solver, int held)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_rcs_pattern ref, pat;
+  char *pf = calloc((size_t)sc->n, 1);
+  long k, nref;
+  int ret, pass, j, nerr = 0;
+  if (!pf) return;
+  memset(&pr, 0, sizeof pr);
+  pr.n = sc->n, pr.m = sc->m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
+  pr.obs_ptr = g_obs_ptr, pr.obs_cam = g_obs_cam;
+  sba_options_default(&o);
+  o.linear_solver = solver;
+  o.message = quiet;
+  for (j = 0; j < sc->m; ++j) g_cam_fixed[j] = held && j == 1;
+  pf[0] = (char)held;
+  o.cam_fixed = g_cam_fixed, o.pt_fixed = pf;
+  g_nalloc = 0, g_failat = 0, g_failafter = 0, g_hit = 0, g_badfree = 0;
+  g_nlive = 0;
+  g_armed = 1;
+  ret = sba_rcs_pattern(&pr, &o, &ref);
+  g_armed = 0;
+  nref = g_nalloc;
+  CHECK(ret == 0, "pattern %d/%d: the reference call returned %d", solver,
+        held, ret);
+  if (ret != 0) {
+    free(pf);
+    return;
+  }
+  for (pass = 0; pass < 2; pass++)
+    for (k = 1; k <= nref + 1; k++) {
+      g_nalloc = 0, g_failat = k, g_failafter = pass, g_hit = 0;
+      g_badfree = 0, g_nlive = 0;
+      g_armed = 1;
+      ret = sba_rcs_pattern(&pr, &o, &pat);
+      g_armed = 0;
+      if (ret == 0) {
+        CHECK(same_pattern(&pat, &ref), "pattern %d/%d: failing allocation "
+              "%ld: a different pattern", solver, held, k);
+        sba_rcs_pattern_free(&pat);
+      } else {
+        ++nerr;
+        CHECK(ret == SBA_ERROR && !pat.order && !pat.s_ptr && !pat.l_ptr,
+              "pattern %d/%d: failing allocation %ld: returned %d, pattern "
+              "not empty", solver, held, k, ret);
+      }
+      CHECK(g_nlive == 0, "pattern %d/%d: failing allocation %ld%s: %d "
+            "blocks leaked", solver, held, k, pass ? " and later" : "",
+            g_nlive);
+      CHECK(!g_badfree, "pattern %d/%d: a bad free", solver, held);
+      CHECK(g_hit == (k <= nref), "pattern %d/%d: failure %ld %s", solver,
+            held, k, g_hit ? "hit past the last allocation" : "not reached");
+    }
+  printf("sba_rcs_pattern, solver %d%s: %ld allocations; failures gave %d "
+         "SBA_ERROR\n", solver, held ? ", held camera and point" : "", nref,
+         nerr);
+  CHECK(nerr > 0, "pattern %d/%d: no failure observed", solver, held);
+  sba_rcs_pattern_free(&ref);
+  free(pf);
+}
+
 int main(void)
 {
   synth_params sp;
@@ -323,6 +407,10 @@ int main(void)
   }
   for (s = 0; s < sizeof scen / sizeof scen[0]; s++)
     run_scenario(&sc, &scen[s]);
+  for (s = SBA_SOLVER_AUTO; s <= SBA_SOLVER_CHOLMOD; s++) {
+    run_pattern(&sc, (int)s, 0);
+    run_pattern(&sc, (int)s, 1);
+  }
   free(g_obs_ptr);
   free(g_obs_cam);
   free(g_cam_fixed);

@@ -2,8 +2,10 @@
 // exactly the sba 1.6 signature: each is assigned to a pointer of the
 // documented type, which fails to compile on any mismatch.
 #include "sba.h"
+#include "sba_ext.h" // the extended interface compiles as C++ too
 
 #include <cstdio>
+#include <cstring>
 
 typedef void (*func_t)(double *, struct sba_crsm *, int *, int *, double *,
                        void *);
@@ -85,6 +87,17 @@ int main()
     std::printf("test_header_cxx: a constant differs from sba 1.6\n");
     return 1;
   }
+  // sba_ext.h: the pattern of the reduced camera system
+  int (*rcs)(const struct sba_problem *, const struct sba_options *,
+             struct sba_rcs_pattern *) = sba_rcs_pattern;
+  void (*rcs_free)(struct sba_rcs_pattern *) = sba_rcs_pattern_free;
+  struct sba_rcs_pattern pat;
+  if (rcs(NULL, NULL, NULL) != SBA_ERROR) {
+    std::printf("test_header_cxx: sba_rcs_pattern accepted NULL\n");
+    return 1;
+  }
+  std::memset(&pat, 0, sizeof pat);
+  rcs_free(&pat);
   struct sba_crsm sm;
   sba_crsm_alloc(&sm, 2, 3, 2);
   if (!sm.val || !sm.colidx || !sm.rowptr || sm.nr != 2 || sm.nc != 3 ||
