@@ -9,7 +9,7 @@ target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eucdemo PUBLIC sba_static m)
 
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
-add_executable(eucsbademo eucsbademo.c)
+add_executable(eucsbademo eucsbademo.c sparsity_svg.c)
 target_link_libraries(eucsbademo PRIVATE eucdemo)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

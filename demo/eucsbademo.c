@@ -28,6 +28,7 @@
 #include "euc_io.h"
 #include "bal_camera.h"
 #include "bal_io.h"
+#include "sparsity_svg.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 
@@ -52,6 +53,7 @@ struct options {
   int ext;             /* run sba_ext_levmar instead of the sba 1.6 driver */
   int opts_given, damping_given;
   int nthreads;        /* --threads */
+  const char *sparsity; /* --sparsity: the SVG of S's pattern */
 };
 
 static const char *progname = "eucsbademo";
@@ -97,6 +99,10 @@ static void usage(FILE *f)
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
       "                       problem in FILE instead (motstr only)\n"
       "      --out-bal FILE   write the refined BAL problem to FILE\n"
+      "      --sparsity FILE  first write an SVG picture of the block\n"
+      "                       pattern of the reduced camera system, as\n"
+      "                       sba_ext_levmar with --solver would factor it\n"
+      "                       (its order, S's blocks, the fill), to FILE\n"
       "  -h, --help           print this help and exit\n",
       progname, progname);
 }
@@ -167,6 +173,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->ext = 0;
   o->opts_given = o->damping_given = 0;
   o->nthreads = 0;
+  o->sparsity = NULL;
 
   for (a = 1; a < argc; ++a) {
     const char *arg = argv[a];
@@ -226,7 +233,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
         !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
         !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
-        !strcmp(name, "--threads")) {
+        !strcmp(name, "--threads") || !strcmp(name, "--sparsity")) {
       if (!val) {
         if (a + 1 >= argc)
           bad_usage("option '%s' needs a value", name);
@@ -262,6 +269,8 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->bal = val;
     } else if (!strcmp(name, "--out-bal")) {
       o->outbal = val;
+    } else if (!strcmp(name, "--sparsity")) {
+      o->sparsity = val;
     } else if (!strcmp(name, "--robust")) {
       const char *c = strchr(val, ':');
       size_t len = c ? (size_t)(c - val) : strlen(val);
@@ -474,6 +483,13 @@ static int run_bal(const struct options *o)
          o->fd ? "finite-difference" : "analytic",
          o->simple ? "simple" : "expert");
   fflush(stdout);
+  if (o->sparsity &&
+      sparsity_svg(o->sparsity, o->bal, bp.n, bp.m, BAL_CNP, BAL_PNP,
+                   bp.vmask, bp.rowptr, bp.colidx, o->mcon, o->solver)) {
+    bal_globs_free(&g);
+    bal_free(&bp);
+    return 1;
+  }
 
   memset(info, 0, sizeof info);
   t0 = now_seconds();
@@ -641,6 +657,14 @@ int main(int argc, char **argv)
          o.simple ? "simple" : "expert",
          pts.covx ? ", with measurement covariances" : "");
   fflush(stdout);
+
+  if (o.sparsity &&
+      sparsity_svg(o.sparsity, o.files[0], n, m, o.mode == MODE_STR ? 0 : cnp,
+                   o.mode == MODE_MOT ? 0 : 3, pts.vmask, NULL, NULL,
+                   o.mode == MODE_STR ? 0 : o.mcon, o.solver)) {
+    status = 1;
+    goto done;
+  }
 
   /* ---- adjust ---- */
   memset(info, 0, sizeof info);

@@ -173,5 +173,26 @@ if(TARGET eucsbademo)
   set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300)
 endif()
 
+# eucsbademo --sparsity: a well-formed SVG of S's pattern, on sba 1.6's
+# 7-camera sequence (motion and structure, motion only), 54 cameras with
+# CHOLMOD, and Ladybug (--bal); skipped (77) without the data or python3.
+if(TARGET eucsbademo)
+  set(SBA_DEMO_DATA "${SBA_SHARED_DATA}/sba-demo")
+  foreach(case "7cams;7cams.txt;7pts.txt;calib.txt"
+                "7cams_mot;7cams.txt;7pts.txt;calib.txt;--mode;mot"
+                "54cams_cholmod;54cams.txt;54pts.txt;calib.txt;--solver;cholmod;--itmax;5"
+                "ladybug;--bal;${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt;--itmax;3")
+    list(GET case 0 tname)
+    list(REMOVE_AT case 0)
+    add_test(NAME eucsbademo_sparsity_${tname}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sparsity_svg_check.sh
+              $<TARGET_FILE:eucsbademo>
+              ${CMAKE_CURRENT_BINARY_DIR}/sparsity-${tname}.svg ${case}
+      WORKING_DIRECTORY ${SBA_DEMO_DATA})
+    set_tests_properties(eucsbademo_sparsity_${tname} PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT 300)
+  endforeach()
+endif()
+
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
 add_subdirectory(bench)
