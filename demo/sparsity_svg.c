@@ -178,6 +178,7 @@ int sparsity_svg(const char *path, const char *label, int n, int m, int cnp,
     fprintf(stderr, "eucsbademo: --sparsity %s: no pattern\n", path);
     return -1;
   }
+  if (label && strrchr(label, '/')) label = strrchr(label, '/') + 1;
   ret = sparsity_svg_write(path, &pat, label, err, sizeof err);
   if (ret != 0) {
     fprintf(stderr, "eucsbademo: --sparsity: %s\n", err);
