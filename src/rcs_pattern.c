@@ -219,7 +219,9 @@ static int build(const struct sbai_problem *pb, const struct sba_options *o,
   /* the order: perm[J] = the block of free camera J (NULL: J) */
   if (pb->cnp && pb->pnp && want == SBA_SOLVER_SPARSE) {
     if (sbai_camera_order(rp, &perm, &first)) goto done;
-  } else if (pb->cnp && pb->pnp && want == SBA_SOLVER_CHOLMOD) {
+  }
+#ifdef SBA_HAVE_CHOLMOD /* (without it the factory never chooses CHOLMOD) */
+  else if (pb->cnp && pb->pnp && want == SBA_SOLVER_CHOLMOD) {
     int *ord = malloc(((size_t)nfc + 1) * sizeof(int));
     perm = malloc(((size_t)nfc + 1) * sizeof(int));
     if (!ord || !perm || sbai_cholmod_order(rp, pb->cnp, ord)) {
@@ -229,6 +231,7 @@ static int build(const struct sbai_problem *pb, const struct sba_options *o,
     for (K = 0; K < nfc; ++K) perm[ord[K]] = K;
     free(ord);
   }
+#endif
   pat->order = malloc(((size_t)nfc + 1) * sizeof(int));
   if (!pat->order) goto done;
   for (J = 0; J < nfc; ++J) pat->order[perm ? perm[J] : J] = fcam[J];
