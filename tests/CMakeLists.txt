@@ -91,6 +91,13 @@ if(SBA_CHOLMOD_LIBRARIES)
   target_compile_definitions(test_solver_order PRIVATE SBA_HAVE_CHOLMOD)
   target_include_directories(test_solver_order PRIVATE ${CHOLMOD_INCLUDE_DIR})
 endif()
+# sba_rcs_pattern: S's pattern against a brute-force scan of the camera
+# pairs, L's against a dense symbolic Cholesky, the solver against
+# sba_ext_levmar's, bad input.
+sba_add_test(test_rcs_pattern test_rcs_pattern.c synth_scene.c)
+if(SBA_CHOLMOD_LIBRARIES)
+  target_compile_definitions(test_rcs_pattern PRIVATE SBA_HAVE_CHOLMOD)
+endif()
 sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
 sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)
@@ -187,6 +194,27 @@ if(TARGET eucsbademo)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_flags.sh
             $<TARGET_FILE:eucsbademo> $<TARGET_FILE:gen_city>
             ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_flags)
+endif()
+
+# eucsbademo --sparsity: a well-formed SVG of S's pattern, on sba 1.6's
+# 7-camera sequence (motion and structure, motion only), 54 cameras with
+# CHOLMOD, and Ladybug (--bal); skipped (77) without the data or python3.
+if(TARGET eucsbademo)
+  set(SBA_DEMO_DATA "${SBA_SHARED_DATA}/sba-demo")
+  foreach(case "7cams;7cams.txt;7pts.txt;calib.txt"
+                "7cams_mot;7cams.txt;7pts.txt;calib.txt;--mode;mot"
+                "54cams_cholmod;54cams.txt;54pts.txt;calib.txt;--solver;cholmod;--itmax;5"
+                "ladybug;--bal;${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt;--itmax;3")
+    list(GET case 0 tname)
+    list(REMOVE_AT case 0)
+    add_test(NAME eucsbademo_sparsity_${tname}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sparsity_svg_check.sh
+              $<TARGET_FILE:eucsbademo>
+              ${CMAKE_CURRENT_BINARY_DIR}/sparsity-${tname}.svg ${case}
+      WORKING_DIRECTORY ${SBA_DEMO_DATA})
+    set_tests_properties(eucsbademo_sparsity_${tname} PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT 300)
+  endforeach()
 endif()
 
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
