@@ -20,7 +20,9 @@ target_link_libraries(vgg2sba PRIVATE m)
 
 # Regression runs of eucsbademo on sba 1.6's demo sequences (when the shared
 # data is beside the checkout): the final and initial mean squared errors
-# must be those of sba 1.6's table (../shared/data/README.md).
+# must be those of sba 1.6's table (../shared/data/README.md), and the
+# reason one that sba 1.6 gives on these runs: 2 (small dp, its README's)
+# or 4 (no verifiable reduction left, its ATLAS runs').
 if(SBA_BUILD_TESTS)
   enable_testing()
   set(EUCDEMO_DATA "${PROJECT_SOURCE_DIR}/../shared/data/sba-demo")
@@ -28,7 +30,7 @@ if(SBA_BUILD_TESTS)
     add_test(NAME ${name} COMMAND eucsbademo ${ARGN}
              WORKING_DIRECTORY ${EUCDEMO_DATA})
     set_tests_properties(${name} PROPERTIES TIMEOUT 300
-      PASS_REGULAR_EXPRESSION "reason 2, error ${final} \\[initial ${initial}\\]")
+      PASS_REGULAR_EXPRESSION "reason [24], error ${final} \\[initial ${initial}\\]")
   endfunction()
   if(EXISTS "${EUCDEMO_DATA}/54camsvarKD.txt")
     eucdemo_run(eucsbademo_7cams "0\\.675396" "19\\.0947"

@@ -10,7 +10,8 @@
  * is positive: then mu *= max(1/3, 1 - (2 rho - 1)^3), nu = 2; otherwise
  * (also when the augmented matrix is not positive definite) mu *= nu,
  * nu *= 2.  Stops: ||g||_inf <= eps1 (1), ||dp|| <= eps2 ||p|| (2), itmax
- * (3), relative reduction of ||e|| below eps4 (4), ||e|| <= eps3 (5), the
+ * (3), relative reduction of ||e|| below eps4, or a predicted reduction
+ * below the rounding noise of the cost (4), ||e|| <= eps3 (5), the
  * damping cannot grow further (6), a non-finite prediction or Jacobian (7),
  * the iteration callback (8).
  *
@@ -459,6 +460,21 @@ static int levmar(struct sbai_problem *pb, double *p,
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
         accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
+        /* More damping only lowers the predicted gain: over the eigenpairs
+           (l_k, v_k) of J^T J, dL = sum (v_k^T g)^2 (l_k + 2 mu) /
+           (l_k + mu)^2 decreases with mu.  So once it is below the
+           rounding noise of the cost, no step of this iteration can be
+           accepted: the cost has reached its rounding noise, and the call
+           stops here (sba 1.6 stops such runs with this reason too)
+           instead of raising mu until dp is small. */
+        if (!accepted && !(dL > noise * e2)) {
+          sbai_say(&pb->log, SBA_MSG_DEBUG,
+                   "sba:   try mu %.6g: predicted gain %.3g below the "
+                   "rounding noise of the cost (%.3g): stop",
+                   mu, dL, noise * e2);
+          stop = SBA_STOP_SMALL_REDUCTION;
+          break;
+        }
       }
       sbai_say(&pb->log, SBA_MSG_DEBUG,
                "sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)",
