@@ -24,8 +24,9 @@
 // ITERATIVE_SCHUR with the SCHUR_JACOBI preconditioner instead (Ceres'
 // default inexact-Newton forcing: eta 0.1, its default CG iteration
 // limits), for the city-scale problems of issue 7 (tests/bench/city.sh);
-// --analytic (BAL only) gives Ceres the project's analytic Jacobians,
-// bal_project() of demo/bal_camera.h, through a SizedCostFunction<2, 9, 3>.
+// --analytic gives Ceres the project's analytic Jacobians: bal_project() of
+// demo/bal_camera.h through a SizedCostFunction<2, 9, 3>, or the demo's
+// euc_projac_motstr() (demo/euc_camera.h) through a <2, 6, 3>.
 // After the summary line come the time per iteration (iterations counting
 // the unsuccessful steps too) and the peak memory (getrusage's ru_maxrss).  The summary line has the
 // shape of eucsbademo's, with the same error measure: the sum of squared
@@ -50,6 +51,7 @@
 #include <sys/resource.h>
 
 #include "bal_camera.h"
+#include "euc_camera.h"
 #include "euc_io.h"
 
 namespace {
@@ -119,6 +121,36 @@ struct DemoQuatResidual {
   }
 
   double K_[5];
+  double u_, v_;
+};
+
+// The same residual with the analytic Jacobians of demo/euc_camera.c
+// (euc_projac_motstr: 2x6 and 2x3 row-major, as Ceres wants them), on the
+// demo's own camera records (q0 of each camera in *g).
+class DemoAnalyticCost : public ceres::SizedCostFunction<2, 6, 3> {
+ public:
+  DemoAnalyticCost(struct euc_globs *g, int j, int i, double u, double v)
+      : g_(g), j_(j), i_(i), u_(u), v_(v) {}
+
+  bool Evaluate(double const *const *parameters, double *residuals,
+                double **jacobians) const override {
+    double *a = const_cast<double *>(parameters[0]);
+    double *b = const_cast<double *>(parameters[1]);
+    double pix[2];
+    euc_proj_motstr(j_, i_, a, b, pix, g_);
+    residuals[0] = pix[0] - u_;
+    residuals[1] = pix[1] - v_;
+    if (jacobians && (jacobians[0] || jacobians[1])) {
+      double A[12], B[6];
+      euc_projac_motstr(j_, i_, a, b, jacobians[0] ? jacobians[0] : A,
+                        jacobians[1] ? jacobians[1] : B, g_);
+    }
+    return std::isfinite(residuals[0]) && std::isfinite(residuals[1]);
+  }
+
+ private:
+  struct euc_globs *g_;
+  int j_, i_;
   double u_, v_;
 };
 
@@ -252,7 +284,8 @@ void usage(FILE *f) {
       "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
       "      --iterative      ITERATIVE_SCHUR with SCHUR_JACOBI instead of\n"
       "                       DENSE_SCHUR\n"
-      "      --analytic       BAL: analytic Jacobians (bal_project()) instead\n"
+      "      --analytic       analytic Jacobians (bal_project(), or the demo's\n"
+      "                       euc_projac_motstr()) instead\n"
       "                       of automatic differentiation\n"
       "  -v, --verbose        print Ceres' progress and full report\n"
       "  -h, --help           print this help and exit\n",
@@ -325,11 +358,16 @@ void parse_args(int argc, char **argv, Options *o) {
   if (o->bal ? o->nfiles != 0 : o->nfiles != 3)
     bad_usage(o->bal ? "--bal takes no other file"
                      : "needs CAMS PTS CALIB (or --bal FILE)");
-  if (o->analytic && !o->bal) bad_usage("--analytic needs --bal");
+  if (o->analytic && o->manifold)
+    bad_usage("--analytic goes without --manifold");
   if (o->threads < 1) o->threads = 1;
 }
 
 // ---- problems ----
+
+// The demo's camera records for --analytic (q0 and K of each camera), kept
+// for the life of the program.
+struct euc_globs g_demo;
 
 // Builds the demo problem into *problem; the parameter storage lives in
 // *params and must outlive the problem.  Returns the number of
@@ -367,10 +405,27 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
   params->assign(static_cast<size_t>(m) * cnp + 3 * static_cast<size_t>(n),
                  0.0);
   double *camp = params->data(), *ptp = camp + static_cast<size_t>(m) * cnp;
+  struct euc_globs *globs = nullptr;
+  if (o.analytic) {
+    if (euc_globs_init(&g_demo, EUC_FIXED_K, m, n, 0, 0, K) != 0) {
+      std::fprintf(stderr, "%s: out of memory\n", progname);
+      eucio_free_cameras(&cams);
+      eucio_free_points(&pts);
+      return -1;
+    }
+    globs = &g_demo;
+  }
   for (int j = 0; j < m; ++j) {
     const double *c = cams.params + 7 * static_cast<size_t>(j);
     double *a = camp + static_cast<size_t>(j) * cnp;
-    if (o.manifold) {
+    if (o.analytic) {  // the demo's own start: local rotation 0, q0 unit
+      if (euc_cam_from_file(EUC_FIXED_K, c, a, g_demo.q0 + 4 * j) != 0) {
+        std::fprintf(stderr, "%s: camera %d: zero quaternion\n", progname, j);
+        eucio_free_cameras(&cams);
+        eucio_free_points(&pts);
+        return -1;
+      }
+    } else if (o.manifold) {
       std::memcpy(a, c, 7 * sizeof(double));
     } else {  // local rotation starts at zero; q0 goes into the functors
       std::memcpy(a + 3, c + 4, 3 * sizeof(double));
@@ -387,6 +442,8 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
       if (o.manifold)
         cf = new ceres::AutoDiffCostFunction<DemoQuatResidual, 2, 7, 3>(
             new DemoQuatResidual(K, u, v));
+      else if (o.analytic)
+        cf = new DemoAnalyticCost(globs, j, i, u, v);
       else
         cf = new ceres::AutoDiffCostFunction<DemoLocalResidual, 2, 6, 3>(
             new DemoLocalResidual(K, cams.params + 7 * static_cast<size_t>(j),

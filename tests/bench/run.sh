@@ -136,15 +136,16 @@ ${CC:-cc} -std=c99 -O2 -Wall -Wextra -pedantic -o "$wrap" "$here/rusage.c" ||
 # already brings Ceres to eucsbademo's final error (the 6 digits printed;
 # docs/performance.md), on BAL it is that of the README.  The demo runs are
 # solved with eucsbademo's local rotation and with Ceres' own quaternion
-# manifold (--manifold).
+# manifold (--manifold); with autodiff and with the project's analytic
+# Jacobians (--analytic), Ceres at its best.
 runs=(
-  "7cams|7cams.txt 7pts.txt calib.txt|0.02|--ftol 1e-6 7cams.txt 7pts.txt calib.txt;--manifold --ftol 1e-6 7cams.txt 7pts.txt calib.txt"
-  "9cams|9cams.txt 9pts.txt calib.txt|0.02|--ftol 1e-6 9cams.txt 9pts.txt calib.txt;--manifold --ftol 1e-6 9cams.txt 9pts.txt calib.txt"
-  "54cams|54cams.txt 54pts.txt calib.txt|0.54|--ftol 1e-6 54cams.txt 54pts.txt calib.txt;--manifold --ftol 1e-6 54cams.txt 54pts.txt calib.txt"
+  "7cams|7cams.txt 7pts.txt calib.txt|0.02|--ftol 1e-6 7cams.txt 7pts.txt calib.txt;--manifold --ftol 1e-6 7cams.txt 7pts.txt calib.txt;--analytic --ftol 1e-6 7cams.txt 7pts.txt calib.txt"
+  "9cams|9cams.txt 9pts.txt calib.txt|0.02|--ftol 1e-6 9cams.txt 9pts.txt calib.txt;--manifold --ftol 1e-6 9cams.txt 9pts.txt calib.txt;--analytic --ftol 1e-6 9cams.txt 9pts.txt calib.txt"
+  "54cams|54cams.txt 54pts.txt calib.txt|0.54|--ftol 1e-6 54cams.txt 54pts.txt calib.txt;--manifold --ftol 1e-6 54cams.txt 54pts.txt calib.txt;--analytic --ftol 1e-6 54cams.txt 54pts.txt calib.txt"
   "7camsvarK|7camsvarK.txt 7pts.txt|0.13|"
   "54camsvarK|54camsvarK.txt 54pts.txt|2.55|"
   "54camsvarKD|54camsvarKD.txt 54pts.txt|4.68|"
-  "ladybug|--bal $bal|-|--ftol 1e-6 --bal $bal"
+  "ladybug|--bal $bal|-|--ftol 1e-6 --bal $bal;--analytic --ftol 1e-6 --bal $bal"
 )
 cthreads="--threads $threads"
 # eucsbademo's demo runs also with Ceres-like damping (what --bal does by
@@ -261,6 +262,7 @@ for spec in "${runs[@]}"; do
       what="Ceres"
       case " $v " in
         *" --manifold "*) label="$label-manifold"; what="$what, quaternion manifold" ;;
+        *" --analytic "*) label="$label-analytic"; what="$what, analytic Jacobians" ;;
       esac
       # shellcheck disable=SC2086
       time_runs "$label" "$ceres" $cthreads $v
