@@ -55,7 +55,9 @@ enum sba_stop_reason {
   SBA_STOP_SMALL_GRADIENT = 1, /* ||J^T e||_inf <= eps1 */
   SBA_STOP_SMALL_DP = 2,       /* ||dp|| <= eps2 ||p|| */
   SBA_STOP_ITMAX = 3,          /* itmax iterations */
-  SBA_STOP_SMALL_REDUCTION = 4, /* ||e|| fell by less than eps4 ||e|| */
+  SBA_STOP_SMALL_REDUCTION = 4, /* ||e|| fell by less than eps4 ||e||, or
+                                   no step can lower the cost by more than
+                                   its rounding noise */
   SBA_STOP_SMALL_ERROR = 5,    /* ||e|| <= eps3 */
   SBA_STOP_DAMPING = 6,        /* the damping cannot grow further: no step
                                   lowers the cost */

@@ -65,7 +65,7 @@ static const char *const stop_texts[] = {
     "small gradient: ||J^T e||_inf <= eps1",
     "small step: ||dp|| <= eps2 ||p||",
     "itmax iterations reached",
-    "small reduction of the error: below eps4",
+    "small reduction of the cost: below eps4 or its rounding noise",
     "small error: ||e|| <= eps3",
     "no step lowers the error: the damping cannot grow further",
     "a prediction or Jacobian entry is not finite",

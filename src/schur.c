@@ -488,6 +488,9 @@ int sbai_schur_eliminate(struct sbai_schur *sc, const struct sbai_problem *pb,
   const sbai_env_yw_fn yw = sbai_env_yw_kernel();
   const int nt = sc->nthreads;
   int t, bad = 0;
+  if (sbai_team(pb, nt) <= 1) /* one range: a point whose cameras span
+                                 several ranges is then worked on once */
+    return form_columns(pb, ne, mu, sc, st, 0, sc->nfc, rankcol, yw);
   SBAI_PARALLEL_FOR(sbai_team(pb, nt), schedule(static, 1)
                     reduction(| : bad), t, 0, nt,
                     bad |= form_columns(pb, ne, mu, sc, st, sc->krange[t],
