@@ -62,10 +62,14 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
   int md = tu->mode, ph;
   if (tu->nmax > 1 && !tu->fixed) {
     if (k == 2) {
-      md = 1; /* the trial */
+      md = 1; /* the trial: iteration 2 warms the team up (its threads
+                 are created, their scratch first touched) */
     } else if (k == 3) {
+      md = 1; /* and is forgotten: iteration 3 is measured */
+      for (ph = 0; ph < PH_COUNT; ++ph) tu->t[1][ph] = 0.0, tu->c[1][ph] = 0;
+    } else if (k == 4) {
       md = 0;
-    } else if (k > 3 && (tu->best < 0 || md != tu->best)) {
+    } else if (k > 4 && (tu->best < 0 || md != tu->best)) {
       /* the first two stretches, or a trial, have ended */
       const double s0 = score(tu, 0), s1 = score(tu, 1);
       const int win = s1 < SBAI_TUNE_MARGIN * s0;
@@ -80,7 +84,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
       tu->best = win;
       tu->next = k + tu->gap;
       md = win;
-    } else if (k > 3 && k >= tu->next) {
+    } else if (k > 4 && k >= tu->next) {
       md = 1 - tu->best; /* a trial */
     }
     if (md != tu->mode) /* a new stretch of md */

@@ -1,10 +1,11 @@
 /*
  * test_tuner.c: the automatic thread count's decisions (src/tuner.h), fed
  * with made-up phase times, against the rules written out by hand: small
- * problems (by their work) stay on one thread, however slow; otherwise all threads are tried in
- * iteration 2, one in iteration 3, and the faster (all threads only by the
- * margin) runs, the other tried again after 16 iterations, then 32, ...;
- * a change of load is followed; a caller's count is kept.
+ * problems (by their work) stay on one thread, however slow; otherwise all
+ * threads are tried in iterations 2 and 3 (2 a warm-up), one in 4, and the
+ * faster (all threads only by the margin) runs, the other tried again
+ * after 16 iterations, then 32, ...; a change of load is followed; a
+ * caller's count is kept.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -90,29 +91,45 @@ int main(void)
   for (k = 0; k <= K; ++k)
     CHECK(team[k] == 4, "caller's 4 threads: iteration %d on %d", k, team[k]);
 
-  /* two threads twice as fast: tried in 2, one thread in 3, then two,
-     one thread tried at 4 + 16 = 20, at 21 + 32 = 53 */
+  /* two threads twice as fast: tried in 2 and 3, one thread in 4, then
+     two, one thread tried at 5 + 16 = 21, at 22 + 32 = 54 */
   run(2, 0, work, big, big / 2, K + 1, 0, 0, K, team);
   for (k = 1, q = 0; k <= K; ++k)
-    if (k == 2 || (k >= 4 && k != 20 && k != 53)) on[q++] = k;
+    if (k == 2 || k == 3 || (k >= 5 && k != 21 && k != 54)) on[q++] = k;
   on[q] = 0;
   expect("two threads faster", team, K, 2, on);
 
-  /* two threads slower (a busy machine): tried in 2, at 20, at 53 */
+  /* two threads slower (a busy machine): tried in 2-3, at 21, at 54 */
   run(2, 0, work, big, 1.5 * big, K + 1, 0, 0, K, team);
-  on[0] = 2, on[1] = 20, on[2] = 53, on[3] = 0;
+  on[0] = 2, on[1] = 3, on[2] = 21, on[3] = 54, on[4] = 0;
   expect("two threads slower", team, K, 2, on);
 
   /* two threads faster, but not by the margin: as slower */
-  run(2, 0, work, big, 0.9 * big, K + 1, 0, 0, K, team);
-  expect("two threads 10% faster", team, K, 2, on);
+  run(2, 0, work, big, 0.95 * big, K + 1, 0, 0, K, team);
+  expect("two threads 5% faster", team, K, 2, on);
+  /* the warm-up iteration is not counted: 3x slower there, twice as fast
+     after, two threads win */
+  {
+    struct sbai_tuner tu;
+    int t4, t5;
+    sbai_tune_init(&tu, 2, 0, work);
+    start(&tu, big);
+    iterate(&tu, 1, big, big);
+    iterate(&tu, 2, big, 3 * big);
+    iterate(&tu, 3, big, big / 2);
+    t4 = iterate(&tu, 4, big, big / 2);
+    t5 = iterate(&tu, 5, big, big / 2);
+    CHECK(t4 == 1 && t5 == 2, "warm-up: iterations 4, 5 on %d, %d threads",
+          t4, t5);
+  }
 
-  /* idle, then from iteration 10 busy: two threads from 4 to 19; the
-     trial of one thread at 20 wins, so one thread from 20, two tried
-     again at 21 + 16 = 37 and 38 + 32 = 70 */
+  /* idle, then from iteration 10 busy: two threads from 5 to 20; the
+     trial of one thread at 21 wins, so one thread from 21, two tried
+     again at 22 + 16 = 38 and 39 + 32 = 71 */
   run(2, 0, work, big, big / 2, 10, big, 2 * big, K, team);
   for (k = 1, q = 0; k <= K; ++k)
-    if (k == 2 || (k >= 4 && k < 20) || k == 37 || k == 70) on[q++] = k;
+    if (k == 2 || k == 3 || (k >= 5 && k < 21) || k == 38 || k == 71)
+      on[q++] = k;
   on[q] = 0;
   expect("load change", team, K, 2, on);
 
