@@ -65,9 +65,25 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
       md = 1; /* the trial: iteration 2 warms the team up (its threads
                  are created, their scratch first touched) */
     } else if (k == 3) {
-      md = 1; /* and is forgotten: iteration 3 is measured */
-      for (ph = 0; ph < PH_COUNT; ++ph) tu->t[1][ph] = 0.0, tu->c[1][ph] = 0;
-    } else if (k == 4) {
+      const double s0 = score(tu, 0), s1 = score(tu, 1);
+      if (s1 > SBAI_TUNE_ABORT * s0) { /* far slower even allowing for the
+                                         warm-up: the cores are busy, and
+                                         the trial ends here, lost */
+        if (lg)
+          sbai_say(lg, SBA_MSG_DEBUG,
+                   "sba: iteration 2 took %.3g s on %d threads against "
+                   "%.3g s on one: trial given up", s1 / (k - 1), tu->nmax,
+                   s0 / (k - 1));
+        tu->best = 0;
+        tu->gap = SBAI_TUNE_GAP;
+        tu->next = k + tu->gap;
+        md = 0;
+      } else {
+        md = 1; /* the warm-up is forgotten: iteration 3 is measured */
+        for (ph = 0; ph < PH_COUNT; ++ph)
+          tu->t[1][ph] = 0.0, tu->c[1][ph] = 0;
+      }
+    } else if (k == 4 && tu->best < 0) {
       md = 0;
     } else if (k > 4 && (tu->best < 0 || md != tu->best)) {
       /* the first two stretches, or a trial, have ended */

@@ -15,8 +15,9 @@
  *   region costs up to a scheduling slice, milliseconds, where a core is
  *   busy); counted, not timed, so that this does not depend on the load;
  * - otherwise iteration 1 runs on one thread, iterations 2 and 3 on all
- *   threads (the first warms the team up and is not counted) and
- *   iteration 4 on one, and
+ *   threads (the first warms the team up and is not counted; if it took
+ *   more than SBAI_TUNE_ABORT times one thread's, the cores are busy and
+ *   the trial ends there, lost) and iteration 4 on one, and
  *   from then on the faster of the two; the other is tried again for one
  *   iteration SBAI_TUNE_GAP iterations later, then twice as many each time
  *   it loses (so trials cost a bounded share of the call);
@@ -38,6 +39,7 @@
 #define SBAI_TUNE_MIN_WORK 1e8 /* flops an iteration */
 #define SBAI_TUNE_GAP 16
 #define SBAI_TUNE_MARGIN 0.9
+#define SBAI_TUNE_ABORT 1.5
 
 enum { PH_FUNC, PH_JAC, PH_NORMAL, PH_SOLVE, PH_COUNT };
 

@@ -100,22 +100,30 @@ int main(void)
   expect("two threads faster", team, K, 2, on);
 
   /* two threads slower (a busy machine): tried in 2-3, at 21, at 54 */
-  run(2, 0, work, big, 1.5 * big, K + 1, 0, 0, K, team);
+  run(2, 0, work, big, 1.3 * big, K + 1, 0, 0, K, team);
   on[0] = 2, on[1] = 3, on[2] = 21, on[3] = 54, on[4] = 0;
   expect("two threads slower", team, K, 2, on);
 
+  /* a busy machine: iteration 2 on two threads takes twice one thread's
+     time (more than SBAI_TUNE_ABORT, even as a warm-up): the trial ends
+     there; two threads tried again at 3 + 16 = 19, at 20 + 32 = 52 */
+  run(2, 0, work, big, 2 * big, K + 1, 0, 0, K, team);
+  on[0] = 2, on[1] = 19, on[2] = 52, on[3] = 0;
+  expect("trial given up", team, K, 2, on);
+
   /* two threads faster, but not by the margin: as slower */
   run(2, 0, work, big, 0.95 * big, K + 1, 0, 0, K, team);
+  on[0] = 2, on[1] = 3, on[2] = 21, on[3] = 54, on[4] = 0;
   expect("two threads 5% faster", team, K, 2, on);
-  /* the warm-up iteration is not counted: 3x slower there, twice as fast
-     after, two threads win */
+  /* the warm-up iteration is not counted: 1.4x slower there (below
+     SBAI_TUNE_ABORT), twice as fast after: two threads win */
   {
     struct sbai_tuner tu;
     int t4, t5;
     sbai_tune_init(&tu, 2, 0, work);
     start(&tu, big);
     iterate(&tu, 1, big, big);
-    iterate(&tu, 2, big, 3 * big);
+    iterate(&tu, 2, big, 1.4 * big);
     iterate(&tu, 3, big, big / 2);
     t4 = iterate(&tu, 4, big, big / 2);
     t5 = iterate(&tu, 5, big, big / 2);
