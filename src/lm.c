@@ -184,8 +184,7 @@ static void whiten_block(const double *R, double *a, int mnp, int ncol)
 
 /* Jacobian at p (analytic or finite differences, whose func calls are
    added to *nfev), whitened, robustly weighted, masked and column-scaled
-   as the options ask.  Returns 0, SBA_ERROR (out of memory), or
-   SBA_STOP_NONFINITE for a non-finite entry. */
+   as the options ask.  Returns 0 or SBA_ERROR (out of memory). */
 static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
                     double *p, struct lm_work *w, int *nfev)
 {
@@ -216,8 +215,7 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
         if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
           memset(B, 0, bcnt * sizeof(double));
       }
-  if (!all_finite(w->jac, (size_t)pb->nvis * jstride))
-    return SBA_STOP_NONFINITE;
+  /* the finite check is made on the normal equations (normal_ok) */
   if (pb->wfac || w->sw)
     for (k = 0; k < pb->nvis; ++k) {
       double *A = w->jac + (size_t)k * jstride;
@@ -256,6 +254,29 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
       }
   }
   return 0;
+}
+
+/* Every entry of the Jacobian (its blocks of free cameras and points) is
+   squared into exactly one diagonal element of U_j or V_i: so J and g =
+   J^T e are finite exactly when these diagonals and g are, unless a square
+   overflows, which would make S unusable all the same.  Checking them
+   instead of the nvis*mnp*(cnp+pnp) entries saves a pass over the largest
+   buffer each iteration. */
+static int normal_ok(const struct sbai_problem *pb,
+                     const struct sbai_normal *ne)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp;
+  const size_t ucnt = (size_t)cnp * cnp, vcnt = (size_t)pnp * pnp;
+  int j, i, c;
+  for (j = 0; j < pb->m; ++j)
+    for (c = 0; c < cnp; ++c)
+      if (!isfinite(ne->U[(size_t)j * ucnt + (size_t)c * (cnp + 1)]))
+        return 0;
+  for (i = 0; i < pb->n; ++i)
+    for (c = 0; c < pnp; ++c)
+      if (!isfinite(ne->V[(size_t)i * vcnt + (size_t)c * (pnp + 1)]))
+        return 0;
+  return all_finite(ne->g, pb->nparams);
 }
 
 static double sq_norm(const double *v, size_t len)
@@ -362,7 +383,7 @@ static int levmar(struct sbai_problem *pb, double *p,
   double e2, e2init, sq, sqinit, enew2 = 0.0, sqnew = 0.0, p2, dp2 = 0.0;
   double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
-  double gnorm = 0.0, gnorm0 = 1.0;
+  double gnorm = 0.0, gnorm0 = 1.0, dmax;
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail, st;
   int nacc = 0;
   long cgits = 0;
@@ -406,6 +427,11 @@ static int levmar(struct sbai_problem *pb, double *p,
     goto done;
   }
   TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+  if (!normal_ok(pb, &w.ne)) {
+    w.ne.diagmax = 0.0;
+    stop = SBA_STOP_NONFINITE;
+    goto done;
+  }
   ginf = grad_inf(&w, np);
   gnorm0 = gnorm = sqrt(sq_norm(w.ne.g, np));
   if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
@@ -503,7 +529,13 @@ static int levmar(struct sbai_problem *pb, double *p,
             stop = rc;
             break;
           }
+          dmax = w.ne.diagmax;
           TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
+          if (!normal_ok(pb, &w.ne)) {
+            w.ne.diagmax = dmax; /* info[4] as before the Jacobian */
+            stop = SBA_STOP_NONFINITE;
+            break;
+          }
           ginf = grad_inf(&w, np);
           gnorm = sqrt(sq_norm(w.ne.g, np));
           if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;

@@ -63,6 +63,27 @@ static void nan_fixed_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
     }
 }
 
+/* a Jacobian with one non-finite entry in a free block: g_poison_what 0
+   NaN in an A_ij, 1 +Inf in a B_ij, 2 -Inf in an A_ij; from call
+   g_poison_from on (1: the first) */
+static int g_poison_what, g_poison_from, g_poison_calls;
+static void poison_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
+                        int *rcsubs, double *jac, void *adata)
+{
+  int k;
+  synth_fjac_motstr(p, idx, rcidxs, rcsubs, jac, adata);
+  if (++g_poison_calls < g_poison_from) return;
+  for (k = idx->rowptr[idx->nr - 1]; k < idx->rowptr[idx->nr]; ++k)
+    if (idx->colidx[k] > 0) { /* the last point, a free camera */
+      double *A = jac + (size_t)idx->val[k] * 18;
+      if (g_poison_what == 1)
+        A[12 + 4] = INFINITY;
+      else
+        A[7] = g_poison_what ? -INFINITY : NAN;
+      return;
+    }
+}
+
 struct cbstate {
   int calls, stop_at, last;
   int out_of_order, solves, last_stop, stops_seen;
@@ -266,6 +287,33 @@ int main(void)
             memcmp(p, q, len * sizeof(double)) == 0,
         "NaN in the fixed blocks: %d vs %d iterations, reason %g", ret, ret2,
         r2.info[6]);
+
+  /* 3c. a non-finite entry in a free block stops with reason 7 (checked
+     on the normal equations' diagonals), p left at the last good
+     estimate: at the start (p0) or after one accepted step */
+  {
+    int what, from;
+    for (what = 0; what < 3; ++what)
+      for (from = 1; from <= 2; ++from) {
+        double info1[SBA_INFOSZ];
+        memcpy(p, p0, len * sizeof(double));
+        g_poison_what = what, g_poison_from = 1 << 30, g_poison_calls = 0;
+        sba_motstr_levmar_x(sc.n, 1, sc.m, 1, sc.vmask, p, 6, 3, sc.x, NULL,
+                            2, synth_func_motstr, poison_fjac, &ad, 1, 0,
+                            NULL, info1); /* p: the estimate after one step */
+        memcpy(q, p0, len * sizeof(double));
+        g_poison_from = from, g_poison_calls = 0;
+        ret2 = sba_motstr_levmar_x(sc.n, 1, sc.m, 1, sc.vmask, q, 6, 3, sc.x,
+                                   NULL, 2, synth_func_motstr, poison_fjac,
+                                   &ad, 100, 0, NULL, r2.info);
+        CHECK(r2.info[6] == 7.0 && ret2 == from - 1 &&
+                  memcmp(q, from == 1 ? p0 : p, len * sizeof(double)) == 0 &&
+                  isfinite(r2.info[2]) && isfinite(r2.info[4]),
+              "non-finite Jacobian entry (kind %d, from call %d): ret %d, "
+              "reason %g, info[2] %g, info[4] %g", what, from, ret2,
+              r2.info[6], r2.info[2], r2.info[4]);
+      }
+  }
 
   /* 4. the callback sees the start (iteration 0) and each iteration, the
      last with the stop reason and the state the result reports, and
