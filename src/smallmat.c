@@ -63,27 +63,3 @@ int sbai_spd_inverse(double *a, int k)
   return 0;
 }
 
-int sbai_spd_inverse3(double *a)
-{
-  double r0, r1, r2, l10, l20, l21, e21, d, x10, x20, x21;
-  if (!((d = a[0]) > 0.0)) return -1;
-  r0 = 1.0 / d;
-  l10 = a[3] * r0;
-  l20 = a[6] * r0;
-  if (!((d = a[4] - l10 * a[3]) > 0.0)) return -1;
-  r1 = 1.0 / d;
-  e21 = a[7] - l20 * a[3];
-  l21 = e21 * r1;
-  if (!((d = a[8] - l20 * a[6] - l21 * e21) > 0.0)) return -1;
-  r2 = 1.0 / d;
-  x10 = -l10;
-  x21 = -l21;
-  x20 = l21 * l10 - l20;
-  a[0] = r0 + x10 * x10 * r1 + x20 * x20 * r2;
-  a[1] = a[3] = x10 * r1 + x20 * x21 * r2;
-  a[2] = a[6] = x20 * r2;
-  a[4] = r1 + x21 * x21 * r2;
-  a[5] = a[7] = x21 * r2;
-  a[8] = r2;
-  return 0;
-}

@@ -19,13 +19,9 @@ int sbai_chol_lower(double *a, int k);
 /* In-place inverse of the SPD k x k matrix a (both triangles read and
    written).  0 or -1. */
 int sbai_spd_inverse(double *a, int k);
-/* The same for k = 3, by a = L D L^T (L unit lower), X = L^-1:
-   a^-1 = X^T D^-1 X.  0 or -1. */
-int sbai_spd_inverse3(double *a);
-
 /* x := (a + mu I)^-1 for the SPD 3 x 3 a (lower triangle read), by
-   sbai_spd_inverse3's operations on a + mu I (the same numbers); x != a.
-   0 or -1. */
+   a + mu I = L D L^T (L unit lower), X = L^-1: (a + mu I)^-1 = X^T D^-1 X;
+   x != a.  0, or -1 if a pivot is not > 0 (or NaN). */
 SBAI_INLINE int sbai_shifted_inverse3(const double *a, double mu, double *x)
 {
   const double a0 = a[0] + mu, a4 = a[4] + mu, a8 = a[8] + mu;
