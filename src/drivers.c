@@ -48,11 +48,28 @@ static void setup(struct sba_problem *pr, int n, int m, int cnp, int pnp,
   pr->covx = covx;
 }
 
+/* a simple driver's per-measurement callbacks */
+struct simple {
+  int mode, m, cnp, pnp, mnp;
+  void (*proj_ms)(int, int, double *, double *, double *, void *);
+  void (*projac_ms)(int, int, double *, double *, double *, double *, void *);
+  void (*proj_1)(int, int, double *, double *, void *); /* mot or str */
+  void (*projac_1)(int, int, double *, double *, void *);
+  void *adata;
+  long nproj, njac; /* calls of proj and projac, as sba 1.6 counts */
+};
+
 /* The common body of all drivers: the front door (front.c) with sba's
-   fixed prefixes and options, info from its result. */
+   fixed prefixes and options, info from its result, its counts as sba 1.6
+   counts them (docs/api.md, "opts and info"): a simple driver's info[7]
+   and info[8] are calls of the per-measurement proj and projac (s; with
+   finite differences, info[8] is the Jacobian evaluations times the
+   measurements, the blocks approximated); the motion-only and
+   structure-only drivers' info[9] is one linear system per free camera
+   or point block solved. */
 static int run(const char *who, int mode, const struct sba_problem *pr,
                int ncon, int mcon, double *p, int itmax, int verbose,
-               const double *opts, double *info)
+               const double *opts, double *info, const struct simple *s)
 {
   struct sba_options o;
   struct sba_result res;
@@ -65,7 +82,18 @@ static int run(const char *who, int mode, const struct sba_problem *pr,
   how.ncon = ncon;
   how.mcon = mcon;
   ret = sbai_adjust(pr, p, &o, &how, &res);
-  if (ret != SBA_ERROR && info) memcpy(info, res.info, sizeof res.info);
+  if (ret == SBA_ERROR || !info) return ret;
+  memcpy(info, res.info, sizeof res.info);
+  if (mode == SBAI_FRONT_MOT)
+    info[9] *= (double)(pr->m - mcon);
+  else if (mode == SBAI_FRONT_STR)
+    info[9] *= (double)(pr->n - ncon);
+  if (s) {
+    info[7] = (double)s->nproj;
+    info[8] = s->projac_ms || s->projac_1
+                  ? (double)s->njac
+                  : info[8] * (double)res.measurements;
+  }
   return ret;
 }
 
@@ -84,7 +112,7 @@ SBA_PUBLIC int sba_motstr_levmar_x(
   pr.fjac = fjac;
   pr.adata = adata;
   return run("sba_motstr_levmar_x", SBAI_FRONT_MOTSTR, &pr, ncon, mcon, p,
-             itmax, verbose, opts, info);
+             itmax, verbose, opts, info, NULL);
 }
 
 SBA_PUBLIC int sba_mot_levmar_x(
@@ -99,7 +127,7 @@ SBA_PUBLIC int sba_mot_levmar_x(
   pr.fjac = fjac;
   pr.adata = adata;
   return run("sba_mot_levmar_x", SBAI_FRONT_MOT, &pr, 0, mcon, p, itmax,
-             verbose, opts, info);
+             verbose, opts, info, NULL);
 }
 
 SBA_PUBLIC int sba_str_levmar_x(
@@ -114,28 +142,21 @@ SBA_PUBLIC int sba_str_levmar_x(
   pr.fjac = fjac;
   pr.adata = adata;
   return run("sba_str_levmar_x", SBAI_FRONT_STR, &pr, ncon, 0, p, itmax,
-             verbose, opts, info);
+             verbose, opts, info, NULL);
 }
 
 /* ---- simple drivers: per-measurement callbacks wrapped as expert ones ---- */
 
-struct simple {
-  int mode, m, cnp, pnp, mnp;
-  void (*proj_ms)(int, int, double *, double *, double *, void *);
-  void (*projac_ms)(int, int, double *, double *, double *, double *, void *);
-  void (*proj_1)(int, int, double *, double *, void *); /* mot or str */
-  void (*projac_1)(int, int, double *, double *, void *);
-  void *adata;
-};
 
 static void simple_func(double *p, struct sba_crsm *idx, int *rcidxs,
                         int *rcsubs, double *hx, void *adata)
 {
-  const struct simple *s = adata;
+  struct simple *s = adata;
   const size_t cams = (size_t)s->m * s->cnp;
   int i, k, j;
   (void)rcidxs;
   (void)rcsubs;
+  s->nproj += idx->nnz;
   for (i = 0; i < idx->nr; ++i)
     for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
       double *xij = hx + (size_t)idx->val[k] * s->mnp;
@@ -153,12 +174,13 @@ static void simple_func(double *p, struct sba_crsm *idx, int *rcidxs,
 static void simple_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
                         int *rcsubs, double *jac, void *adata)
 {
-  const struct simple *s = adata;
+  struct simple *s = adata;
   const size_t cams = (size_t)s->m * s->cnp;
   const size_t stride = (size_t)s->mnp * (s->cnp + s->pnp);
   int i, k, j;
   (void)rcidxs;
   (void)rcsubs;
+  s->njac += idx->nnz;
   for (i = 0; i < idx->nr; ++i)
     for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
       double *Aij = jac + (size_t)idx->val[k] * stride;
@@ -195,7 +217,7 @@ SBA_PUBLIC int sba_motstr_levmar(
   pr.fjac = projac ? simple_fjac : NULL;
   pr.adata = &s;
   return run("sba_motstr_levmar", SBAI_FRONT_MOTSTR, &pr, ncon, mcon, p,
-             itmax, verbose, opts, info);
+             itmax, verbose, opts, info, &s);
 }
 
 SBA_PUBLIC int sba_mot_levmar(
@@ -216,7 +238,7 @@ SBA_PUBLIC int sba_mot_levmar(
   pr.fjac = projac ? simple_fjac : NULL;
   pr.adata = &s;
   return run("sba_mot_levmar", SBAI_FRONT_MOT, &pr, 0, mcon, p, itmax,
-             verbose, opts, info);
+             verbose, opts, info, &s);
 }
 
 SBA_PUBLIC int sba_str_levmar(
@@ -237,5 +259,5 @@ SBA_PUBLIC int sba_str_levmar(
   pr.fjac = projac ? simple_fjac : NULL;
   pr.adata = &s;
   return run("sba_str_levmar", SBAI_FRONT_STR, &pr, ncon, 0, p, itmax,
-             verbose, opts, info);
+             verbose, opts, info, &s);
 }

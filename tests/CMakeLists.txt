@@ -62,6 +62,8 @@ sba_add_test(test_envchol test_envchol.c)
 if(SBA_CHOLMOD_LIBRARIES) # the CHOLMOD solver is tested too
   target_compile_definitions(test_envchol PRIVATE SBA_HAVE_CHOLMOD)
 endif()
+# The compatible drivers' info[7..9] counted as sba 1.6 counts them.
+sba_add_test(test_counts test_counts.c synth_scene.c)
 # sba_report: snprintf's contract and the result's figures in the text.
 sba_add_test(test_report test_report.c)
 # The automatic thread count's decisions (tuner.c) on made-up timings.

@@ -1031,3 +1031,11 @@ int synth_build_idxij(const synth_scene *sc, struct sba_crsm *idx)
   idx->rowptr[sc->n] = k;
   return 0;
 }
+
+double synth_systems_per_solve(const synth_scene *sc, int mode, int mcon,
+                               int ncon)
+{
+  return mode == SYNTH_MOT   ? (double)(sc->m - mcon)
+         : mode == SYNTH_STR ? (double)(sc->n - ncon)
+                             : 1.0;
+}

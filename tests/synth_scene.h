@@ -170,6 +170,12 @@ int synth_run(int mode, int expert, int analytic, const synth_scene *sc,
               int mcon, int ncon, double *p, double *covx, synth_adata *ad,
               int itmax, int verbose, const double *opts, double *info);
 
+/* info[9] of one linear solve of a compatible driver of kind `mode`, as
+   sba 1.6 counts: 1 for motion and structure; one per free camera (point)
+   block for motion (structure) only */
+double synth_systems_per_solve(const synth_scene *sc, int mode, int mcon,
+                               int ncon);
+
 /* ---- independent dense computations ---- */
 /* e^T W e at p (W = Sigma^-1 per measurement when covx != NULL) */
 double synth_weighted_error(const synth_scene *sc, int mode, const double *p,

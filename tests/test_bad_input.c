@@ -514,7 +514,7 @@ static void nan_case(const synth_scene *sc, int mode, int expert, int inf,
     memcpy(p1, p0, plen * sizeof(double));
     ret = synth_run(mode, expert, 1, sc, mcon, 0, p1, NULL, &ad, 1, 0, opts,
                     info);
-    if (ret != 1 || info[9] != 1.0) {
+    if (ret != 1 || info[9] != synth_systems_per_solve(sc, mode, mcon, 0)) {
       CHECK(0, "%s: test setup: the clean first step was not accepted "
             "(ret %d, info[9] %g)", tag, ret, info[9]);
       goto done;

@@ -124,9 +124,13 @@ static void compare_same(const synth_scene *sc, int mode, const result *x,
   if (x->ret < 1 || s->ret < 1) return;
   CHECK(x->ret == s->ret, "%s %s: expert %d vs simple %d iterations",
         mode_name[mode], what, x->ret, s->ret);
+  /* info[7], info[8] of the simple drivers: calls of the per-measurement
+     callbacks, as sba 1.6 counts */
   for (k = 5; k < SBA_INFOSZ; k++)
-    CHECK(x->info[k] == s->info[k], "%s %s: info[%d] expert %g vs simple %g",
-          mode_name[mode], what, k, x->info[k], s->info[k]);
+    CHECK((k == 7 || k == 8 ? x->info[k] * sc->nvis : x->info[k]) ==
+              s->info[k],
+          "%s %s: info[%d] expert %g vs simple %g", mode_name[mode], what, k,
+          x->info[k], s->info[k]);
   CHECK(relerr(x->info[0], s->info[0]) <= 1e-12, "%s %s: info[0] expert %.17g "
         "vs simple %.17g", mode_name[mode], what, x->info[0], s->info[0]);
   CHECK(fabs(x->info[1] - s->info[1]) <= 1e-12 * x->info[0],

@@ -127,7 +127,8 @@ static void fd_step_case(const synth_scene *sc, int mode, int expert,
   memcpy(p, p0, plen * sizeof(double));
   ret = synth_run(mode, expert, 0, sc, mcon, ncon, p, covx, &ad, 1, 0, opts,
                   info);
-  CHECK(ret == 1 && info[9] == 1.0, "%s: returned %d, info[9] = %g "
+  CHECK(ret == 1 && info[9] == synth_systems_per_solve(sc, mode, mcon, ncon),
+        "%s: returned %d, info[9] = %g "
         "(expected one iteration, one linear system)", tag, ret,
         ret >= 0 ? info[9] : -1.0);
   if (ret != 1) goto done;

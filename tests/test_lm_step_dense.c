@@ -72,8 +72,8 @@ static void one_case(const synth_scene *sc, int mode, int expert, int cov,
         info[5]);
   CHECK(info[6] == 3.0, "%s: info[6] (stop reason) = %g, expected 3 "
         "(itmax reached)", tag, info[6]);
-  if (info[9] != 1.0) {
-    CHECK(0, "%s: info[9] (linear systems) = %g, expected 1: the engine "
+  if (info[9] != synth_systems_per_solve(sc, mode, mcon, ncon)) {
+    CHECK(0, "%s: info[9] (linear systems) = %g, expected one solve: the engine "
           "rejected its first step although the independent dense step "
           "reduces the error from %.17g to %.17g", tag, info[9], err0, err1);
     goto done;
