@@ -250,6 +250,9 @@ static void parse_args(int argc, char **argv, struct options *o)
       strcpy(name, arg);
     }
 
+    if ((!strcmp(name, "-h") || !strcmp(name, "--help") ||
+         !strcmp(name, "--version")) && val)
+      bad_usage("option '%s' takes no value", name);
     if (!strcmp(name, "-h") || !strcmp(name, "--help")) {
       usage(stdout);
       exit(0);
@@ -406,6 +409,9 @@ static void parse_args(int argc, char **argv, struct options *o)
      the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
      Jacobian check */
   if (o->verbose && !o->simple) o->ext = 1;
+  if (o->itmax == 0 && o->trace)
+    bad_usage("--trace '%s' and --itmax 0 (the Jacobian check, no "
+              "iterations) do not go together", o->trace);
   if (o->itmax == 0) o->ext = 0;
 }
 
@@ -432,7 +438,8 @@ static int trace_row(const struct sba_iteration *it, void *data)
 /* Runs sba_ext_levmar on pr with the options of the command line (the
    first mcon cameras fixed), and fills info as sba's drivers do. */
 static int adjust_ext(const struct options *o, const struct sba_problem *pr,
-                      double *p, int mcon, double info[SBA_INFOSZ])
+                      double *p, int mcon, double info[SBA_INFOSZ],
+                      int *trace_bad)
 {
   struct sba_options so;
   struct sba_result res;
@@ -483,8 +490,9 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   ret = sba_ext_levmar(pr, p, &so, &res);
   free(fixed);
   if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
+    /* the adjustment stands; the exit status says the trace failed */
     fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
-    if (ret != SBA_ERROR) ret = SBA_ERROR;
+    *trace_bad = 1;
   }
   if (ret != SBA_ERROR) {
     memcpy(info, res.info, sizeof res.info);
@@ -576,7 +584,7 @@ static int run_bal(const struct options *o)
     pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
     pr.x = bp.x;
     pr.func = bal_func, pr.fjac = o->fd ? NULL : bal_fjac, pr.adata = &g;
-    ret = adjust_ext(o, &pr, bp.p, o->mcon, info);
+    ret = adjust_ext(o, &pr, bp.p, o->mcon, info, &status);
   } else
     ret = sba_motstr_levmar_x(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p,
                               BAL_CNP, BAL_PNP, bp.x, NULL, BAL_MNP, bal_func,
@@ -756,7 +764,7 @@ int main(int argc, char **argv)
                                    : euc_fjac_motstr;
     pr.adata = &g;
     ret = adjust_ext(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
-                     o.mode == MODE_STR ? 0 : o.mcon, info);
+                     o.mode == MODE_STR ? 0 : o.mcon, info, &status);
   } else
   switch (o.mode) {
   case MODE_MOT:

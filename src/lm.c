@@ -62,7 +62,7 @@ struct lm_work {
 static void work_free(struct lm_work *w)
 {
   free(w->e);
-  free(w->jac);
+  sbai_big_free(w->jac);
   free(w->pnew);
   free(w->dp);
   free(w->fdp);
@@ -492,8 +492,9 @@ static int levmar(struct sbai_problem *pb, double *p,
            rounding noise of the cost, no step of this iteration can be
            accepted: the cost has reached its rounding noise, and the call
            stops here (sba 1.6 stops such runs with this reason too)
-           instead of raising mu until dp is small. */
-        if (!accepted && !(dL > noise * e2)) {
+           instead of raising mu until dp is small.  Only for the exact
+           (direct) solves: an inexact PCG step's dL need not decrease so. */
+        if (!accepted && dL <= noise * e2 && !w.solver.type->iterative) {
           sbai_say(&pb->log, SBA_MSG_DEBUG,
                    "sba:   try mu %.6g: predicted gain %.3g below the "
                    "rounding noise of the cost (%.3g): stop",

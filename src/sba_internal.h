@@ -149,9 +149,11 @@ static inline int sbai_team(const struct sbai_problem *pb, int parts)
 
 /* ---- large buffers (bigalloc.c) ---- */
 #define SBAI_BIG_MIN ((size_t)2 << 20) /* bytes */
-/* bytes of memory, on transparent huge pages when at least SBAI_BIG_MIN
-   and the system has them; NULL when out of memory; freed with free() */
+/* bytes of memory (aligned for double), on transparent huge pages when at
+   least SBAI_BIG_MIN and the system has them; NULL when out of memory;
+   freed with sbai_big_free (NULL: nothing) */
 void *sbai_big_alloc(size_t bytes);
+void sbai_big_free(void *buf);
 
 /* ---- index structure (index.c: built from vmask in one scan) ---- */
 /* Fills idx, cam_ptr, cam_meas, rcidxs, rcsubs.

@@ -10,6 +10,7 @@
 #  - --opts with fewer than five numbers keeps the remaining defaults: with
 #    --bal, "--opts 1e-4" (the BAL default tau) runs exactly as no --opts
 #    (the BAL eps4 kept);
+#  - --trace with --itmax 0 (no iterations) is refused;
 #  - a BAL file given without --bal fails with a hint naming --bal.
 #   demo_flags.sh EUCSBADEMO GEN_CITY DATA_DIR WORK_DIR
 set -u
@@ -54,6 +55,17 @@ awk -v a="$err" -v b="$last" 'BEGIN { exit !(a > 0 && (a - b) ^ 2 <= 1e-10 * a *
   fail "bal --opts"
 cmp -s "$work/a" "$work/b" ||
   fail "--bal --opts 1e-4 differs from the BAL defaults: $(cat "$work/a") / $(cat "$work/b")"
+# another tau, the rest left out, is that tau with the BAL eps1..eps4
+"$demo" --bal "$work/city.txt" --opts 1e-2 | grep "^SBA returned" > "$work/c" ||
+  fail "bal --opts 1e-2"
+"$demo" --bal "$work/city.txt" --opts 1e-2,1e-12,1e-12,1e-12,5e-7 |
+  grep "^SBA returned" > "$work/d" || fail "bal --opts (five)"
+cmp -s "$work/c" "$work/d" ||
+  fail "--bal --opts 1e-2 is not 1e-2 with the BAL thresholds: $(cat "$work/c") / $(cat "$work/d")"
+cmp -s "$work/a" "$work/c" && fail "--bal --opts 1e-2: tau not applied"
+if "$demo" --trace "$work/x.csv" --itmax 0 $scene > /dev/null 2>&1; then
+  fail "--trace with --itmax 0 accepted"
+fi
 
 if "$demo" "$work/city.txt" > /dev/null 2> "$work/hint"; then
   fail "a BAL file without --bal succeeded"
