@@ -190,6 +190,16 @@ if(TARGET eucsbademo)
   set_tests_properties(permute_bal_same_optimum PROPERTIES TIMEOUT 300)
 endif()
 
+# The automatic thread count switching teams between iterations: the same
+# bytes as one thread, every solver (needs OpenMP to switch at all).
+if(TARGET eucsbademo AND SBA_OPENMP AND OpenMP_C_FOUND)
+  add_test(NAME threads_switch
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/threads_switch.sh
+            $<TARGET_FILE:eucsbademo> $<TARGET_FILE:gen_city>
+            ${CMAKE_CURRENT_BINARY_DIR}/threads_switch)
+  set_tests_properties(threads_switch PROPERTIES TIMEOUT 300)
+endif()
+
 # eucsbademo's --version, -v/-vv, --trace, partial --opts, the BAL hint
 if(TARGET eucsbademo)
   add_test(NAME demo_flags
