@@ -271,6 +271,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   int use_cam_fixed = 0, use_pt_fixed = 0;
 
   memset(&c, 0, sizeof c);
+  c.last_iter = -1; /* the callback sees iteration 0 (the start) first */
   mode = (int)(u8(&in) % NMODES);
   n = (int)(u8(&in) % (MAXN + 1));
   m = (int)(u8(&in) % (MAXM + 1));
@@ -466,6 +467,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
   /* what the interface promises */
   if (ret != SBA_ERROR && (ret < 0 || ret > itmax)) die("bad return value");
+  /* the callback, when it saw the start, saw the last iteration too */
+  if (mode == EXT && o.callback && ret != SBA_ERROR && c.last_iter >= 0 &&
+      c.last_iter != ret)
+    die("iteration callback: the last iteration not seen");
   if (ret != SBA_ERROR && itmax > 0) {
     if (info[1] > info[0]) die("final error above the initial error");
     if ((int)info[5] != ret) die("info[5] is not the return value");
