@@ -48,6 +48,15 @@
 
 #define NU_MAX 1073741824.0 /* 2^30: ~30 consecutive rejections */
 
+/* The verbose levels of the progress lines.  The extended interface: 1 a
+   line at the start and per iteration, 2 also each step tried and the
+   thread choices.  The compatible drivers print at verbose 1 only the
+   start (the initial error, as sba 1.6's documentation has it), so that a
+   pipeline's log is not flooded: the iteration lines come at 2, the steps
+   at 3. */
+#define SAY_ITER(pb) ((pb)->direct_only ? 2 : SBA_MSG_INFO)
+#define SAY_STEP(pb) ((pb)->direct_only ? 3 : SBA_MSG_DEBUG)
+
 struct lm_work {
   double *e; /* residuals: current, then each trial's (g, in ne, is all
                 that is kept of the current ones once formed) */
@@ -328,6 +337,7 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
   if (pb->nthreads < 1) pb->nthreads = 1;
   pb->team = sbai_tune_init(&tu, pb->nthreads, o->nthreads > 0,
                             sbai_tune_work(pb));
+  tu.say = SAY_STEP(pb);
   return levmar(pb, p, o, res, &tu);
 }
 
@@ -359,7 +369,7 @@ static int tell(const struct sbai_problem *pb, const struct sba_options *o,
              "solver %s", it->error, sq, it->grad_inf, it->mu,
              sv->type->name);
   else
-    sbai_say(&pb->log, SBA_MSG_INFO,
+    sbai_say(&pb->log, SAY_ITER(pb),
              "sba: iteration %d: cost %.6g%s, ||J^T e||_inf %.4g, ||dp|| "
              "%.4g, mu %.4g, %s (%d solve%s%s), %.3f s",
              it->iteration, it->error, sq, it->grad_inf, sqrt(it->dp_norm2),
@@ -495,7 +505,7 @@ static int levmar(struct sbai_problem *pb, double *p,
            instead of raising mu until dp is small.  Only for the exact
            (direct) solves: an inexact PCG step's dL need not decrease so. */
         if (!accepted && dL <= noise * e2 && !w.solver.type->iterative) {
-          sbai_say(&pb->log, SBA_MSG_DEBUG,
+          sbai_say(&pb->log, SAY_STEP(pb),
                    "sba:   try mu %.6g: predicted gain %.3g below the "
                    "rounding noise of the cost (%.3g): stop",
                    mu, dL, noise * e2);
@@ -503,7 +513,7 @@ static int levmar(struct sbai_problem *pb, double *p,
           break;
         }
       }
-      sbai_say(&pb->log, SBA_MSG_DEBUG,
+      sbai_say(&pb->log, SAY_STEP(pb),
                "sba:   try mu %.6g: %s (actual gain %.3g, predicted %.3g)",
                mu,
                fail ? "augmented system not positive definite"
@@ -586,7 +596,7 @@ done:
   res->parameters = free_parameters(pb, o);
   res->accepted = nacc, res->rejected = nlss - nacc;
   res->threads = tu->most;
-  sbai_say(&pb->log, SBA_MSG_INFO,
+  sbai_say(&pb->log, SAY_ITER(pb),
            "sba: stopped after %d iterations: %s (reason %d); cost %.6g "
            "(initial %.6g)",
            k, sba_stop_text(stop), stop, e2, e2init);

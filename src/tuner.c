@@ -28,6 +28,7 @@ int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work)
   tu->nmax = nmax > 1 && (fixed || work >= SBAI_TUNE_MIN_WORK) ? nmax : 1;
   tu->fixed = fixed;
   tu->work = work;
+  tu->say = SBA_MSG_DEBUG;
   tu->mode = fixed && tu->nmax > 1;
   tu->best = -1;
   tu->most = tu->mode ? tu->nmax : 1;
@@ -70,7 +71,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
                                          warm-up: the cores are busy, and
                                          the trial ends here, lost */
         if (lg)
-          sbai_say(lg, SBA_MSG_DEBUG,
+          sbai_say(lg, tu->say,
                    "sba: iteration 2 took %.3g s on %d threads against "
                    "%.3g s on one: trial given up", s1 / (k - 1), tu->nmax,
                    s0 / (k - 1));
@@ -90,7 +91,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
       const double s0 = score(tu, 0), s1 = score(tu, 1);
       const int win = s1 < SBAI_TUNE_MARGIN * s0;
       if (lg)
-        sbai_say(lg, SBA_MSG_DEBUG,
+        sbai_say(lg, tu->say,
                  "sba: measured %.3g s an iteration on one thread, %.3g s "
                  "on %d", s0 / (k - 1), s1 / (k - 1), tu->nmax);
       if (tu->best < 0 || win != tu->best)
@@ -107,12 +108,12 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
       for (ph = 0; ph < PH_COUNT; ++ph) tu->t[md][ph] = 0.0, tu->c[md][ph] = 0;
   }
   if (lg && !tu->fixed && k == 1)
-    sbai_say(lg, SBA_MSG_DEBUG,
+    sbai_say(lg, tu->say,
              "sba: %.3g flops an iteration in parallel phases: %s", tu->work,
              tu->nmax > 1 ? "all threads to be tried in iteration 2"
                           : "one thread");
   if (lg && !tu->fixed && md != tu->mode)
-    sbai_say(lg, SBA_MSG_DEBUG, "sba: iteration %d on %d thread%s", k,
+    sbai_say(lg, tu->say, "sba: iteration %d on %d thread%s", k,
              md ? tu->nmax : 1, md ? "s" : "");
   tu->mode = md;
   if (md && tu->nmax > tu->most) tu->most = tu->nmax;

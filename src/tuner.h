@@ -55,6 +55,7 @@ struct sbai_tuner {
   long call[PH_COUNT];
   int most;              /* the most threads an iteration ran on */
   double work;           /* flops of an iteration's parallel phases */
+  int say;               /* the verbose level of its lines (DEBUG) */
 };
 
 /* nmax >= 1 threads at most; fixed: the caller's count, always nmax;

@@ -14,6 +14,8 @@
  *    options) the error lines on stderr are exactly those of before.
  * 5. A check that the compatible drivers and sba_ext_levmar share (it is
  *    written once, front.c) gives them the same wording after "who: ".
+ * 2b. The compatible drivers print at verbose 1 only the start line, the
+ *    iterations at 2, the steps tried at 3.
  * 6. The verbose lines of the LM loop at levels 1 and 2 go through the
  *    callback, nothing on stdout.
  *
@@ -331,6 +333,54 @@ static void chkjac_line(void)
   CHECK(c.err[0] == '\0', "stderr at itmax 0: \"%s\"", c.err);
 }
 
+/* the compatible drivers' verbose levels: 1 only the start line (sba
+   1.6's initial error), 2 also each iteration and the stop, 3 the steps */
+static int count_lines(const char *text, const char *prefix)
+{
+  int n = 0;
+  const size_t len = strlen(prefix);
+  const char *t = text;
+  while (*t) {
+    if (!strncmp(t, prefix, len)) ++n;
+    t = strchr(t, '\n');
+    if (!t) break;
+    ++t;
+  }
+  return n;
+}
+
+static void compat_verbose(void)
+{
+  struct capture c;
+  double p[NCAM + NPT], info[SBA_INFOSZ];
+  int v, ret;
+  for (v = 1; v <= 3; ++v) {
+    int lines, starts, its, stops, tries;
+    scene();
+    memcpy(p, p0, sizeof p);
+    capture_begin(&c);
+    ret = sba_motstr_levmar_x(NPT, 0, NCAM, 1, vmask, p, 1, 1, xmeas, NULL,
+                              1, func, fjac, NULL, 50, v, NULL, info);
+    capture_end(&c);
+    lines = count_lines(c.out, "");
+    starts = count_lines(c.out, "sba: start:");
+    its = count_lines(c.out, "sba: iteration ");
+    stops = count_lines(c.out, "sba: stopped after");
+    tries = count_lines(c.out, "sba:   try mu");
+    CHECK(ret > 0 && c.err[0] == '\0', "compat verbose %d: ret %d, stderr "
+          "\"%s\"", v, ret, c.err);
+    if (v == 1)
+      CHECK(lines == 1 && starts == 1, "compat verbose 1: %d lines on "
+            "stdout (\"%.80s\"), expected the start line only", lines,
+            c.out);
+    else
+      CHECK(starts == 1 && its == ret && stops == 1 &&
+                (v == 2 ? tries == 0 : tries >= ret),
+            "compat verbose %d: %d start, %d iteration (of %d), %d stop, %d "
+            "try lines", v, starts, its, ret, stops, tries);
+  }
+}
+
 /* ---- 3. stop reasons ---- */
 static void stop_texts(void)
 {
@@ -524,6 +574,7 @@ int main(int argc, char **argv)
     quiet_success();
     say_levels();
     chkjac_line();
+    compat_verbose();
     stop_texts();
     default_stderr();
     shared_wording();
