@@ -56,6 +56,8 @@ struct options {
   int damping_given;
   int nthreads;        /* --threads */
   const char *trace;   /* --trace FILE.csv */
+  double stall_tol;    /* --stall TOL[:WINDOW] */
+  int stall_window;
   const char *sparsity; /* --sparsity: the SVG of S's pattern */
 };
 
@@ -93,6 +95,10 @@ static void usage(FILE *f)
       "                       tried and the choice of threads (with\n"
       "                       --simple, sba's drivers: -v the start line,\n"
       "                       -vv the iterations, -vvv the steps)\n"
+      "      --stall TOL[:W]  stop when the cost fell by less than TOL of\n"
+      "                       itself over W (default 10) accepted steps\n"
+      "                       (default: never; 1e-4 ends the slow crawl of\n"
+      "                       ill-conditioned problems)\n"
       "      --trace FILE     write one CSV row per iteration to FILE\n"
       "                       (demo/plot_trace.py draws it)\n"
       "      --out-cams FILE  write the refined cameras to FILE\n"
@@ -219,6 +225,8 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->opts_given = o->damping_given = 0;
   o->nthreads = 0;
   o->trace = NULL;
+  o->stall_tol = 0.0;
+  o->stall_window = 10;
   o->sparsity = NULL;
 
   for (a = 1; a < argc; ++a) {
@@ -289,6 +297,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
         !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
         !strcmp(name, "--threads") || !strcmp(name, "--trace") ||
+        !strcmp(name, "--stall") ||
         !strcmp(name, "--sparsity")) {
       if (!val) {
         if (a + 1 >= argc)
@@ -348,6 +357,16 @@ static void parse_args(int argc, char **argv, struct options *o)
     } else if (!strcmp(name, "--trace")) {
       o->trace = val;
       o->ext = 1;
+    } else if (!strcmp(name, "--stall")) {
+      const char *c = strchr(val, ':');
+      char *end;
+      errno = 0;
+      o->stall_tol = strtod(val, &end);
+      if (errno || end == val || (c ? end != c : *end != '\0') ||
+          !(o->stall_tol > 0.0 && o->stall_tol < 1.0))
+        bad_usage("--stall: bad tolerance in '%s' (a number in (0, 1))", val);
+      if (c) o->stall_window = parse_int(c + 1, "--stall", 1, 1000000000);
+      o->ext = 1;
     } else if (!strcmp(name, "--threads")) {
       o->nthreads = parse_int(val, name, 1, 1024);
       o->ext = 1;
@@ -405,8 +424,8 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
   if (o->ext && o->simple)
-    bad_usage("--robust, --damping, --solver, --threads and --trace go "
-              "with the expert driver, not %s", "--simple");
+    bad_usage("--robust, --damping, --solver, --threads, --stall and "
+              "--trace go with the expert driver, not %s", "--simple");
   /* the extended driver prints the progress through its callback, with
      the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
      Jacobian check */
@@ -461,6 +480,8 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   so.damping = o->damping;
   so.linear_solver = o->solver;
   so.nthreads = o->nthreads;
+  so.stall_tol = o->stall_tol;
+  so.stall_window = o->stall_window;
   if (pr->obs_ptr)
     nvis = pr->obs_ptr[pr->n];
   else

@@ -50,7 +50,7 @@ extern "C" {
                                (SPARSE when built without CHOLMOD) */
 
 /* Why the adjustment stopped: sba 1.6's reasons 1..7 (info[6]) and ours,
-   8.  sba_stop_text() gives a short text for each. */
+   8 and 9.  sba_stop_text() gives a short text for each. */
 enum sba_stop_reason {
   SBA_STOP_SMALL_GRADIENT = 1, /* ||J^T e||_inf <= eps1 */
   SBA_STOP_SMALL_DP = 2,       /* ||dp|| <= eps2 ||p|| */
@@ -62,7 +62,9 @@ enum sba_stop_reason {
   SBA_STOP_DAMPING = 6,        /* the damping cannot grow further: no step
                                   lowers the cost */
   SBA_STOP_NONFINITE = 7,      /* a prediction or Jacobian is not finite */
-  SBA_STOP_CALLBACK = 8        /* the iteration callback asked to stop */
+  SBA_STOP_CALLBACK = 8,       /* the iteration callback asked to stop */
+  SBA_STOP_STAGNATION = 9      /* the cost fell by less than stall_tol
+                                  over stall_window accepted steps */
 };
 
 /* A short text (no newline) for reason r of enum sba_stop_reason, or
@@ -137,6 +139,13 @@ struct sba_options {
      produced. */
   void (*message)(int level, const char *text, void *msgdata);
   void *msgdata;
+  /* added in version 4: stop with SBA_STOP_STAGNATION when the cost fell
+     by less than stall_tol times itself over the last stall_window
+     iterations that accepted a step.  stall_tol 0 (default): never; a
+     value such as 1e-4 ends the slow crawl of ill-conditioned problems
+     along a flat valley (docs/api.md).  stall_window >= 1, default 10. */
+  double stall_tol;
+  int stall_window;
 };
 
 struct sba_result {

@@ -25,6 +25,8 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->linear_solver = SBA_SOLVER_AUTO;
   o->pcg_eta = 0.1;
   o->pcg_maxit = 500;
+  o->stall_tol = 0.0;
+  o->stall_window = 10;
 }
 
 int sbai_options_check(const struct sbai_log *lg,
@@ -80,6 +82,15 @@ int sbai_options_check(const struct sbai_log *lg,
   }
   if (o->pcg_maxit < 1) {
     sbai_error(lg, "pcg_maxit = %d: must be >= 1", o->pcg_maxit);
+    return SBA_ERROR;
+  }
+  if (!(o->stall_tol >= 0.0 && o->stall_tol < 1.0)) {
+    sbai_error(lg, "stall_tol = %g is out of range: must be in [0, 1)",
+               o->stall_tol);
+    return SBA_ERROR;
+  }
+  if (o->stall_window < 1) {
+    sbai_error(lg, "stall_window = %d: must be >= 1", o->stall_window);
     return SBA_ERROR;
   }
   return 0;

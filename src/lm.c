@@ -64,6 +64,9 @@ struct lm_work {
   double *fdp, *fdm; /* finite differences' scratch, or NULL */
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
+  double *costs;      /* stall_tol > 0: the cost after each of the last
+                         nstall + 1 accepted steps (a ring), or NULL */
+  int nstall;         /* the window, at most itmax */
   struct sbai_normal ne;
   struct sbai_solver solver; /* of the reduced camera system */
 };
@@ -79,6 +82,7 @@ static void work_free(struct lm_work *w)
   free(w->sw);
   free(w->swnew);
   free(w->dscale);
+  free(w->costs);
   sbai_normal_free(&w->ne);
   sbai_solver_close(&w->solver);
 }
@@ -103,10 +107,15 @@ static int work_alloc(const struct sbai_problem *pb,
   }
   if (o->damping == SBA_DAMP_MARQUARDT)
     w->dscale = malloc((pb->nparams + 1) * sizeof(double));
+  if (o->stall_tol > 0.0) { /* a window beyond itmax never closes */
+    w->nstall = o->stall_window < o->itmax ? o->stall_window : o->itmax;
+    w->costs = malloc(((size_t)w->nstall + 1) * sizeof(double));
+  }
   if (!w->e || !w->jac || !w->pnew || !w->dp ||
       (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
+      (o->stall_tol > 0.0 && !w->costs) ||
       sbai_normal_alloc(pb, &w->ne) || sbai_solver_open(&w->solver, pb, o)) {
     work_free(w);
     return SBA_ERROR;
@@ -455,6 +464,7 @@ static int levmar(struct sbai_problem *pb, double *p,
   it.elapsed = now() - tstart, it.stop_reason = stop;
   rc = tell(pb, o, &w.solver, &it);
   if (!stop) stop = rc;
+  if (w.costs) w.costs[0] = e2;
 
   while (!stop) {
     int accepted = 0;
@@ -560,7 +570,16 @@ static int levmar(struct sbai_problem *pb, double *p,
         break;
       }
     }
-    if (accepted) ++nacc;
+    if (accepted) {
+      ++nacc;
+      if (w.costs) { /* stagnation: the cost nstall accepted steps ago */
+        const int W = w.nstall;
+        w.costs[nacc % (W + 1)] = e2;
+        if (!stop && nacc >= W &&
+            w.costs[(nacc - W) % (W + 1)] - e2 < o->stall_tol * e2)
+          stop = SBA_STOP_STAGNATION;
+      }
+    }
     if (!stop && e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
     if (!stop && k >= o->itmax) stop = SBA_STOP_ITMAX;
     it.iteration = k, it.error = e2, it.sqerror = sq, it.grad_inf = ginf;

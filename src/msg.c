@@ -69,7 +69,9 @@ static const char *const stop_texts[] = {
     "small error: ||e|| <= eps3",
     "no step lowers the error: the damping cannot grow further",
     "a prediction or Jacobian entry is not finite",
-    "stopped by the iteration callback"};
+    "stopped by the iteration callback",
+    "stagnation: the cost fell by less than stall_tol over stall_window "
+    "accepted steps"};
 
 SBA_PUBLIC const char *sba_stop_text(int r)
 {

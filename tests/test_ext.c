@@ -84,6 +84,20 @@ static void poison_fjac(double *p, struct sba_crsm *idx, int *rcidxs,
     }
 }
 
+/* the costs after the start and after each accepted step */
+struct costlog {
+  double c[1000];
+  int n, stop;
+};
+static int log_costs(const struct sba_iteration *it, void *data)
+{
+  struct costlog *l = data;
+  if ((it->iteration == 0 || it->accepted) && l->n < 1000)
+    l->c[l->n++] = it->error;
+  l->stop = it->stop_reason;
+  return 0;
+}
+
 struct cbstate {
   int calls, stop_at, last;
   int out_of_order, solves, last_stop, stops_seen;
@@ -348,6 +362,39 @@ int main(void)
     ret2 = sba_ext_levmar(&pr, q, &o, &r2);
     CHECK(ret2 == 3 && r2.stop_reason == SBA_STOP_CALLBACK && s.calls == 4,
           "callback stop: %d iterations, reason %d", ret2, r2.stop_reason);
+  }
+
+  /* 4b. stagnation: stops at the first accepted step whose cost is less
+     than stall_tol below that of stall_window accepted steps before, by
+     the callback's own record of the costs */
+  {
+    static struct costlog l;
+    const double tol = 1e-3;
+    const int W = 3;
+    int a, first = -1, ret0;
+    sba_options_default(&o);
+    o.callback = log_costs, o.cbdata = &l;
+    memcpy(q, p0, len * sizeof(double));
+    l.n = 0;
+    ret0 = sba_ext_levmar(&pr, q, &o, &r2); /* without: the whole run */
+    for (a = W; a < l.n && first < 0; ++a)
+      if (l.c[a - W] - l.c[a] < tol * l.c[a]) first = a;
+    o.stall_tol = tol, o.stall_window = W;
+    memcpy(q, p0, len * sizeof(double));
+    l.n = 0;
+    ret2 = sba_ext_levmar(&pr, q, &o, &r2);
+    CHECK(first > 0 && r2.stop_reason == SBA_STOP_STAGNATION &&
+              l.stop == SBA_STOP_STAGNATION && l.n == first + 1 &&
+              ret2 < ret0,
+          "stagnation: stopped after %d accepted steps (reason %d, %d "
+          "iterations of %d), expected at the first window closing at %d",
+          l.n - 1, r2.stop_reason, ret2, ret0, first);
+    o.stall_tol = 1.5;
+    CHECK(sba_ext_levmar(&pr, q, &o, &r2) == SBA_ERROR,
+          "stall_tol 1.5 accepted");
+    o.stall_tol = tol, o.stall_window = 0;
+    CHECK(sba_ext_levmar(&pr, q, &o, &r2) == SBA_ERROR,
+          "stall_window 0 accepted");
   }
 
   /* 5. Marquardt damping: the same minimum */

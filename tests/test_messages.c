@@ -8,7 +8,7 @@
  *    the others; without a callback they go to stdout.  The compatible
  *    drivers' "no analytic Jacobian to check" line (itmax == 0, verbose 1)
  *    is unchanged on stdout.
- * 3. sba_stop_text gives a distinct non-empty text for each of 1..8 (the
+ * 3. sba_stop_text gives a distinct non-empty text for each of 1..9 (the
  *    values of enum sba_stop_reason) and "unknown stop reason" otherwise.
  * 4. With message == NULL (and from the compatible drivers, which have no
  *    options) the error lines on stderr are exactly those of before.
@@ -384,15 +384,16 @@ static void compat_verbose(void)
 /* ---- 3. stop reasons ---- */
 static void stop_texts(void)
 {
-  static const int unknown[] = {0, 9, -1, INT_MAX, INT_MIN};
-  const char *t[9];
+  static const int unknown[] = {0, 10, -1, INT_MAX, INT_MIN};
+  const char *t[10];
   int r, s;
   CHECK(SBA_STOP_SMALL_GRADIENT == 1 && SBA_STOP_SMALL_DP == 2 &&
             SBA_STOP_ITMAX == 3 && SBA_STOP_SMALL_REDUCTION == 4 &&
             SBA_STOP_SMALL_ERROR == 5 && SBA_STOP_DAMPING == 6 &&
-            SBA_STOP_NONFINITE == 7 && SBA_STOP_CALLBACK == 8,
+            SBA_STOP_NONFINITE == 7 && SBA_STOP_CALLBACK == 8 &&
+            SBA_STOP_STAGNATION == 9,
         "enum sba_stop_reason is not sba's numbering");
-  for (r = 1; r <= 8; ++r) {
+  for (r = 1; r <= 9; ++r) {
     t[r] = sba_stop_text(r);
     CHECK(t[r] && t[r][0] != '\0', "reason %d: empty text", r);
     if (!t[r]) continue;
