@@ -70,8 +70,7 @@ static const char *const stop_texts[] = {
     "no step lowers the error: the damping cannot grow further",
     "a prediction or Jacobian entry is not finite",
     "stopped by the iteration callback",
-    "stagnation: the cost fell by less than stall_tol over stall_window "
-    "accepted steps"};
+    "stagnation: cost down by less than stall_tol in stall_window steps"};
 
 SBA_PUBLIC const char *sba_stop_text(int r)
 {
