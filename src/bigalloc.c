@@ -39,7 +39,7 @@ void *sbai_big_alloc(size_t bytes)
 {
   const size_t head = HEAD;
   unsigned char *block, *buf;
-  size_t len, extra;
+  size_t extra;
   if (!bytes) bytes = 1;
   /* small, or no huge pages here: the same header, no alignment */
   extra = BIG_PAGES && bytes >= SBAI_BIG_MIN ? 2 * HUGE_PAGE : 0;
@@ -50,11 +50,12 @@ void *sbai_big_alloc(size_t bytes)
   if (extra) {
     const uintptr_t a = (uintptr_t)buf;
     buf += (HUGE_PAGE - a % HUGE_PAGE) % HUGE_PAGE;
-    /* whole huge pages up to the buffer's end: they fit, since the shift
-       is below one huge page and the rounding too */
-    len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
 #if BIG_PAGES
-    if (len) (void)madvise(buf, len, MADV_HUGEPAGE); /* a hint only */
+    { /* whole huge pages up to the buffer's end: they fit, since the
+         shift is below one huge page and the rounding too */
+      const size_t len = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
+      (void)madvise(buf, len, MADV_HUGEPAGE); /* a hint only */
+    }
 #endif
   }
   ((void **)buf)[-1] = block;
