@@ -441,10 +441,6 @@ static int levmar(struct sbai_problem *pb, double *p,
   TUNED(PH_JAC, tj, rc = jacobian(pb, o, p, &w, &nfev));
   if (rc == SBA_ERROR) goto nomem;
   ++njev;
-  if (rc) {
-    stop = rc;
-    goto done;
-  }
   TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
   if (!normal_ok(pb, &w.ne)) {
     w.ne.diagmax = 0.0;
@@ -546,10 +542,6 @@ static int levmar(struct sbai_problem *pb, double *p,
           TUNED(PH_JAC, tj, rc = jacobian(pb, o, p, &w, &nfev));
           if (rc == SBA_ERROR) goto nomem;
           ++njev;
-          if (rc) {
-            stop = rc;
-            break;
-          }
           dmax = w.ne.diagmax;
           TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
           if (!normal_ok(pb, &w.ne)) {
