@@ -345,8 +345,10 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
 #endif
   if (pb->nthreads < 1) pb->nthreads = 1;
   pb->team = sbai_tune_init(&tu, pb->nthreads, o->nthreads > 0,
-                            sbai_tune_work(pb));
-  tu.say = SAY_STEP(pb);
+                            sbai_tune_work(pb), SAY_STEP(pb));
+  /* a problem too small for threads gets no per-thread scratch or work
+     ranges either */
+  pb->nthreads = tu.nmax;
   return levmar(pb, p, o, res, &tu);
 }
 

@@ -21,14 +21,15 @@ double sbai_tune_work(const struct sbai_problem *pb)
          2.0 * pairs * c * c * q;
 }
 
-int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work)
+int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work,
+                   int say)
 {
   memset(tu, 0, sizeof *tu);
   /* too little work: as if there were one thread */
   tu->nmax = nmax > 1 && (fixed || work >= SBAI_TUNE_MIN_WORK) ? nmax : 1;
   tu->fixed = fixed;
   tu->work = work;
-  tu->say = SBA_MSG_DEBUG;
+  tu->say = say;
   tu->mode = fixed && tu->nmax > 1;
   tu->best = -1;
   tu->most = tu->mode ? tu->nmax : 1;
@@ -41,6 +42,13 @@ void sbai_tune_add(struct sbai_tuner *tu, int ph, double dt, long units)
   tu->c[tu->mode][ph] += units;
   tu->tall[ph] += dt;
   tu->call[ph] += units;
+}
+
+/* a new stretch of mode md: its measurements forgotten */
+static void forget(struct sbai_tuner *tu, int md)
+{
+  int ph;
+  for (ph = 0; ph < PH_COUNT; ++ph) tu->t[md][ph] = 0.0, tu->c[md][ph] = 0;
 }
 
 /* the time of the call's work so far had it all run in mode md, from md's
@@ -60,7 +68,7 @@ static double score(const struct sbai_tuner *tu, int md)
 
 int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
 {
-  int md = tu->mode, ph;
+  int md = tu->mode;
   if (tu->nmax > 1 && !tu->fixed) {
     if (k == 2) {
       md = 1; /* the trial: iteration 2 warms the team up (its threads
@@ -81,8 +89,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
         md = 0;
       } else {
         md = 1; /* the warm-up is forgotten: iteration 3 is measured */
-        for (ph = 0; ph < PH_COUNT; ++ph)
-          tu->t[1][ph] = 0.0, tu->c[1][ph] = 0;
+        forget(tu, 1);
       }
     } else if (k == 4 && tu->best < 0) {
       md = 0;
@@ -104,8 +111,7 @@ int sbai_tune_choose(struct sbai_tuner *tu, const struct sbai_log *lg, int k)
     } else if (k > 4 && k >= tu->next) {
       md = 1 - tu->best; /* a trial */
     }
-    if (md != tu->mode) /* a new stretch of md */
-      for (ph = 0; ph < PH_COUNT; ++ph) tu->t[md][ph] = 0.0, tu->c[md][ph] = 0;
+    if (md != tu->mode) forget(tu, md);
   }
   if (lg && !tu->fixed && k == 1)
     sbai_say(lg, tu->say,

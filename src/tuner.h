@@ -59,9 +59,12 @@ struct sbai_tuner {
 };
 
 /* nmax >= 1 threads at most; fixed: the caller's count, always nmax;
-   work: the flops of an iteration's parallel phases.  Returns the team of
-   the start (before iteration 1). */
-int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work);
+   work: the flops of an iteration's parallel phases; say: the verbose
+   level of its lines.  Returns the team of the start (before iteration
+   1); tu->nmax is then the most threads the call can use (1 for too
+   little work). */
+int sbai_tune_init(struct sbai_tuner *tu, int nmax, int fixed, double work,
+                   int say);
 /* the work of the normal equations and of forming S, for the above */
 double sbai_tune_work(const struct sbai_problem *pb);
 /* phase ph took dt seconds for `units` units of work */

@@ -42,7 +42,7 @@ static void run(int nmax, int fixed, double work, double t1, double tn,
 {
   struct sbai_tuner tu;
   int k;
-  team[0] = sbai_tune_init(&tu, nmax, fixed, work);
+  team[0] = sbai_tune_init(&tu, nmax, fixed, work, SBA_MSG_DEBUG);
   start(&tu, t1);
   for (k = 1; k <= K; ++k)
     team[k] = k < change ? iterate(&tu, k, t1, tn) : iterate(&tu, k, u1, un);
@@ -120,7 +120,7 @@ int main(void)
   {
     struct sbai_tuner tu;
     int t4, t5;
-    sbai_tune_init(&tu, 2, 0, work);
+    sbai_tune_init(&tu, 2, 0, work, SBA_MSG_DEBUG);
     start(&tu, big);
     iterate(&tu, 1, big, big);
     iterate(&tu, 2, big, 1.4 * big);
