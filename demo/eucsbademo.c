@@ -191,13 +191,15 @@ static int looks_like_bal(const char *path)
   return yes;
 }
 
-static void bal_hint(const char *path)
+/* the hint when path looks like a BAL file; 1 if given */
+static int bal_hint(const char *path)
 {
-  if (looks_like_bal(path))
-    fprintf(stderr,
-            "%s: hint: %s looks like a BAL problem (its first line holds "
-            "three counts): use --bal %s\n",
-            progname, path, path);
+  if (!looks_like_bal(path)) return 0;
+  fprintf(stderr,
+          "%s: hint: %s looks like a BAL problem (its first line holds "
+          "three counts): use --bal %s\n",
+          progname, path, path);
+  return 1;
 }
 
 static void parse_args(int argc, char **argv, struct options *o)
@@ -404,10 +406,7 @@ static void parse_args(int argc, char **argv, struct options *o)
     bad_usage("--out-bal '%s' needs --bal", o->outbal);
   if (o->nfiles < 2 && !o->bal) {
     fprintf(stderr, "%s: missing file arguments\n", progname);
-    if (o->nfiles == 1 && looks_like_bal(o->files[0])) {
-      bal_hint(o->files[0]);
-      exit(1);
-    }
+    if (o->nfiles == 1 && bal_hint(o->files[0])) exit(1);
     usage(stderr);
     exit(1);
   }
