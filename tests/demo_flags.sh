@@ -10,7 +10,9 @@
 #  - --opts with fewer than five numbers keeps the remaining defaults: with
 #    --bal, "--opts 1e-4" (the BAL default tau) runs exactly as no --opts
 #    (the BAL eps4 kept);
-#  - --trace with --itmax 0 (no iterations) is refused;
+#  - --trace with --itmax 0 (no iterations) is refused, so are bad
+#    --stall values, an unwritable --trace file and --version=VALUE, each
+#    with a message naming the option;
 #  - a BAL file given without --bal fails with a hint naming --bal.
 #   demo_flags.sh EUCSBADEMO GEN_CITY DATA_DIR WORK_DIR
 set -u
@@ -66,6 +68,19 @@ cmp -s "$work/a" "$work/c" && fail "--bal --opts 1e-2: tau not applied"
 if "$demo" --trace "$work/x.csv" --itmax 0 $scene > /dev/null 2>&1; then
   fail "--trace with --itmax 0 accepted"
 fi
+
+# bad values refused with a message naming the option
+for bad in "--stall 0" "--stall 2" "--stall 1e-4:0" "--stall x" \
+           "--trace $work/no/such/dir/t.csv" "--version=1"; do
+  # shellcheck disable=SC2086
+  if "$demo" $bad $scene > /dev/null 2> "$work/bad"; then
+    fail "'$bad' accepted"
+  fi
+  opt=${bad%% *}; opt=${opt%%=*}
+  grep -q -- "$opt" "$work/bad" || fail "'$bad': no message naming $opt: $(cat "$work/bad")"
+done
+# shellcheck disable=SC2086
+"$demo" --stall 1e-4:3 $scene | grep -q "^SBA returned" || fail "--stall 1e-4:3"
 
 if "$demo" "$work/city.txt" > /dev/null 2> "$work/hint"; then
   fail "a BAL file without --bal succeeded"
