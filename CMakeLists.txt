@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sba VERSION 4.0.0 LANGUAGES C)
+project(sba VERSION 4.1.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 
@@ -89,6 +89,9 @@ set(SBA_SOURCES
   src/drivers.c
   src/ext.c
   src/chkjac.c
+  src/covariance.c
+  src/selinv.c
+  src/chi2.c
 )
 
 add_library(sba_objects OBJECT ${SBA_SOURCES})

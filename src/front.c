@@ -249,6 +249,13 @@ void sbai_front_close(struct sbai_problem *pb)
   sbai_index_free(pb);
 }
 
+int sbai_front_numbers(struct sbai_problem *pb, const struct sba_problem *prob,
+                       const double *p)
+{
+  if (check_numbers(pb, prob, p)) return SBA_ERROR;
+  return sbai_weights_from_cov(pb, prob->covx);
+}
+
 int sbai_adjust(const struct sba_problem *prob, double *p,
                 const struct sba_options *o, const struct sbai_front *how,
                 struct sba_result *res)

@@ -19,6 +19,8 @@ void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a,
              const int *lda, double *b, const int *ldb, int *info, sbai_flen);
 void dpotri_(const char *uplo, const int *n, double *a, const int *lda,
              int *info, sbai_flen);
+void dlauum_(const char *uplo, const int *n, double *a, const int *lda,
+             int *info, sbai_flen);
 /* LU */
 void dgetrf_(const int *m, const int *n, double *a, const int *lda, int *ipiv,
              int *info);
@@ -51,6 +53,12 @@ void dtrtrs_(const char *uplo, const char *trans, const char *diag,
              sbai_flen);
 void dtrtri_(const char *uplo, const char *diag, const int *n, double *a,
              const int *lda, int *info, sbai_flen, sbai_flen);
+void dgeqp3_(const int *m, const int *n, double *a, const int *lda, int *jpvt,
+             double *tau, double *work, const int *lwork, int *info);
+/* symmetric eigenproblem */
+void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
+            const int *lda, double *w, double *work, const int *lwork,
+            int *info, sbai_flen, sbai_flen);
 /* SVD */
 void dgesvd_(const char *jobu, const char *jobvt, const int *m, const int *n,
              double *a, const int *lda, double *s, double *u, const int *ldu,
@@ -66,6 +74,10 @@ void dsyrk_(const char *uplo, const char *trans, const int *n, const int *k,
             const double *alpha, const double *a, const int *lda,
             const double *beta, double *c, const int *ldc, sbai_flen,
             sbai_flen);
+void dsymm_(const char *side, const char *uplo, const int *m, const int *n,
+            const double *alpha, const double *a, const int *lda,
+            const double *b, const int *ldb, const double *beta, double *c,
+            const int *ldc, sbai_flen, sbai_flen);
 void dtrsm_(const char *side, const char *uplo, const char *transa,
             const char *diag, const int *m, const int *n, const double *alpha,
             const double *a, const int *lda, double *b, const int *ldb,

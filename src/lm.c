@@ -628,3 +628,64 @@ nomem:
   work_free(&w);
   return SBA_ERROR;
 }
+
+/* ---- the linearization alone, for covariance.c (sba_internal.h) ---- */
+
+void sbai_linear_free(struct sbai_linear *lin)
+{
+  free(lin->e);
+  sbai_big_free(lin->jac);
+  free(lin->sw);
+  sbai_normal_free(&lin->ne);
+  memset(lin, 0, sizeof *lin);
+}
+
+int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
+                   double *p, struct sbai_linear *lin)
+{
+  const size_t nx = (size_t)pb->nvis * pb->mnp;
+  struct lm_work w;
+  int nfev = 0, ret = SBA_ERROR;
+
+  memset(lin, 0, sizeof *lin);
+  memset(&w, 0, sizeof w);
+  w.e = malloc((nx + 1) * sizeof(double));
+  w.jac = sbai_big_alloc(((size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) +
+                          1) * sizeof(double));
+  if (!pb->fjac) {
+    w.fdp = malloc((nx + 1) * sizeof(double));
+    w.fdm = malloc((nx + 1) * sizeof(double));
+  }
+  if (o->robust != SBA_ROBUST_NONE)
+    w.sw = malloc(((size_t)pb->nvis + 1) * sizeof(double));
+  if (!w.e || !w.jac || (!pb->fjac && (!w.fdp || !w.fdm)) ||
+      (o->robust != SBA_ROBUST_NONE && !w.sw) ||
+      sbai_normal_alloc(pb, &w.ne))
+    goto nomem;
+  pb->func(p, (struct sba_crsm *)&pb->idx, pb->rcidxs, pb->rcsubs, w.e,
+           pb->adata);
+  if (!all_finite(w.e, nx)) {
+    sbai_error(&pb->log, "the predictions at p are not finite");
+    goto done;
+  }
+  lin->cost = residuals(pb, o, w.e, w.e, w.sw, &lin->sqerror);
+  if (!isfinite(lin->cost)) {
+    sbai_error(&pb->log, "the cost at p is not finite (%g)", lin->cost);
+    goto done;
+  }
+  if (jacobian(pb, o, p, &w, &nfev)) goto nomem;
+  sbai_normal_build(pb, w.jac, w.e, &w.ne);
+  if (!normal_ok(pb, &w.ne)) {
+    sbai_error(&pb->log, "the Jacobian at p is not finite");
+    goto done;
+  }
+  lin->e = w.e, lin->jac = w.jac, lin->sw = w.sw, lin->ne = w.ne;
+  memset(&w, 0, sizeof w); /* now lin's */
+  ret = 0;
+  goto done;
+nomem:
+  sbai_error(&pb->log, "out of memory");
+done:
+  work_free(&w);
+  return ret;
+}

@@ -214,6 +214,10 @@ int sbai_front_open(struct sbai_problem *pb, const struct sba_problem *prob,
                     const double *p, const struct sba_options *o,
                     const struct sbai_front *how);
 void sbai_front_close(struct sbai_problem *pb);
+/* The second half's checks: x, covx and p finite, and the weights of the
+   covariances (pb->wfac).  0, or SBA_ERROR with the message. */
+int sbai_front_numbers(struct sbai_problem *pb, const struct sba_problem *prob,
+                       const double *p);
 
 /* ---- the Levenberg-Marquardt loop (lm.c) ---- */
 /* Options of the loop: the public struct sba_options, already validated
@@ -245,6 +249,23 @@ void sbai_normal_free(struct sbai_normal *ne);
 /* jac, e: whitened blocks and residuals.  Fills ne. */
 void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
                        const double *e, struct sbai_normal *ne);
+
+/* The linearization at p alone, as the LM loop makes it (lm.c), for the
+   covariance (covariance.c): e the residuals and jac the Jacobian blocks,
+   whitened by the covariances, scaled by sqrt(rho'(s)) with a robust cost
+   (sw, else NULL), fixed cameras' and points' blocks zero, no Marquardt
+   scaling; ne the normal equations of them; cost and plain sum of squared
+   errors at p. */
+struct sbai_linear {
+  double *e, *jac, *sw;
+  struct sbai_normal ne;
+  double cost, sqerror;
+};
+/* 0, or SBA_ERROR with a message (out of memory, not finite at p); lin is
+   then empty */
+int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
+                   double *p, struct sbai_linear *lin);
+void sbai_linear_free(struct sbai_linear *lin);
 
 /* ---- the reduced camera system ----
    solver.h: the interface of its solvers; schur.h: the elimination of the

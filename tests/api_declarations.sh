@@ -1,6 +1,6 @@
 #!/bin/sh
 # The section "Declarations" of docs/api.md is every struct of
-# include/sba.h and include/sba_ext.h, copied verbatim between the markers
+# include/sba.h, sba_ext.h and sba_covariance.h, copied verbatim between the markers
 # <!-- BEGIN DECLARATIONS ... --> and <!-- END DECLARATIONS -->.  This
 # script copies them there again (run it after changing a struct of a
 # header); with --check it changes nothing and fails if they differ (ctest
@@ -16,7 +16,7 @@ doc="$src/docs/api.md"
 
 # The declarations, one C block per header, in the headers' order.
 gen() {
-  for h in sba.h sba_ext.h; do
+  for h in sba.h sba_ext.h sba_covariance.h; do
     printf 'From `include/%s`:\n\n```c\n' "$h"
     awk '/^struct sba_[a-z_]+ [{]/ { on = 1; if (n++) print "" }
          on { print }

@@ -1,5 +1,6 @@
 # Checks that the shared library exports exactly the public interface:
-# every function of include/sba.h and include/sba_ext.h, and no other symbol.
+# every function of include/sba.h, sba_ext.h and sba_covariance.h, and no
+# other symbol.
 # Usage: cmake -DLIB=path/to/libsba.so -P check_exports.cmake
 find_program(NM nm REQUIRED)
 execute_process(COMMAND ${NM} -D --defined-only ${LIB}
@@ -17,7 +18,9 @@ set(expected
   sba_crsm_row_elmidxs sba_crsm_col_elmidxs
   sba_motstr_chkjac_x sba_mot_chkjac_x sba_str_chkjac_x
   sba_options_default sba_ext_levmar sba_stop_text sba_report
-  sba_rcs_pattern sba_rcs_pattern_free)
+  sba_rcs_pattern sba_rcs_pattern_free
+  sba_cov_options_default sba_covariance sba_covariance_free
+  sba_covariance_report sba_chi2_quantile)
 string(REPLACE "\n" ";" lines "${out}")
 set(found "")
 foreach(line IN LISTS lines)

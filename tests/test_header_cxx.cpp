@@ -3,6 +3,7 @@
 // documented type, which fails to compile on any mismatch.
 #include "sba.h"
 #include "sba_ext.h" // the extended interface compiles as C++ too
+#include "sba_covariance.h" // and the covariance's
 
 #include <cstdio>
 #include <cstring>
@@ -86,6 +87,21 @@ int main()
       SBA_MIN_DELTA != 1E-06 || SBA_DELTA_SCALE != 1E-04) {
     std::printf("test_header_cxx: a constant differs from sba 1.6\n");
     return 1;
+  }
+  // sba_covariance.h: declared, linked, callable from C++
+  {
+    struct sba_cov_options co;
+    struct sba_covariance cov;
+    sba_cov_options_default(&co);
+    if (co.cameras != SBA_COV_ALL || co.gauge != SBA_GAUGE_FIXED ||
+        sba_covariance(NULL, NULL, NULL, &co, &cov) != SBA_ERROR ||
+        sba_covariance_report(NULL, NULL, 0) != 0 ||
+        !(sba_chi2_quantile(0.5, 2.0) > 1.38 &&
+          sba_chi2_quantile(0.5, 2.0) < 1.39)) {
+      std::printf("test_header_cxx: sba_covariance.h misbehaves\n");
+      return 1;
+    }
+    sba_covariance_free(&cov);
   }
   // sba_ext.h: the pattern of the reduced camera system
   int (*rcs)(const struct sba_problem *, const struct sba_options *,

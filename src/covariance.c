@@ -1,0 +1,1397 @@
+/*
+ * covariance.c: sba_covariance(), the covariance of the free parameters
+ * through the reduced camera system, with the gauge and the quality
+ * control (sba_covariance.h gives the mathematics).
+ *
+ * The steps:
+ *   1. the problem as sba_ext_levmar makes it (front.c), linearized at p
+ *      (lm.c): whitened, robustly weighted Jacobian blocks, U_j, V_i;
+ *   2. held cameras and points, and camera parameters that no measurement
+ *      sees, decoupled (an identity in their place; their blocks are 0);
+ *   3. S = U - W V^-1 W^T formed by schur.c with no damping;
+ *   4. the gauge: a null space N (given, or the eigenvectors of the
+ *      Jacobi-scaled S of eigenvalue ~0), orthonormalized into Q; nullity
+ *      camera parameters chosen by QR with column pivoting of the scaled
+ *      Q^T, and their diagonal of S doubled (E Lambda E^T, Lambda their
+ *      diagonal of J^T J);
+ *   5. S factored and inverted (selinv.c: all of S^-1, or on L's pattern);
+ *      X = G Q by solves, M = Q^T X;
+ *   6. the blocks of G: cameras' Z_jj, points' V_i^-1 + Y_i^T Z Y_i
+ *      (Y_ij = W_ij V_i^-1), cross blocks -(S^-1 W_i V_i^-1)_j by solves;
+ *      each projected, C_xy = G_xy - Q_x X_y^T - X_x Q_y^T + Q_x M Q_y^T;
+ *   7. the variance inflation check, and the quality control per
+ *      measurement with its leverage J_ij C J_ij^T.
+ * The per-point work is independent from point to point and each result
+ * is written by one thread: the result does not depend on the threads.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "lapack.h"
+#include "schur.h"
+#include "selinv.h"
+#include "solver.h"
+#include "sba_covariance.h"
+
+#define DENSE_MAX 1500      /* camera parameters of S inverted in full */
+#define NULL_CHECK 1e-6     /* ||J v||^2 / v^T D v of a given null vector */
+
+SBA_PUBLIC void sba_cov_options_default(struct sba_cov_options *co)
+{
+  memset(co, 0, sizeof *co);
+  co->cameras = SBA_COV_ALL;
+  co->points = SBA_COV_ALL;
+  co->gauge = SBA_GAUGE_FIXED;
+  co->max_nullity = 16;
+  co->null_tol = 1e-10;
+  co->rank_tol = 1e-12;
+  co->method = SBA_COV_AUTO;
+  co->outlier_level = 1e-3;
+}
+
+SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
+{
+  if (!cov) return;
+  free(cov->camera);
+  free(cov->camera_block);
+  free(cov->point);
+  free(cov->point_block);
+  free(cov->cross_cam);
+  free(cov->cross_pt);
+  free(cov->cross_block);
+  free(cov->normalized);
+  free(cov->statistic);
+  free(cov->outlier);
+  memset(cov, 0, sizeof *cov);
+}
+
+static double now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+struct cov {
+  struct sbai_problem pb;
+  const struct sba_options *o;
+  const struct sba_cov_options *co;
+  struct sbai_linear lin;
+  struct sbai_schur sc;
+  struct sbai_store st;   /* S */
+  struct sbai_store zst;  /* sparse: S^-1 on S's pattern */
+  struct sbai_selinv si;
+  int *kptr, *rows;       /* S's block pattern (sparse) */
+  int have_sc, have_st, have_zst, have_si;
+  size_t np, mc;          /* parameters, camera parameters */
+  char *freep;            /* np: free parameter */
+  double *hdiag;          /* np: diagonal of J^T J (free parameters) */
+  int k;                  /* nullity */
+  double *Q, *X, *M;      /* np x k, np x k, k x k */
+  double *cblk;           /* m blocks cnp x cnp: the cameras' C (sigma 1) */
+  double *pblk;           /* n blocks pnp x pnp: the points' C */
+};
+
+static void cov_free(struct cov *c)
+{
+  sbai_linear_free(&c->lin);
+  if (c->have_sc) sbai_schur_free(&c->sc);
+  if (c->have_st) sbai_store_free(&c->st);
+  if (c->have_zst) sbai_store_free(&c->zst);
+  if (c->have_si) sbai_selinv_free(&c->si);
+  free(c->kptr);
+  free(c->rows);
+  free(c->freep);
+  free(c->hdiag);
+  free(c->Q);
+  free(c->X);
+  free(c->M);
+  free(c->cblk);
+  free(c->pblk);
+  sbai_front_close(&c->pb);
+}
+
+/* the options of the covariance, checked: 0 or SBA_ERROR with a message */
+static int check_cov_options(const struct sbai_log *lg,
+                             const struct sba_problem *prob,
+                             const struct sba_cov_options *co)
+{
+  int k;
+  if (co->cameras < SBA_COV_NONE || co->cameras > SBA_COV_LIST ||
+      co->points < SBA_COV_NONE || co->points > SBA_COV_LIST) {
+    sbai_error(lg, "cameras = %d, points = %d: each must be SBA_COV_NONE, "
+               "ALL or LIST", co->cameras, co->points);
+    return SBA_ERROR;
+  }
+  if (co->cameras == SBA_COV_LIST &&
+      (co->ncamera_list < 0 || (co->ncamera_list && !co->camera_list))) {
+    sbai_error(lg, "camera_list: %d cameras and %s", co->ncamera_list,
+               co->camera_list ? "a list" : "no list");
+    return SBA_ERROR;
+  }
+  for (k = 0; co->cameras == SBA_COV_LIST && k < co->ncamera_list; ++k)
+    if (co->camera_list[k] < 0 || co->camera_list[k] >= prob->m) {
+      sbai_error(lg, "camera_list[%d] = %d is not a camera (0 .. %d)", k,
+                 co->camera_list[k], prob->m - 1);
+      return SBA_ERROR;
+    }
+  if (co->points == SBA_COV_LIST &&
+      (co->npoint_list < 0 || (co->npoint_list && !co->point_list))) {
+    sbai_error(lg, "point_list: %d points and %s", co->npoint_list,
+               co->point_list ? "a list" : "no list");
+    return SBA_ERROR;
+  }
+  for (k = 0; co->points == SBA_COV_LIST && k < co->npoint_list; ++k)
+    if (co->point_list[k] < 0 || co->point_list[k] >= prob->n) {
+      sbai_error(lg, "point_list[%d] = %d is not a point (0 .. %d)", k,
+                 co->point_list[k], prob->n - 1);
+      return SBA_ERROR;
+    }
+  if (co->ncross < 0 || (co->ncross && (!co->cross_cam || !co->cross_pt))) {
+    sbai_error(lg, "ncross = %d needs cross_cam and cross_pt", co->ncross);
+    return SBA_ERROR;
+  }
+  for (k = 0; k < co->ncross; ++k)
+    if (co->cross_cam[k] < 0 || co->cross_cam[k] >= prob->m ||
+        co->cross_pt[k] < 0 || co->cross_pt[k] >= prob->n) {
+      sbai_error(lg, "cross block %d: camera %d, point %d out of range", k,
+                 co->cross_cam[k], co->cross_pt[k]);
+      return SBA_ERROR;
+    }
+  if (co->ncross && (prob->cnp == 0 || prob->pnp == 0)) {
+    sbai_error(lg, "cross blocks need cameras and points (cnp, pnp > 0)");
+    return SBA_ERROR;
+  }
+  if (co->variance_factor != 0 && co->variance_factor != 1) {
+    sbai_error(lg, "variance_factor = %d: 0 or 1", co->variance_factor);
+    return SBA_ERROR;
+  }
+  if (co->gauge < SBA_GAUGE_FIXED || co->gauge > SBA_GAUGE_NUMERIC) {
+    sbai_error(lg, "gauge = %d: SBA_GAUGE_FIXED, NULLSPACE or NUMERIC",
+               co->gauge);
+    return SBA_ERROR;
+  }
+  if (co->gauge == SBA_GAUGE_NULLSPACE &&
+      (co->nullity < 1 || !co->nullspace)) {
+    sbai_error(lg, "SBA_GAUGE_NULLSPACE needs nullspace and nullity >= 1 "
+               "(nullity = %d)", co->nullity);
+    return SBA_ERROR;
+  }
+  if (co->gauge != SBA_GAUGE_FIXED && (prob->cnp == 0 || prob->pnp == 0)) {
+    sbai_error(lg, "a free gauge needs cameras and points (cnp, pnp > 0)");
+    return SBA_ERROR;
+  }
+  if (co->gauge == SBA_GAUGE_NUMERIC && co->max_nullity < 1) {
+    sbai_error(lg, "max_nullity = %d: at least 1", co->max_nullity);
+    return SBA_ERROR;
+  }
+  if (!(co->null_tol > 0.0 && co->null_tol < 1.0) ||
+      !(co->rank_tol > 0.0 && co->rank_tol < 1.0)) {
+    sbai_error(lg, "null_tol = %g, rank_tol = %g: each in (0, 1)",
+               co->null_tol, co->rank_tol);
+    return SBA_ERROR;
+  }
+  if (co->method < SBA_COV_AUTO || co->method > SBA_COV_SPARSE) {
+    sbai_error(lg, "method = %d: SBA_COV_AUTO, DENSE or SPARSE", co->method);
+    return SBA_ERROR;
+  }
+#ifndef SBA_HAVE_CHOLMOD
+  if (co->method == SBA_COV_SPARSE) {
+    sbai_error(lg, "SBA_COV_SPARSE needs CHOLMOD, which this library was "
+               "built without");
+    return SBA_ERROR;
+  }
+#endif
+  if (!(co->outlier_level >= 0.0 && co->outlier_level < 1.0)) {
+    sbai_error(lg, "outlier_level = %g: in [0, 1)", co->outlier_level);
+    return SBA_ERROR;
+  }
+  return 0;
+}
+
+/* the Jacobian blocks A_k, B_k of measurement k (whitened, weighted) */
+#define JA(c, k)                                                              \
+  ((c)->lin.jac + (size_t)(k) * (c)->pb.mnp * ((c)->pb.cnp + (c)->pb.pnp))
+#define JB(c, k) (JA(c, k) + (size_t)(c)->pb.mnp * (c)->pb.cnp)
+
+/* step 2: held and unseen parameters decoupled; freep, hdiag */
+static int decouple(struct cov *c)
+{
+  struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp;
+  const char *cf = c->o->cam_fixed, *pf = c->o->pt_fixed;
+  double *U = c->lin.ne.U, *V = c->lin.ne.V;
+  int j, i, a;
+  c->freep = calloc(c->np + 1, 1);
+  c->hdiag = calloc(c->np + 1, sizeof(double));
+  if (!c->freep || !c->hdiag) return SBA_ERROR;
+  for (a = 0; a < cnp; ++a) { /* parameter a seen by some free camera? */
+    int seen = 0;
+    for (j = 0; j < pb->m && !seen; ++j)
+      seen = !(cf && cf[j]) && U[((size_t)j * cnp + a) * cnp + a] != 0.0;
+    for (j = 0; j < pb->m; ++j) {
+      double *Uj = U + (size_t)j * cnp * cnp;
+      const size_t q = (size_t)j * cnp + a;
+      if (cf && cf[j]) {
+        int b;
+        for (b = 0; b < cnp; ++b) Uj[a * cnp + b] = a == b ? 1.0 : 0.0;
+      } else if (!seen) {
+        Uj[a * cnp + a] = 1.0; /* its row and column are zero */
+      } else {
+        c->freep[q] = 1;
+        c->hdiag[q] = Uj[a * cnp + a];
+      }
+    }
+  }
+  for (i = 0; pnp && i < pb->n; ++i) {
+    double *Vi = V + (size_t)i * pnp * pnp;
+    for (a = 0; a < pnp; ++a) {
+      const size_t q = c->mc + (size_t)i * pnp + a;
+      if (pf && pf[i]) {
+        int b;
+        for (b = 0; b < pnp; ++b) Vi[a * pnp + b] = a == b ? 1.0 : 0.0;
+      } else {
+        c->freep[q] = 1;
+        c->hdiag[q] = Vi[a * pnp + a];
+      }
+    }
+  }
+  return 0;
+}
+
+/* the name of parameter q for messages */
+static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
+{
+  if (q < c->mc)
+    snprintf(buf, len, "camera %llu parameter %llu",
+             (unsigned long long)(q / c->pb.cnp),
+             (unsigned long long)(q % c->pb.cnp));
+  else
+    snprintf(buf, len, "point %llu parameter %llu",
+             (unsigned long long)((q - c->mc) / c->pb.pnp),
+             (unsigned long long)((q - c->mc) % c->pb.pnp));
+}
+
+/* ||J v||^2 from the Jacobian blocks */
+static double jv_norm2(const struct cov *c, const double *v)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  double s = 0.0;
+  int i, k, r, t;
+  for (i = 0; i < pb->n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = JA(c, k), *B = JB(c, k);
+      const double *va = v + (size_t)pb->idx.colidx[k] * cnp;
+      const double *vb = v + c->mc + (size_t)i * pnp;
+      for (r = 0; r < mnp; ++r) {
+        double d = 0.0;
+        for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * va[t];
+        for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * vb[t];
+        s += d * d;
+      }
+    }
+  return s;
+}
+
+/* Q's columns orthonormal (Gram-Schmidt twice), on the free parameters.
+   0, or column index + 1 of a column dependent on the previous ones */
+static int orthonormalize(struct cov *c)
+{
+  const size_t np = c->np;
+  int a, b, pass;
+  for (a = 0; a < c->k; ++a) {
+    double *qa = c->Q + (size_t)a * np, n0 = 0.0, n1 = 0.0;
+    size_t q;
+    for (q = 0; q < np; ++q) {
+      if (!c->freep[q]) qa[q] = 0.0;
+      n0 += qa[q] * qa[q];
+    }
+    for (pass = 0; pass < 2; ++pass)
+      for (b = 0; b < a; ++b) {
+        const double *qb = c->Q + (size_t)b * np;
+        double d = 0.0;
+        for (q = 0; q < np; ++q) d += qa[q] * qb[q];
+        for (q = 0; q < np; ++q) qa[q] -= d * qb[q];
+      }
+    for (q = 0; q < np; ++q) n1 += qa[q] * qa[q];
+    if (!(n1 > 1e-16 * n0) || !(n1 > 0.0)) return a + 1;
+    n1 = 1.0 / sqrt(n1);
+    for (q = 0; q < np; ++q) qa[q] *= n1;
+  }
+  return 0;
+}
+
+/* the full null vectors from the cameras' part a of S's null vectors:
+   b_i = -V_i^-1 sum_j W_ij^T a_j */
+static void extend_to_points(struct cov *c, double *v)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  int i, k, r, t, u;
+  for (i = 0; i < pb->n; ++i) {
+    const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+    double w[16], *b = v + c->mc + (size_t)i * pnp;
+    for (u = 0; u < pnp; ++u) w[u] = 0.0;
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = JA(c, k), *B = JB(c, k);
+      const double *a = v + (size_t)pb->idx.colidx[k] * cnp;
+      for (r = 0; r < mnp; ++r) {
+        double d = 0.0;
+        for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * a[t];
+        for (u = 0; u < pnp; ++u) w[u] += B[r * pnp + u] * d;
+      }
+    }
+    for (u = 0; u < pnp; ++u) {
+      double d = 0.0;
+      for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * w[t];
+      b[u] = -d;
+    }
+  }
+}
+
+/* X (n x b, column-major) orthonormal by Gram-Schmidt twice; a column
+   that vanishes is replaced by a unit vector */
+static void orth_columns(double *X, int n, int b)
+{
+  int a, e, pass, q;
+  for (a = 0; a < b; ++a) {
+    double *x = X + (size_t)a * n, nn = 0.0;
+    for (pass = 0; pass < 2; ++pass)
+      for (e = 0; e < a; ++e) {
+        const double *y = X + (size_t)e * n;
+        double d = 0.0;
+        for (q = 0; q < n; ++q) d += x[q] * y[q];
+        for (q = 0; q < n; ++q) x[q] -= d * y[q];
+      }
+    for (q = 0; q < n; ++q) nn += x[q] * x[q];
+    if (!(nn > 0.0)) {
+      x[a % n] = 1.0;
+      nn = 1.0;
+    }
+    nn = 1.0 / sqrt(nn);
+    for (q = 0; q < n; ++q) x[q] *= nn;
+  }
+}
+
+/* the numeric null space where S is sparse: subspace iteration with the
+   factored Jacobi-scaled S + sigma I, sigma = 10 null_tol, on max_nullity
+   + 4 vectors, then Rayleigh-Ritz with the same inverse: Ritz values
+   1 / (lambda + sigma) */
+static int numeric_nullspace_sparse(struct cov *c)
+{
+  const int nb = c->st.nb, bs = c->st.bs, n = nb * bs;
+  const int b = c->co->max_nullity + 4 < n ? c->co->max_nullity + 4 : n;
+  const double sigma = 10.0 * c->co->null_tol;
+  const struct sbai_log *lg = &c->pb.log;
+  struct sbai_selinv si;
+  double *d = malloc(((size_t)n + 1) * sizeof(double));
+  double *X = malloc(((size_t)n * b + 1) * sizeof(double));
+  double *Y = malloc(((size_t)n * b + 1) * sizeof(double));
+  double *T = malloc(((size_t)b * b + 1) * sizeof(double));
+  double *w = malloc(((size_t)b + 1) * sizeof(double)), *work = NULL, wq;
+  unsigned long long r = 0x9e3779b97f4a7c15ULL;
+  int J, a, e, it, st, bad, kk, info = 0, lwork, lwq = -1, ret = SBA_ERROR;
+  size_t q;
+  if (!d || !X || !Y || !T || !w) goto nomem;
+  for (J = 0; J < nb; ++J) { /* S + sigma D: the diagonal times 1 + sigma */
+    int ld;
+    double *blk = sbai_store_block(&c->st, J, J, &ld);
+    for (a = 0; a < bs; ++a) {
+      d[J * bs + a] = blk[a * ld + a];
+      blk[a * ld + a] *= 1.0 + sigma;
+    }
+  }
+  st = sbai_selinv_factor(&si, &c->st, 0, &bad);
+  for (J = 0; J < nb; ++J) { /* S again */
+    int ld;
+    double *blk = sbai_store_block(&c->st, J, J, &ld);
+    for (a = 0; a < bs; ++a) blk[a * ld + a] = d[J * bs + a];
+  }
+  if (st != SBAI_OK) {
+    sbai_selinv_free(&si);
+    if (st == SBAI_FATAL) goto nomem;
+    sbai_error(lg, "the scaled S + %g I is not positive definite: the "
+               "problem is not a least-squares one here", sigma);
+    goto done;
+  }
+  for (q = 0; q < (size_t)n; ++q) d[q] = d[q] > 0.0 ? sqrt(d[q]) : 1.0;
+  for (q = 0; q < (size_t)n * b; ++q) { /* deterministic start */
+    r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+    X[q] = (double)(r >> 11) / 9007199254740992.0 - 0.5;
+  }
+  orth_columns(X, n, b);
+  for (it = 0; it <= 12; ++it) {
+    /* Y = (S^ + sigma I)^-1 X = D^1/2 (S + sigma D)^-1 D^1/2 X */
+    for (q = 0; q < (size_t)n * b; ++q) Y[q] = X[q] * d[q % n];
+    if (sbai_selinv_solve(&si, Y, b) != SBAI_OK) {
+      sbai_selinv_free(&si);
+      goto nomem;
+    }
+    for (q = 0; q < (size_t)n * b; ++q) Y[q] *= d[q % n];
+    if (it == 12) break;
+    memcpy(X, Y, (size_t)n * b * sizeof(double));
+    orth_columns(X, n, b);
+  }
+  sbai_selinv_free(&si);
+  for (a = 0; a < b; ++a) /* T = X^T Y, Ritz values 1 / (lambda + sigma) */
+    for (e = 0; e < b; ++e) {
+      double s = 0.0;
+      for (q = 0; q < (size_t)n; ++q) s += X[(size_t)a * n + q] * Y[(size_t)e * n + q];
+      T[(size_t)e * b + a] = s;
+    }
+  dsyev_("V", "L", &b, T, &b, w, &wq, &lwq, &info, 1, 1);
+  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * b;
+  work = malloc(((size_t)lwork + 1) * sizeof(double));
+  if (!work) goto nomem;
+  dsyev_("V", "L", &b, T, &b, w, work, &lwork, &info, 1, 1);
+  if (info) {
+    sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
+    goto done;
+  }
+  /* w increasing: the null space at the end, 1/w - sigma <= null_tol */
+  for (kk = 0; kk < b && 1.0 / w[b - 1 - kk] - sigma <= c->co->null_tol;
+       ++kk) {}
+  if (kk > c->co->max_nullity) {
+    sbai_error(lg, "the null space found numerically has more than "
+               "max_nullity = %d dimensions: the problem is rank deficient "
+               "beyond its gauge", c->co->max_nullity);
+    goto done;
+  }
+  c->k = kk;
+  if (kk) {
+    c->Q = calloc(c->np * kk + 1, sizeof(double));
+    if (!c->Q) goto nomem;
+    for (e = 0; e < kk; ++e) { /* Ritz vector X t, unscaled: D^-1/2 */
+      const double *t = T + (size_t)(b - 1 - e) * b;
+      double *v = c->Q + (size_t)e * c->np;
+      for (q = 0; q < (size_t)n; ++q) {
+        double s = 0.0;
+        for (a = 0; a < b; ++a) s += X[(size_t)a * n + q] * t[a];
+        v[q] = s / d[q];
+      }
+      extend_to_points(c, v);
+    }
+  }
+  ret = 0;
+  goto done;
+nomem:
+  sbai_error(lg, "out of memory");
+done:
+  free(d);
+  free(X);
+  free(Y);
+  free(T);
+  free(w);
+  free(work);
+  return ret;
+}
+
+/* step 4, numerically: the eigenvectors of the scaled dense S with
+   eigenvalues below null_tol times the largest.  0 or SBA_ERROR. */
+static int numeric_nullspace(struct cov *c)
+{
+  const int n = c->st.nb * c->st.bs, lwq = -1;
+  const struct sbai_log *lg = &c->pb.log;
+  double *A = NULL, *w = NULL, *work = NULL, *d = NULL, wq = 0.0;
+  int a, b, info = 0, lwork, ret = SBA_ERROR, kk;
+  if (c->st.kind != SBAI_STORE_DENSE) return numeric_nullspace_sparse(c);
+  A = malloc(((size_t)n * n + 1) * sizeof(double));
+  w = malloc(((size_t)n + 1) * sizeof(double));
+  d = malloc(((size_t)n + 1) * sizeof(double));
+  if (!A || !w || !d) goto nomem;
+  for (a = 0; a < n; ++a) {
+    const double s = c->st.val[(size_t)a * n + a];
+    d[a] = s > 0.0 ? 1.0 / sqrt(s) : 1.0;
+  }
+  for (b = 0; b < n; ++b) /* column-major lower = S's row-major upper */
+    for (a = b; a < n; ++a)
+      A[(size_t)b * n + a] = c->st.val[(size_t)b * n + a] * d[a] * d[b];
+  dsyev_("V", "L", &n, A, &n, w, &wq, &lwq, &info, 1, 1);
+  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * n;
+  work = malloc(((size_t)lwork + 1) * sizeof(double));
+  if (!work) goto nomem;
+  dsyev_("V", "L", &n, A, &n, w, work, &lwork, &info, 1, 1);
+  if (info) {
+    sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
+    goto done;
+  }
+  for (kk = 0; kk < n && w[kk] <= c->co->null_tol; ++kk) {}
+  if (kk > c->co->max_nullity) {
+    sbai_error(lg, "the null space found numerically has %d dimensions, "
+               "more than max_nullity = %d: the problem is rank deficient "
+               "beyond its gauge", kk, c->co->max_nullity);
+    goto done;
+  }
+  c->k = kk;
+  if (kk) {
+    c->Q = calloc(c->np * kk + 1, sizeof(double));
+    if (!c->Q) goto nomem;
+    for (b = 0; b < kk; ++b) {
+      double *v = c->Q + (size_t)b * c->np;
+      for (a = 0; a < n; ++a) v[a] = A[(size_t)b * n + a] * d[a];
+      extend_to_points(c, v);
+    }
+  }
+  ret = 0;
+  goto done;
+nomem:
+  sbai_error(lg, "out of memory");
+done:
+  free(A);
+  free(w);
+  free(d);
+  free(work);
+  return ret;
+}
+
+/* step 4: Q orthonormal, and the gauge fixed on k camera parameters by
+   adding their diagonal of J^T J to S's.  0 or SBA_ERROR. */
+static int fix_gauge(struct cov *c)
+{
+  const struct sbai_log *lg = &c->pb.log;
+  const int k = c->k, ncp = (int)c->mc;
+  double *Bt = NULL, *tau = NULL, *work = NULL, wq = 0.0;
+  int *jpvt = NULL, a, info = 0, lwork, lwq = -1, ret = SBA_ERROR, bad;
+  size_t q;
+  char name[64];
+
+  if ((bad = orthonormalize(c))) {
+    sbai_error(lg, "null space vector %d is a combination of the previous "
+               "ones (or zero on the free parameters)", bad - 1);
+    return SBA_ERROR;
+  }
+  for (a = 0; a < k; ++a) { /* each must be a null vector of J */
+    const double *v = c->Q + (size_t)a * c->np;
+    double dv = 0.0, jv = jv_norm2(c, v);
+    for (q = 0; q < c->np; ++q) dv += c->hdiag[q] * v[q] * v[q];
+    if (!(jv <= NULL_CHECK * dv)) {
+      sbai_error(lg, "null space vector %d is not in the null space of J: "
+                 "||J v||^2 = %g times v^T diag(J^T J) v", a, jv / dv);
+      return SBA_ERROR;
+    }
+  }
+  /* QR with column pivoting of (D^1/2 Q_cameras)^T: k well-conditioned
+     camera parameters */
+  Bt = malloc(((size_t)k * ncp + 1) * sizeof(double));
+  tau = malloc(((size_t)k + 1) * sizeof(double));
+  jpvt = calloc((size_t)ncp + 1, sizeof(int));
+  if (!Bt || !tau || !jpvt) goto nomem;
+  for (q = 0; q < (size_t)ncp; ++q)
+    for (a = 0; a < k; ++a)
+      Bt[q * k + a] = c->Q[(size_t)a * c->np + q] * sqrt(c->hdiag[q]);
+  dgeqp3_(&k, &ncp, Bt, &k, jpvt, tau, &wq, &lwq, &info);
+  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * ncp + 1;
+  work = malloc(((size_t)lwork + 1) * sizeof(double));
+  if (!work) goto nomem;
+  dgeqp3_(&k, &ncp, Bt, &k, jpvt, tau, work, &lwork, &info);
+  if (info || !(fabs(Bt[(size_t)(k - 1) * k + (k - 1)]) >
+                1e-8 * fabs(Bt[0]))) {
+    sbai_error(lg, "the gauge cannot be fixed on the cameras' parameters "
+               "(the null space has no well-conditioned %d of them)", k);
+    goto done;
+  }
+  for (a = 0; a < k; ++a) { /* S_qq += (J^T J)_qq */
+    const int pq = jpvt[a] - 1, J = pq / c->pb.cnp, r = pq % c->pb.cnp;
+    int ld;
+    double *blk = sbai_store_block(&c->st, J, J, &ld);
+    blk[r * ld + r] += c->hdiag[pq];
+    param_name(c, (size_t)pq, name, sizeof name);
+    sbai_say(lg, SBA_MSG_DEBUG, "sba_covariance: gauge fixed on %s", name);
+  }
+  ret = 0;
+  goto done;
+nomem:
+  sbai_error(lg, "out of memory");
+done:
+  free(Bt);
+  free(tau);
+  free(jpvt);
+  free(work);
+  return ret;
+}
+
+/* sum over the free cameras j of point i: W_ij y_j, W_ij = A^T B (the
+   cameras' part of H x for a point part x = y) into ra (cnp per camera,
+   added) */
+static void add_w(const struct cov *c, int i, const double *y, double *ra,
+                  size_t ld, double sign)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  int k, r, t, u;
+  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+    const double *A = JA(c, k), *B = JB(c, k);
+    double *out = ra + (size_t)pb->idx.colidx[k] * cnp;
+    for (r = 0; r < mnp; ++r) {
+      double d = 0.0;
+      for (u = 0; u < pnp; ++u) d += B[r * pnp + u] * y[u];
+      for (t = 0; t < cnp; ++t) out[t] += sign * A[r * cnp + t] * d;
+    }
+  }
+  (void)ld;
+}
+
+/* x := G x for nrhs vectors of length np (one after the other): the
+   Schur solve with the factored S.  0 or SBA_ERROR. */
+static int g_solve(struct cov *c, double *x, int nrhs)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t np = c->np, mc = c->mc;
+  double *ra = malloc((mc * nrhs + 1) * sizeof(double));
+  int v, i, k, r, t, u;
+  if (!ra) return SBA_ERROR;
+  for (v = 0; v < nrhs; ++v) {
+    double *xv = x + (size_t)v * np, *rv = ra + (size_t)v * mc;
+    memcpy(rv, xv, mc * sizeof(double)); /* a - sum W V^-1 b */
+    for (i = 0; i < pb->n; ++i) {
+      const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+      double y[16];
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * xv[mc + i * pnp + t];
+        y[u] = d;
+      }
+      add_w(c, i, y, rv, mc, -1.0);
+    }
+  }
+  if (sbai_selinv_solve(&c->si, ra, nrhs) != SBAI_OK) {
+    free(ra);
+    return SBA_ERROR;
+  }
+  for (v = 0; v < nrhs; ++v) { /* b_i := V_i^-1 (b_i - sum_j W_ij^T a_j) */
+    double *xv = x + (size_t)v * np, *rv = ra + (size_t)v * mc;
+    for (i = 0; i < pb->n; ++i) {
+      const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+      double w[16], *b = xv + mc + (size_t)i * pnp;
+      for (u = 0; u < pnp; ++u) w[u] = b[u];
+      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+        const double *A = JA(c, k), *B = JB(c, k);
+        const double *a = rv + (size_t)pb->idx.colidx[k] * cnp;
+        for (r = 0; r < mnp; ++r) {
+          double d = 0.0;
+          for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * a[t];
+          for (u = 0; u < pnp; ++u) w[u] -= B[r * pnp + u] * d;
+        }
+      }
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * w[t];
+        b[u] = d;
+      }
+    }
+    memcpy(xv, rv, mc * sizeof(double));
+  }
+  free(ra);
+  return 0;
+}
+
+/* blk (nx x ny, row-major) of G at parameters x0.., y0.. := that of C:
+   the projection on the complement of the null space, and zero at the
+   parameters that are not free */
+static void project(const struct cov *c, size_t x0, int nx, size_t y0,
+                    int ny, double *blk)
+{
+  const size_t np = c->np;
+  const int k = c->k;
+  int a, b, s, t;
+  for (a = 0; a < nx && k; ++a)
+    for (b = 0; b < ny; ++b) {
+      double d = 0.0;
+      for (s = 0; s < k; ++s) {
+        const double qa = c->Q[s * np + x0 + a], xa = c->X[s * np + x0 + a];
+        const double qb = c->Q[s * np + y0 + b], xb = c->X[s * np + y0 + b];
+        double mq = 0.0;
+        for (t = 0; t < k; ++t) mq += c->M[s * k + t] * c->Q[t * np + y0 + b];
+        d += -qa * xb - xa * qb + qa * mq;
+      }
+      blk[a * ny + b] += d;
+    }
+  for (a = 0; a < nx; ++a)
+    for (b = 0; b < ny; ++b)
+      if (!c->freep[x0 + a] || !c->freep[y0 + b]) blk[a * ny + b] = 0.0;
+  if (x0 == y0) /* a diagonal block: exactly symmetric */
+    for (a = 0; a < nx; ++a)
+      for (b = a + 1; b < nx; ++b)
+        blk[a * nx + b] = blk[b * nx + a] =
+            0.5 * (blk[a * nx + b] + blk[b * nx + a]);
+}
+
+/* block (J, K) of S^-1 (row-major, cnp x cnp) into out */
+static void zblock(const struct cov *c, int J, int K, double *out)
+{
+  const int bs = c->pb.cnp;
+  int a, b, ld;
+  if (c->si.dense) {
+    sbai_selinv_block(&c->si, J, K, out);
+    return;
+  }
+  if (J <= K) {
+    const double *z = sbai_store_block(&c->zst, J, K, &ld);
+    for (a = 0; a < bs; ++a)
+      for (b = 0; b < bs; ++b) out[a * bs + b] = z[a * ld + b];
+  } else {
+    const double *z = sbai_store_block(&c->zst, K, J, &ld);
+    for (a = 0; a < bs; ++a)
+      for (b = 0; b < bs; ++b) out[a * bs + b] = z[b * ld + a];
+  }
+}
+
+/* sparse: S^-1 on S's block pattern, in a block-sparse store */
+static int gather_z(struct cov *c)
+{
+  const int nb = c->pb.m, bs = c->pb.cnp;
+  int K, t;
+  if (sbai_store_bsparse(&c->zst, nb, c->kptr, c->rows, bs)) return SBA_ERROR;
+  c->have_zst = 1;
+  if (sbai_store_layout(&c->zst, bs)) return SBA_ERROR;
+  for (K = 0; K < nb; ++K)
+    for (t = c->kptr[K]; t < c->kptr[K + 1]; ++t) {
+      const int J = c->rows[t];
+      double blk[16 * 16], *z;
+      int ld, a, b;
+      if (bs > 16) return SBA_ERROR;
+      sbai_selinv_block(&c->si, J, K, blk);
+      z = sbai_store_block(&c->zst, J, K, &ld);
+      for (a = 0; a < bs; ++a)
+        for (b = 0; b < bs; ++b) z[a * ld + b] = blk[a * bs + b];
+    }
+  return 0;
+}
+
+/* The normalized residual nr (mnp) of a measurement whose whitened,
+   weighted residual is e (weight sw) and whose residual covariance,
+   sigma^2 times H = I - leverage, is positive definite with some
+   redundancy left: nr = L^-1 (e / sw) / sigma, L L^T = H, and *t =
+   ||nr||^2.  Returns 1, or 0 (nr NaN) without redundancy. */
+static int normalize(double *H, int mnp, const double *e, double sw,
+                     double sigma2, double *nr, double *t)
+{
+  double dmin = HUGE_VAL, s = 0.0;
+  int r, u;
+  for (r = 0; r < mnp; ++r) nr[r] = NAN;
+  if (sbai_chol_lower(H, mnp)) return 0;
+  for (r = 0; r < mnp; ++r)
+    if (H[r * mnp + r] < dmin) dmin = H[r * mnp + r];
+  if (!(dmin * dmin > 1e-10)) return 0; /* redundancy below 1e-10 */
+  for (r = 0; r < mnp; ++r) {
+    double d = e[r] / sw;
+    for (u = 0; u < r; ++u) d -= H[r * mnp + u] * nr[u];
+    nr[r] = d / H[r * mnp + r];
+  }
+  for (r = 0; r < mnp; ++r) {
+    nr[r] /= sqrt(sigma2);
+    s += nr[r] * nr[r];
+  }
+  *t = s;
+  return 1;
+}
+
+/* the scratch of one point's pass: q cameras' Y and P (cnp x pnp), a Z
+   block */
+struct pscr {
+  double *Y, *P, *Z;
+  int *cam;
+};
+
+/* step 6 for point i: its C block into pblk, and with qc the quality
+   control of its measurements */
+static void point_pass(struct cov *c, int i, struct pscr *s,
+                       struct sba_covariance *cov, double sigma2)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t cp = (size_t)cnp * pnp;
+  const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+  const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
+  double *G = c->pblk + (size_t)i * pnp * pnp;
+  int a, b, t, u, r, l;
+
+  for (a = 0; a < q; ++a) { /* Y_a = W_ij V_i^-1 = A^T B V_i^-1 */
+    const double *A = JA(c, k0 + a), *B = JB(c, k0 + a);
+    double *Y = s->Y + a * cp, W[16 * 16];
+    s->cam[a] = pb->idx.colidx[k0 + a];
+    for (t = 0; t < cnp; ++t)
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (r = 0; r < mnp; ++r) d += A[r * cnp + t] * B[r * pnp + u];
+        W[t * pnp + u] = d;
+      }
+    for (t = 0; t < cnp; ++t)
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (l = 0; l < pnp; ++l) d += W[t * pnp + l] * Vi[l * pnp + u];
+        Y[t * pnp + u] = d;
+      }
+  }
+  for (a = 0; a < q; ++a) { /* P_a = sum_b Z_ab Y_b */
+    double *P = s->P + a * cp;
+    memset(P, 0, cp * sizeof(double));
+    for (b = 0; b < q; ++b) {
+      const double *Y = s->Y + b * cp;
+      zblock(c, s->cam[a], s->cam[b], s->Z);
+      for (t = 0; t < cnp; ++t)
+        for (u = 0; u < pnp; ++u) {
+          double d = 0.0;
+          for (l = 0; l < cnp; ++l) d += s->Z[t * cnp + l] * Y[l * pnp + u];
+          P[t * pnp + u] += d;
+        }
+    }
+  }
+  for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a */
+    for (u = 0; u < pnp; ++u) {
+      double d = Vi[t * pnp + u];
+      for (a = 0; a < q; ++a) {
+        const double *Y = s->Y + a * cp, *P = s->P + a * cp;
+        for (l = 0; l < cnp; ++l) d += Y[l * pnp + t] * P[l * pnp + u];
+      }
+      G[t * pnp + u] = d;
+    }
+  project(c, c->mc + (size_t)i * pnp, pnp, c->mc + (size_t)i * pnp, pnp, G);
+  if (!cov->statistic) return;
+
+  for (a = 0; a < q; ++a) { /* each measurement: its leverage and test */
+    const int k = k0 + a, j = s->cam[a];
+    const double *A = JA(c, k), *B = JB(c, k);
+    const double *Cjj = c->cblk + (size_t)j * cnp * cnp;
+    double *Cab = s->P + a * cp; /* -P_a projected: C(j, i) */
+    double H[16 * 16], AC[16 * 16], BC[16 * 16], w2, tt = 0.0;
+    const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
+    double *nr = cov->normalized + (size_t)k * mnp;
+    for (t = 0; t < (int)cp; ++t) Cab[t] = -Cab[t];
+    project(c, (size_t)j * cnp, cnp, c->mc + (size_t)i * pnp, pnp, Cab);
+    /* H = A Cjj A^T + A Cab B^T + B Cab^T A^T + B G B^T */
+    for (r = 0; r < mnp; ++r) {
+      for (u = 0; u < cnp; ++u) {
+        double d = 0.0;
+        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cjj[l * cnp + u];
+        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * Cab[u * pnp + l];
+        AC[r * cnp + u] = d; /* row r of [A B] C restricted to cameras */
+      }
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cab[l * pnp + u];
+        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * G[l * pnp + u];
+        BC[r * pnp + u] = d;
+      }
+    }
+    w2 = sw * sw;
+    for (r = 0; r < mnp; ++r)
+      for (t = 0; t < mnp; ++t) {
+        double d = 0.0;
+        for (l = 0; l < cnp; ++l) d += AC[r * cnp + l] * A[t * cnp + l];
+        for (l = 0; l < pnp; ++l) d += BC[r * pnp + l] * B[t * pnp + l];
+        H[r * mnp + t] = (r == t ? 1.0 : 0.0) - d / w2;
+      }
+    cov->statistic[k] = NAN;
+    cov->outlier[k] = 0;
+    if (normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr, &tt)) {
+      cov->statistic[k] = tt;
+      cov->outlier[k] = tt > cov->threshold;
+    }
+  }
+}
+
+static int thread_num(int nt)
+{
+#ifdef _OPENMP
+  return nt > 1 ? omp_get_thread_num() : 0;
+#else
+  (void)nt;
+  return 0;
+#endif
+}
+
+/* step 6 for every point (and step 7's quality control) */
+static int point_blocks(struct cov *c, struct sba_covariance *cov)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const size_t cp = (size_t)pb->cnp * pb->pnp;
+  const int maxq = sbai_schur_maxq(pb) + 1;
+  const int nt = c->sc.nthreads > 1 ? c->sc.nthreads : 1;
+  struct pscr *s = calloc((size_t)nt, sizeof *s);
+  int i, t, fail = 0;
+  if (!s) return SBA_ERROR;
+  for (t = 0; t < nt; ++t) {
+    s[t].Y = malloc((size_t)maxq * cp * sizeof(double));
+    s[t].P = malloc((size_t)maxq * cp * sizeof(double));
+    s[t].Z = malloc(((size_t)pb->cnp * pb->cnp + 1) * sizeof(double));
+    s[t].cam = malloc((size_t)maxq * sizeof(int));
+    fail |= !s[t].Y || !s[t].P || !s[t].Z || !s[t].cam;
+  }
+  if (!fail) {
+    SBAI_PARALLEL_FOR(nt, schedule(dynamic, 64), i, 0, pb->n,
+                      { point_pass(c, i, &s[thread_num(nt)], cov,
+                                   cov->sigma2); });
+  }
+  for (t = 0; t < nt; ++t) {
+    free(s[t].Y);
+    free(s[t].P);
+    free(s[t].Z);
+    free(s[t].cam);
+  }
+  free(s);
+  return fail ? SBA_ERROR : 0;
+}
+
+/* the requested cross blocks: for each point, S^-1 (sum_j E_j Y_ij)
+   by pnp solves, then C(j, i) = -(that)_j, projected */
+static int cross_blocks(struct cov *c, struct sba_covariance *cov)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, n = cov->ncross;
+  const size_t mc = c->mc;
+  double *T = malloc((mc * pnp + 1) * sizeof(double));
+  int x, u, t, ret = SBA_ERROR;
+  if (!T) return SBA_ERROR;
+  for (x = 0; x < n; ++x) {
+    const int j = cov->cross_cam[x], i = cov->cross_pt[x];
+    const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+    double *blk = cov->cross_block + (size_t)x * cnp * pnp;
+    if (x == 0 || cov->cross_pt[x - 1] != i) { /* columns of point i */
+      memset(T, 0, mc * pnp * sizeof(double));
+      for (u = 0; u < pnp; ++u) {
+        double y[16];
+        for (t = 0; t < pnp; ++t) y[t] = Vi[t * pnp + u];
+        add_w(c, i, y, T + (size_t)u * mc, mc, 1.0);
+      }
+      if (sbai_selinv_solve(&c->si, T, pnp) != SBAI_OK) goto done;
+    }
+    for (t = 0; t < cnp; ++t)
+      for (u = 0; u < pnp; ++u)
+        blk[t * pnp + u] = -T[(size_t)u * mc + (size_t)j * cnp + t];
+    project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
+    for (t = 0; t < cnp * pnp; ++t) blk[t] *= cov->sigma2;
+  }
+  ret = 0;
+done:
+  free(T);
+  return ret;
+}
+
+/* the largest variance inflation over the free parameters; SBA_ERROR
+   (with the message) beyond 1/rank_tol or for a variance that is not
+   positive */
+static int inflation(struct cov *c, struct sba_covariance *cov)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp;
+  double worst = 0.0;
+  size_t q, at = 0;
+  char name[64];
+  for (q = 0; q < c->np; ++q) {
+    double v, f;
+    if (!c->freep[q]) continue;
+    if (q < c->mc) {
+      const size_t j = q / cnp, a = q % cnp;
+      v = c->cblk[j * cnp * cnp + a * cnp + a];
+    } else {
+      const size_t i = (q - c->mc) / pnp, a = (q - c->mc) % pnp;
+      if (!c->pblk) continue;
+      v = c->pblk[i * pnp * pnp + a * pnp + a];
+    }
+    f = v * c->hdiag[q];
+    if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
+    if (f > worst) worst = f, at = q;
+  }
+  cov->inflation = worst;
+  if (worst * c->co->rank_tol > 1.0) {
+    param_name(c, at, name, sizeof name);
+    sbai_error(&pb->log,
+               "the normal matrix is rank deficient beyond the gauge: the "
+               "variance of %s is %g times 1/(J^T J)_kk (rank_tol %g)%s",
+               name, worst, c->co->rank_tol,
+               c->co->gauge == SBA_GAUGE_FIXED
+                   ? "; hold cameras or points fixed, or give the gauge's "
+                     "null space"
+                   : "");
+    return SBA_ERROR;
+  }
+  return 0;
+}
+
+/* the blocks asked for, copied out with sigma^2 */
+static int copy_out(struct cov *c, struct sba_covariance *cov)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const struct sba_cov_options *co = c->co;
+  const size_t c2 = (size_t)pb->cnp * pb->cnp, p2 = (size_t)pb->pnp * pb->pnp;
+  int nc = co->cameras == SBA_COV_ALL ? pb->m
+           : co->cameras == SBA_COV_LIST ? co->ncamera_list : 0;
+  int npt = co->points == SBA_COV_ALL ? pb->n
+            : co->points == SBA_COV_LIST ? co->npoint_list : 0;
+  int x;
+  size_t t;
+  if (pb->cnp == 0) nc = 0;
+  if (pb->pnp == 0) npt = 0;
+  cov->camera = malloc(((size_t)nc + 1) * sizeof(int));
+  cov->camera_block = malloc(((size_t)nc * c2 + 1) * sizeof(double));
+  cov->point = malloc(((size_t)npt + 1) * sizeof(int));
+  cov->point_block = malloc(((size_t)npt * p2 + 1) * sizeof(double));
+  if (!cov->camera || !cov->camera_block || !cov->point ||
+      !cov->point_block)
+    return SBA_ERROR;
+  cov->ncameras = nc, cov->npoints = npt;
+  for (x = 0; x < nc; ++x) {
+    const int j = co->cameras == SBA_COV_ALL ? x : co->camera_list[x];
+    cov->camera[x] = j;
+    for (t = 0; t < c2; ++t)
+      cov->camera_block[x * c2 + t] = cov->sigma2 * c->cblk[j * c2 + t];
+  }
+  for (x = 0; x < npt; ++x) {
+    const int i = co->points == SBA_COV_ALL ? x : co->point_list[x];
+    cov->point[x] = i;
+    for (t = 0; t < p2; ++t)
+      cov->point_block[x * p2 + t] = cov->sigma2 * c->pblk[i * p2 + t];
+  }
+  return 0;
+}
+
+/* motion only or structure only: J^T J is block diagonal, C's blocks
+   the inverses of U_j (or V_i) */
+static int blockdiag(struct cov *c)
+{
+  struct sbai_problem *pb = &c->pb;
+  const int cam = pb->cnp > 0, nb = cam ? pb->cnp : pb->pnp;
+  const int cnt = cam ? pb->m : pb->n;
+  const size_t b2 = (size_t)nb * nb;
+  double *C = malloc(((size_t)cnt * b2 + 1) * sizeof(double));
+  int j;
+  if (!C) return SBA_ERROR;
+  if (cam) c->cblk = C;
+  else c->pblk = C;
+  memcpy(C, cam ? c->lin.ne.U : c->lin.ne.V, (size_t)cnt * b2 * sizeof(double));
+  for (j = 0; j < cnt; ++j) {
+    const size_t x0 = cam ? (size_t)j * nb : c->mc + (size_t)j * nb;
+    if (sbai_spd_inverse(C + j * b2, nb)) {
+      sbai_error(&pb->log, "%s %d: its block of J^T J is singular",
+                 cam ? "camera" : "point", j);
+      return SBAI_NOT_PD;
+    }
+    project(c, x0, nb, x0, nb, C + j * b2);
+  }
+  return 0;
+}
+
+/* the quality control of a block-diagonal problem: each measurement's
+   leverage from its one block */
+static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int mnp = pb->mnp, cam = pb->cnp > 0, nb = cam ? pb->cnp : pb->pnp;
+  int i, k, r, t, l, u;
+  for (i = 0; i < pb->n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = c->lin.jac + (size_t)k * mnp * nb;
+      const double *C = cam ? c->cblk + (size_t)pb->idx.colidx[k] * nb * nb
+                            : c->pblk + (size_t)i * nb * nb;
+      const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
+      double H[16 * 16], *nr = cov->normalized + (size_t)k * mnp, tt = 0.0;
+      for (r = 0; r < mnp; ++r) nr[r] = NAN;
+      cov->statistic[k] = NAN;
+      cov->outlier[k] = 0;
+      for (r = 0; r < mnp; ++r)
+        for (t = 0; t < mnp; ++t) {
+          double d = 0.0;
+          for (l = 0; l < nb; ++l)
+            for (u = 0; u < nb; ++u)
+              d += A[r * nb + l] * C[l * nb + u] * A[t * nb + u];
+          H[r * mnp + t] = (r == t ? 1.0 : 0.0) - d / (sw * sw);
+        }
+      if (normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, cov->sigma2, nr,
+                    &tt)) {
+        cov->statistic[k] = tt;
+        cov->outlier[k] = tt > cov->threshold;
+      }
+    }
+}
+
+/* cnp, pnp > 0: steps 3 to 6 */
+static int through_schur(struct cov *c, struct sba_covariance *cov)
+{
+  struct sbai_problem *pb = &c->pb;
+  const struct sbai_log *lg = &pb->log;
+  const int cnp = pb->cnp, pnp = pb->pnp, nfc = pb->m;
+  const size_t c2 = (size_t)cnp * cnp;
+  const int dense = c->co->method == SBA_COV_DENSE ||
+#ifdef SBA_HAVE_CHOLMOD
+                    (c->co->method == SBA_COV_AUTO &&
+                     (size_t)nfc * cnp <= DENSE_MAX);
+#else
+                    1;
+#endif
+  int maxq = sbai_schur_maxq(pb), i, j, st, bad = -1;
+  char name[64];
+  double *vtmp = NULL;
+
+  vtmp = malloc(((size_t)pnp * pnp + 1) * sizeof(double));
+  if (!vtmp) return SBA_ERROR;
+  for (i = 0; i < pb->n; ++i) /* each point determined by its cameras */
+    if (sbai_vstar_inverse(&c->lin.ne, i, pnp, 0.0, vtmp)) {
+      free(vtmp);
+      sbai_error(lg, "point %d is not determined by its measurements (its "
+                 "block V_i of J^T J is singular)", i);
+      return SBAI_NOT_PD;
+    }
+  free(vtmp);
+  if (sbai_schur_init(&c->sc, pb, NULL, maxq)) return SBA_ERROR;
+  c->have_sc = 1;
+  if (dense) {
+    if (sbai_store_dense(&c->st, nfc, cnp)) return SBA_ERROR;
+  } else if (sbai_schur_pattern(pb, NULL, &c->kptr, &c->rows, &maxq) ||
+             sbai_store_bsparse(&c->st, nfc, c->kptr, c->rows, cnp)) {
+    return SBA_ERROR;
+  }
+  c->have_st = 1;
+  cov->method = dense ? SBA_COV_DENSE : SBA_COV_SPARSE;
+  if (sbai_store_layout(&c->st, cnp) ||
+      sbai_schur_active(&c->sc, pb, &c->lin.ne) != cnp)
+    return SBA_ERROR;
+  if (sbai_schur_eliminate(&c->sc, pb, &c->lin.ne, 0.0, &c->st))
+    return SBAI_NOT_PD; /* checked above */
+
+  /* step 4 */
+  if (c->co->gauge == SBA_GAUGE_NULLSPACE) {
+    c->k = c->co->nullity;
+    c->Q = malloc((c->np * c->k + 1) * sizeof(double));
+    if (!c->Q) return SBA_ERROR;
+    memcpy(c->Q, c->co->nullspace, c->np * c->k * sizeof(double));
+  } else if (c->co->gauge == SBA_GAUGE_NUMERIC) {
+    st = numeric_nullspace(c);
+    if (st) return SBAI_NOT_PD; /* it said why */
+  }
+  cov->nullity = c->k;
+  if (c->k && fix_gauge(c)) return SBAI_NOT_PD;
+
+  /* step 5 */
+  st = sbai_selinv_factor(&c->si, &c->st, dense, &bad);
+  c->have_si = 1;
+  if (st == SBAI_NOT_PD) {
+    if (bad >= 0) param_name(c, (size_t)bad, name, sizeof name);
+    sbai_error(lg, "the normal matrix is singular (%s%s): fix the gauge "
+               "(hold cameras or points, or give or find the null space: "
+               "gauge SBA_GAUGE_NULLSPACE or NUMERIC)",
+               bad >= 0 ? "at " : "at an unknown parameter",
+               bad >= 0 ? name : "");
+    return SBAI_NOT_PD;
+  }
+  if (st != SBAI_OK) return SBA_ERROR;
+  sbai_store_free(&c->st); /* factored: S itself is no longer needed */
+  c->have_st = 0;
+  if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
+  if (!dense && gather_z(c)) return SBA_ERROR;
+  cov->bytes = sbai_selinv_bytes(&c->si);
+  if (c->k) {
+    int a, b;
+    c->X = malloc((c->np * c->k + 1) * sizeof(double));
+    c->M = malloc(((size_t)c->k * c->k + 1) * sizeof(double));
+    if (!c->X || !c->M) return SBA_ERROR;
+    memcpy(c->X, c->Q, c->np * c->k * sizeof(double));
+    if (g_solve(c, c->X, c->k)) return SBA_ERROR;
+    for (a = 0; a < c->k; ++a)
+      for (b = 0; b < c->k; ++b) {
+        double d = 0.0;
+        size_t q;
+        for (q = 0; q < c->np; ++q)
+          d += c->Q[a * c->np + q] * c->X[b * c->np + q];
+        c->M[a * c->k + b] = d;
+      }
+  }
+  /* step 6: every camera's block, then every point's */
+  c->cblk = malloc(((size_t)pb->m * c2 + 1) * sizeof(double));
+  if (!c->cblk) return SBA_ERROR;
+  for (j = 0; j < pb->m; ++j) {
+    zblock(c, j, j, c->cblk + j * c2);
+    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, c->cblk + j * c2);
+  }
+  return 0;
+}
+
+SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
+                              const struct sba_options *opt,
+                              const struct sba_cov_options *co,
+                              struct sba_covariance *cov)
+{
+  static const struct sbai_front how = {"sba_covariance", SBAI_FRONT_EXT, 0,
+                                        0};
+  struct sba_options odef;
+  struct sba_cov_options codef;
+  struct sbai_log lg;
+  struct cov c;
+  double t0 = now(), *pc = NULL;
+  int st, need_points;
+  long nobs;
+
+  if (!opt) {
+    sba_options_default(&odef);
+    opt = &odef;
+  }
+  if (!co) {
+    sba_cov_options_default(&codef);
+    co = &codef;
+  }
+  sbai_log_init(&lg, how.who, opt);
+  if (!cov) {
+    sbai_error(&lg, "cov is NULL");
+    return SBA_ERROR;
+  }
+  memset(cov, 0, sizeof *cov);
+  if (!prob || !p) {
+    sbai_error(&lg, "%s is NULL", prob ? "p" : "prob");
+    return SBA_ERROR;
+  }
+  if (check_cov_options(&lg, prob, co)) return SBA_ERROR;
+  if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16) {
+    sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d: the covariance "
+               "handles at most 16 parameters or numbers a block",
+               prob->cnp, prob->pnp, prob->mnp);
+    return SBA_ERROR;
+  }
+  memset(&c, 0, sizeof c);
+  c.o = opt, c.co = co;
+  if (sbai_front_open(&c.pb, prob, p, opt, &how)) return SBA_ERROR;
+  if (sbai_front_numbers(&c.pb, prob, p)) {
+    cov_free(&c);
+    return SBA_ERROR;
+  }
+#ifdef _OPENMP
+  {
+    const int nmax = omp_get_max_threads();
+    c.pb.nthreads = opt->nthreads > 0 && opt->nthreads < nmax ? opt->nthreads
+                                                               : nmax;
+  }
+#else
+  c.pb.nthreads = 1;
+#endif
+  if (c.pb.nthreads < 1) c.pb.nthreads = 1;
+  c.pb.team = c.pb.nthreads;
+  c.np = c.pb.nparams;
+  c.mc = (size_t)c.pb.m * c.pb.cnp;
+  cov->cnp = c.pb.cnp, cov->pnp = c.pb.pnp, cov->mnp = c.pb.mnp;
+
+  pc = malloc((c.np + 1) * sizeof(double));
+  if (!pc) goto nomem;
+  memcpy(pc, p, c.np * sizeof(double));
+  st = sbai_linearize(&c.pb, opt, pc, &c.lin);
+  free(pc);
+  if (st) goto fail; /* it said why */
+  if (decouple(&c)) goto nomem;
+
+  {
+    size_t q;
+    long nfree = 0;
+    for (q = 0; q < c.np; ++q) nfree += c.freep[q];
+    cov->parameters = nfree;
+  }
+  cov->cost = c.lin.cost, cov->sqerror = c.lin.sqerror;
+  cov->measurements = c.pb.nvis;
+  nobs = (long)c.pb.nvis * c.pb.mnp;
+
+  if (c.pb.cnp == 0 || c.pb.pnp == 0) {
+    st = blockdiag(&c);
+  } else {
+    st = through_schur(&c, cov);
+  }
+  if (st == SBAI_NOT_PD) goto fail;
+  if (st) goto nomem;
+  cov->redundancy = nobs - (cov->parameters - cov->nullity);
+  cov->sigma2_post =
+      cov->redundancy > 0 ? cov->sqerror / (double)cov->redundancy : 0.0;
+  cov->sigma2 = co->variance_factor ? cov->sigma2_post : 1.0;
+  if (co->variance_factor && !(cov->sigma2 > 0.0)) {
+    sbai_error(&c.pb.log, "no a posteriori variance factor: redundancy %ld, "
+               "squared error %g", cov->redundancy, cov->sqerror);
+    goto fail;
+  }
+
+  if (co->outlier_level > 0.0) {
+    const size_t nv = (size_t)c.pb.nvis;
+    cov->threshold = sba_chi2_quantile(1.0 - co->outlier_level, c.pb.mnp);
+    cov->normalized = malloc((nv * c.pb.mnp + 1) * sizeof(double));
+    cov->statistic = malloc((nv + 1) * sizeof(double));
+    cov->outlier = calloc(nv + 1, 1);
+    if (!cov->normalized || !cov->statistic || !cov->outlier) goto nomem;
+    cov->chi2 = cov->sqerror;
+    if (cov->redundancy > 0) {
+      cov->chi2_low =
+          sba_chi2_quantile(0.5 * co->outlier_level, (double)cov->redundancy);
+      cov->chi2_high = sba_chi2_quantile(1.0 - 0.5 * co->outlier_level,
+                                         (double)cov->redundancy);
+      cov->chi2_pass =
+          cov->chi2 >= cov->chi2_low && cov->chi2 <= cov->chi2_high;
+    }
+  }
+  need_points = c.pb.pnp > 0 && c.pb.cnp > 0 &&
+                (co->points != SBA_COV_NONE || cov->statistic);
+  if (need_points) {
+    c.pblk = malloc(((size_t)c.pb.n * c.pb.pnp * c.pb.pnp + 1) *
+                    sizeof(double));
+    if (!c.pblk || point_blocks(&c, cov)) goto nomem;
+  } else if (cov->statistic) {
+    qc_blockdiag(&c, cov);
+  }
+  if (inflation(&c, cov)) goto fail;
+  if (cov->outlier) {
+    size_t k;
+    for (k = 0; k < (size_t)c.pb.nvis; ++k) cov->noutliers += cov->outlier[k];
+  }
+  if (copy_out(&c, cov)) goto nomem;
+  if (co->ncross) {
+    cov->cross_cam = malloc((size_t)co->ncross * sizeof(int));
+    cov->cross_pt = malloc((size_t)co->ncross * sizeof(int));
+    cov->cross_block = malloc((size_t)co->ncross * c.pb.cnp * c.pb.pnp *
+                              sizeof(double));
+    if (!cov->cross_cam || !cov->cross_pt || !cov->cross_block) goto nomem;
+    cov->ncross = co->ncross;
+    memcpy(cov->cross_cam, co->cross_cam, (size_t)co->ncross * sizeof(int));
+    memcpy(cov->cross_pt, co->cross_pt, (size_t)co->ncross * sizeof(int));
+    if (cross_blocks(&c, cov)) goto nomem;
+  }
+  cov->time = now() - t0;
+  cov_free(&c);
+  return 0;
+nomem:
+  sbai_error(&c.pb.log, "out of memory");
+fail:
+  cov_free(&c);
+  sba_covariance_free(cov);
+  return SBA_ERROR;
+}
+
+SBA_PUBLIC size_t sba_covariance_report(const struct sba_covariance *cov,
+                                        char *buf, size_t size)
+{
+  int len;
+  if (!cov) {
+    if (buf && size) buf[0] = '\0';
+    return 0;
+  }
+  len = snprintf(
+      buf, size,
+      "covariance: %ld free parameters, gauge nullity %d, %s inverse, "
+      "%.3f s\n"
+      "sigma^2 a posteriori %.6g (%s), redundancy %ld, largest variance "
+      "inflation %.3g\n"
+      "chi^2 test: %.6g against [%.6g, %.6g]: %s\n"
+      "outliers: %ld of %ld measurements (statistic above %.4g)\n",
+      cov->parameters, cov->nullity,
+      cov->method == SBA_COV_SPARSE ? "selected" : "dense", cov->time,
+      cov->sigma2_post, cov->sigma2 == 1.0 ? "blocks with sigma^2 = 1"
+                                           : "blocks scaled by it",
+      cov->redundancy, cov->inflation, cov->chi2, cov->chi2_low,
+      cov->chi2_high, cov->statistic ? (cov->chi2_pass ? "passed" : "failed")
+                                     : "not made",
+      cov->noutliers, cov->measurements, cov->threshold);
+  return len < 0 ? 0 : (size_t)len;
+}

@@ -1,0 +1,416 @@
+/*
+ * test_covariance.c: sba_covariance() against an independent dense
+ * computation.  For a synthetic scene the test builds the whole Jacobian
+ * from the analytic projection derivatives (synth_projac), forms
+ * H = J^T Sigma^-1 J over the free parameters and inverts it by its
+ * eigendecomposition (LAPACK dsyev): the plain inverse when the gauge is
+ * fixed by held cameras, the pseudo-inverse (the 7 eigenvalues of the
+ * similarity dropped) when it is free.  Every camera block, point block
+ * and some camera-point cross blocks must agree, for the dense and the
+ * selected (sparse) inverse, with and without measurement covariances,
+ * with the null space given (the test's own eigenvectors) and found
+ * numerically.  The quality control's statistic of each measurement must
+ * equal r^T (Sigma - J_k C J_k^T)^-1 r computed from the dense C, its
+ * chi-square quantiles known values.  Also: the result is the same bytes
+ * on one and two threads; a singular problem (free gauge, none given) and
+ * a wrong null space are refused with a message.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_covariance.h"
+#include "synth_scene.h"
+
+void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
+            const int *lda, double *w, double *work, const int *lwork,
+            int *info, size_t, size_t);
+
+#define CNP SYNTH_CNP
+#define PNP SYNTH_PNP
+
+static synth_scene sc;
+static synth_adata ad;
+static int nparams;
+
+/* the dense H over all parameters (fixed ones included) at p */
+static void dense_h(const double *p, int with_cov, double *H)
+{
+  const int np = nparams;
+  int k, r, c;
+  memset(H, 0, (size_t)np * np * sizeof(double));
+  for (k = 0; k < sc.nvis; ++k) {
+    const int i = sc.meas_i[k], j = sc.meas_j[k];
+    double A[12], B[6], J[2][CNP + PNP], Wt[4] = {1, 0, 0, 1};
+    int idx[CNP + PNP];
+    synth_projac(p + j * CNP, p + sc.m * CNP + i * PNP, A, B);
+    for (r = 0; r < 2; ++r) {
+      for (c = 0; c < CNP; ++c) J[r][c] = A[r * CNP + c];
+      for (c = 0; c < PNP; ++c) J[r][CNP + c] = B[r * PNP + c];
+    }
+    for (c = 0; c < CNP; ++c) idx[c] = j * CNP + c;
+    for (c = 0; c < PNP; ++c) idx[CNP + c] = sc.m * CNP + i * PNP + c;
+    if (with_cov) { /* Sigma^-1 of the 2x2 */
+      const double *S = sc.covx + 4 * k;
+      const double det = S[0] * S[3] - S[1] * S[2];
+      Wt[0] = S[3] / det, Wt[1] = -S[1] / det;
+      Wt[2] = -S[2] / det, Wt[3] = S[0] / det;
+    }
+    for (r = 0; r < CNP + PNP; ++r)
+      for (c = 0; c < CNP + PNP; ++c) {
+        double v = 0.0;
+        int s, t;
+        for (s = 0; s < 2; ++s)
+          for (t = 0; t < 2; ++t) v += J[s][r] * Wt[s * 2 + t] * J[t][c];
+        H[(size_t)idx[r] * np + idx[c]] += v;
+      }
+  }
+}
+
+/* C := the (pseudo-)inverse of H restricted to the free parameters (zero
+   elsewhere), dropping the `drop` smallest eigenvalues; the null vectors
+   (of length np) into N when not NULL.  Returns the smallest kept
+   eigenvalue over the largest. */
+static double dense_inverse(const double *H, const char *freep, int drop,
+                            double *C, double *N)
+{
+  const int np = nparams;
+  int nf = 0, a, b, s, info = 0, lwork = -1;
+  int *map = malloc(np * sizeof(int));
+  double *A, *w, wq, *work, ratio;
+  for (a = 0; a < np; ++a)
+    if (freep[a]) map[nf++] = a;
+  A = malloc((size_t)nf * nf * sizeof(double));
+  w = malloc(nf * sizeof(double));
+  for (a = 0; a < nf; ++a)
+    for (b = 0; b < nf; ++b) A[a * nf + b] = H[(size_t)map[a] * np + map[b]];
+  dsyev_("V", "L", &nf, A, &nf, w, &wq, &lwork, &info, 1, 1);
+  lwork = (int)wq;
+  work = malloc(lwork * sizeof(double));
+  dsyev_("V", "L", &nf, A, &nf, w, work, &lwork, &info, 1, 1);
+  CHECK(info == 0, "dsyev info %d", info);
+  memset(C, 0, (size_t)np * np * sizeof(double));
+  for (s = drop; s < nf; ++s)
+    for (a = 0; a < nf; ++a)
+      for (b = 0; b < nf; ++b)
+        C[(size_t)map[a] * np + map[b]] +=
+            A[s * nf + a] * A[s * nf + b] / w[s];
+  if (N) {
+    memset(N, 0, (size_t)drop * np * sizeof(double));
+    for (s = 0; s < drop; ++s)
+      for (a = 0; a < nf; ++a) N[(size_t)s * np + map[a]] = A[s * nf + a];
+  }
+  ratio = w[drop] / w[nf - 1];
+  free(map);
+  free(A);
+  free(w);
+  free(work);
+  return ratio;
+}
+
+static void problem(struct sba_problem *pr, int with_cov)
+{
+  memset(pr, 0, sizeof *pr);
+  pr->n = sc.n, pr->m = sc.m;
+  pr->cnp = CNP, pr->pnp = PNP, pr->mnp = 2;
+  pr->vmask = sc.vmask;
+  pr->x = sc.x;
+  pr->covx = with_cov ? sc.covx : NULL;
+  pr->func = synth_func_motstr;
+  pr->fjac = synth_fjac_motstr;
+  pr->adata = &ad;
+}
+
+/* the largest |a - b| over |b|'s largest entry, over a block */
+static double blk_err(const double *got, const double *C, int r0, int c0,
+                      int nr, int nc, double scale)
+{
+  double e = 0.0;
+  int a, b;
+  for (a = 0; a < nr; ++a)
+    for (b = 0; b < nc; ++b) {
+      const double d = fabs(got[a * nc + b] -
+                            C[(size_t)(r0 + a) * nparams + c0 + b]);
+      if (d > e) e = d;
+    }
+  return e / scale;
+}
+
+/* a block's scale: the largest diagonal entry of C among its rows and
+   columns' parameters */
+static double blk_scale(const double *C, int r0, int nr, int c0, int nc)
+{
+  double s = 0.0;
+  int a;
+  for (a = 0; a < nr; ++a)
+    if (C[(size_t)(r0 + a) * (nparams + 1)] > s)
+      s = C[(size_t)(r0 + a) * (nparams + 1)];
+  for (a = 0; a < nc; ++a)
+    if (C[(size_t)(c0 + a) * (nparams + 1)] > s)
+      s = C[(size_t)(c0 + a) * (nparams + 1)];
+  return s > 0.0 ? s : 1.0;
+}
+
+/* statistic of measurement k from the dense C: r^T (Sigma - J C J^T)^-1 r */
+static double dense_stat(const double *p, const double *C, int with_cov,
+                         int k)
+{
+  const int i = sc.meas_i[k], j = sc.meas_j[k];
+  double A[12], B[6], J[2][CNP + PNP], x[2], r[2], M[4], det;
+  int idx[CNP + PNP], a, b, s, t;
+  synth_projac(p + j * CNP, p + sc.m * CNP + i * PNP, A, B);
+  synth_proj(p + j * CNP, p + sc.m * CNP + i * PNP, x);
+  r[0] = sc.x[2 * k] - x[0], r[1] = sc.x[2 * k + 1] - x[1];
+  for (a = 0; a < 2; ++a) {
+    for (b = 0; b < CNP; ++b) J[a][b] = A[a * CNP + b];
+    for (b = 0; b < PNP; ++b) J[a][CNP + b] = B[a * PNP + b];
+  }
+  for (b = 0; b < CNP; ++b) idx[b] = j * CNP + b;
+  for (b = 0; b < PNP; ++b) idx[CNP + b] = sc.m * CNP + i * PNP + b;
+  for (a = 0; a < 2; ++a)
+    for (b = 0; b < 2; ++b) {
+      double v = with_cov ? sc.covx[4 * k + a * 2 + b] : (a == b);
+      for (s = 0; s < CNP + PNP; ++s)
+        for (t = 0; t < CNP + PNP; ++t)
+          v -= J[a][s] * C[(size_t)idx[s] * nparams + idx[t]] * J[b][t];
+      M[a * 2 + b] = v;
+    }
+  det = M[0] * M[3] - M[1] * M[2];
+  return (r[0] * (M[3] * r[0] - M[1] * r[1]) +
+          r[1] * (-M[2] * r[0] + M[0] * r[1])) /
+         det;
+}
+
+/* one configuration: gauge (0 fixed by cameras 0 and 1, 1 null space
+   given, 2 numeric), method, covariances */
+static void one_case(const double *p, int gauge, int method, int with_cov)
+{
+  const int np = nparams;
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance cov;
+  double *H = malloc((size_t)np * np * sizeof(double));
+  double *C = malloc((size_t)np * np * sizeof(double));
+  double *N = malloc((size_t)7 * np * sizeof(double));
+  char *freep = malloc(np), *camfix = calloc(sc.m, 1), tag[96];
+  int crc[4] = {2, 3, 4, 2}, crp[4] = {0, 5, 17, 29};
+  double worst = 0.0, ratio, sworst = 0.0;
+  int a, j, i, k, ret;
+
+  sprintf(tag, "gauge %d method %d cov %d", gauge, method, with_cov);
+  problem(&pr, with_cov);
+  sba_options_default(&o);
+  sba_cov_options_default(&co);
+  for (a = 0; a < np; ++a) freep[a] = 1;
+  if (gauge == 0) {
+    camfix[0] = camfix[1] = 1;
+    for (a = 0; a < 2 * CNP; ++a) freep[a] = 0;
+    o.cam_fixed = camfix;
+  }
+  dense_h(p, with_cov, H);
+  ratio = dense_inverse(H, freep, gauge ? 7 : 0, C, N);
+  CHECK(ratio > 1e-14, "%s: the dense test problem is ill-posed (%g)", tag,
+        ratio);
+  co.method = method;
+  co.gauge = gauge == 0 ? SBA_GAUGE_FIXED
+             : gauge == 1 ? SBA_GAUGE_NULLSPACE
+                          : SBA_GAUGE_NUMERIC;
+  co.nullspace = N, co.nullity = 7;
+  co.cross_cam = crc, co.cross_pt = crp, co.ncross = 4;
+  ret = sba_covariance(&pr, p, &o, &co, &cov);
+  CHECK(ret == 0, "%s: sba_covariance returned %d", tag, ret);
+  if (ret == 0) {
+    CHECK(cov.nullity == (gauge ? 7 : 0), "%s: nullity %d", tag,
+          cov.nullity);
+    CHECK(cov.method == (method == SBA_COV_SPARSE ? SBA_COV_SPARSE
+                                                   : SBA_COV_DENSE),
+          "%s: method %d", tag, cov.method);
+    CHECK(cov.ncameras == sc.m && cov.npoints == sc.n, "%s: %d, %d blocks",
+          tag, cov.ncameras, cov.npoints);
+    CHECK(cov.redundancy == 2L * sc.nvis - (cov.parameters - cov.nullity),
+          "%s: redundancy %ld", tag, cov.redundancy);
+    for (j = 0; j < sc.m; ++j) {
+      const int r0 = j * CNP;
+      const double e = blk_err(cov.camera_block + j * CNP * CNP, C, r0, r0,
+                               CNP, CNP, blk_scale(C, r0, CNP, r0, CNP));
+      if (e > worst) worst = e;
+    }
+    for (i = 0; i < sc.n; ++i) {
+      const int r0 = sc.m * CNP + i * PNP;
+      const double e = blk_err(cov.point_block + i * PNP * PNP, C, r0, r0,
+                               PNP, PNP, blk_scale(C, r0, PNP, r0, PNP));
+      if (e > worst) worst = e;
+    }
+    for (k = 0; k < 4; ++k) {
+      const int r0 = crc[k] * CNP, c0 = sc.m * CNP + crp[k] * PNP;
+      const double e = blk_err(cov.cross_block + k * CNP * PNP, C, r0, c0,
+                               CNP, PNP, blk_scale(C, r0, CNP, c0, PNP));
+      if (e > worst) worst = e;
+    }
+    CHECK(worst < 1e-7, "%s: blocks differ from the dense inverse by %g",
+          tag, worst);
+    for (k = 0; k < sc.nvis; ++k) {
+      const double t = dense_stat(p, C, with_cov, k);
+      const double e = fabs(cov.statistic[k] - t) / (fabs(t) + 1e-3);
+      if (!(e <= sworst)) sworst = isnan(e) ? HUGE_VAL : e;
+    }
+    CHECK(sworst < 1e-6, "%s: statistics differ from the dense ones by %g",
+          tag, sworst);
+    /* symmetric blocks */
+    for (j = 0; j < sc.m; ++j)
+      for (a = 0; a < CNP * CNP; ++a) {
+        const double *b = cov.camera_block + j * CNP * CNP;
+        if (b[a] != b[(a % CNP) * CNP + a / CNP]) {
+          CHECK(0, "%s: camera %d's block is not symmetric", tag, j);
+          j = sc.m;
+          break;
+        }
+      }
+  }
+  sba_covariance_free(&cov);
+  free(H);
+  free(C);
+  free(N);
+  free(freep);
+  free(camfix);
+}
+
+/* one and two threads: the same bytes */
+static void threads_case(const double *p)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance c1, c2;
+  int r1, r2, method;
+  for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method) {
+    problem(&pr, 1);
+    sba_options_default(&o);
+    sba_cov_options_default(&co);
+    co.gauge = SBA_GAUGE_NUMERIC;
+    co.method = method;
+    o.nthreads = 1;
+    r1 = sba_covariance(&pr, p, &o, &co, &c1);
+    o.nthreads = 2;
+    r2 = sba_covariance(&pr, p, &o, &co, &c2);
+    CHECK(r1 == 0 && r2 == 0, "threads: %d %d", r1, r2);
+    if (r1 == 0 && r2 == 0) {
+      CHECK(!memcmp(c1.camera_block, c2.camera_block,
+                    sizeof(double) * CNP * CNP * sc.m) &&
+                !memcmp(c1.point_block, c2.point_block,
+                        sizeof(double) * PNP * PNP * sc.n) &&
+                !memcmp(c1.statistic, c2.statistic,
+                        sizeof(double) * sc.nvis),
+            "threads: one and two threads differ");
+    }
+    sba_covariance_free(&c1);
+    sba_covariance_free(&c2);
+  }
+}
+
+static char lastmsg[512];
+static void grab(int level, const char *text, void *data)
+{
+  (void)data;
+  if (level == SBA_MSG_ERROR) snprintf(lastmsg, sizeof lastmsg, "%s", text);
+}
+
+static void refusals(const double *p)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance cov;
+  double *N = calloc((size_t)7 * nparams, sizeof(double));
+  int ret, a;
+  problem(&pr, 0);
+  sba_options_default(&o);
+  o.message = grab;
+  sba_cov_options_default(&co);
+  lastmsg[0] = 0;
+  ret = sba_covariance(&pr, p, &o, &co, &cov); /* gauge free, not given */
+  CHECK(ret == SBA_ERROR && (strstr(lastmsg, "singular") ||
+                             strstr(lastmsg, "rank deficient")),
+        "free gauge without a null space: %d, \"%s\"", ret, lastmsg);
+  CHECK(cov.camera_block == NULL, "a refused call leaves blocks");
+  for (a = 0; a < 7; ++a) N[(size_t)a * nparams + a] = 1.0; /* wrong */
+  co.gauge = SBA_GAUGE_NULLSPACE, co.nullspace = N, co.nullity = 7;
+  lastmsg[0] = 0;
+  ret = sba_covariance(&pr, p, &o, &co, &cov);
+  CHECK(ret == SBA_ERROR && strstr(lastmsg, "not in the null space"),
+        "a wrong null space: %d, \"%s\"", ret, lastmsg);
+  co.gauge = SBA_GAUGE_FIXED;
+  co.points = SBA_COV_LIST, co.npoint_list = 1, co.point_list = &sc.n;
+  lastmsg[0] = 0;
+  ret = sba_covariance(&pr, p, &o, &co, &cov);
+  CHECK(ret == SBA_ERROR && strstr(lastmsg, "point_list[0]"),
+        "a point out of range: %d, \"%s\"", ret, lastmsg);
+  free(N);
+}
+
+static void quantiles(void)
+{
+  /* reference values from SciPy 1.10's scipy.stats.chi2.ppf */
+  const struct { double q, k, x; } t[] = {
+      {0.999, 2, 13.815510557964274}, {0.975, 10, 20.483177350807388},
+      {0.025, 10, 3.2469727802368413}, {0.5, 1, 0.45493642311957283},
+      {0.95, 3, 7.8147279032511765},   {0.001, 2, 0.0020010006671670},
+      {0.99, 100, 135.80672317102676}};
+  size_t k;
+  for (k = 0; k < sizeof t / sizeof t[0]; ++k) {
+    const double x = sba_chi2_quantile(t[k].q, t[k].k);
+    CHECK(fabs(x - t[k].x) < 1e-9 * t[k].x, "chi2 quantile %g, %g: %.15g "
+          "instead of %.15g", t[k].q, t[k].k, x, t[k].x);
+  }
+  { /* large dof: the normal limit, mean k, variance 2k */
+    const double k = 1e6, x = sba_chi2_quantile(0.5, k);
+    CHECK(fabs(x - (k - 2.0 / 3.0)) < 0.01, "chi2 median of 1e6: %.6f", x);
+  }
+  CHECK(isnan(sba_chi2_quantile(1.0, 2)) && isnan(sba_chi2_quantile(0.5, 0)),
+        "chi2 quantile outside its domain is not NaN");
+}
+
+int main(void)
+{
+  synth_params sp;
+  struct sba_problem pr;
+  struct sba_options o;
+  double *p;
+  int gauge, method, cov;
+  synth_begin("test_covariance");
+  synth_default_params(&sp, 30, 6, 7);
+  sp.noise = 0.5;
+  sp.with_cov = 1;
+  if (synth_make_scene(&sc, &sp)) {
+    printf("test_covariance: cannot make the scene\n");
+    return 1;
+  }
+  synth_adata_init(&ad, &sc, SYNTH_MOTSTR);
+  nparams = sc.m * CNP + sc.n * PNP;
+  p = malloc(nparams * sizeof(double));
+  memcpy(p, sc.pstart, nparams * sizeof(double));
+  problem(&pr, 1);
+  sba_options_default(&o);
+  o.itmax = 200;
+  { /* at the optimum, as a user would ask */
+    char *camfix = calloc(sc.m, 1);
+    camfix[0] = camfix[1] = 1;
+    memcpy(p, sc.ptrue, 2 * CNP * sizeof(double));
+    o.cam_fixed = camfix;
+    CHECK(sba_ext_levmar(&pr, p, &o, NULL) > 0, "the adjustment failed");
+    free(camfix);
+  }
+  for (gauge = 0; gauge < 3; ++gauge)
+    for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
+      for (cov = 0; cov < 2; ++cov) one_case(p, gauge, method, cov);
+  threads_case(p);
+  refusals(p);
+  quantiles();
+  free(p);
+  synth_free_scene(&sc);
+  return synth_finish("test_covariance");
+}
