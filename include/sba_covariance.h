@@ -96,8 +96,12 @@ struct sba_cov_options {
   const double *nullspace; /* SBA_GAUGE_NULLSPACE: nullity vectors of the
                               length of p, one after the other (p's
                               layout: m*cnp camera then n*pnp point
-                              parameters; the entries of fixed ones are
-                              ignored); each must satisfy J v = 0 */
+                              parameters): the null space of J with
+                              nothing held fixed, e.g. a similarity's 7
+                              generators.  The combinations of them that
+                              vanish on the held cameras and points are
+                              the gauge removed (none: the plain
+                              inverse); each must satisfy J v = 0 */
   int nullity;
   int max_nullity;   /* SBA_GAUGE_NUMERIC: at most so many (default 16) */
   double null_tol;   /* SBA_GAUGE_NUMERIC: eigenvalues of the Jacobi-

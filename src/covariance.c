@@ -1117,6 +1117,78 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
     }
 }
 
+/* The given null space is that of the problem with nothing held: keep
+   the combinations of its vectors that vanish on the parameters held
+   fixed (the gauge the held cameras and points leave free): with Q
+   orthonormal, the eigenvectors of F^T F, F = Q's rows of the held
+   parameters, with eigenvalue ~0.  0, SBA_ERROR (out of memory) or
+   SBAI_NOT_PD (with a message). */
+static int restrict_to_free(struct cov *c)
+{
+  const size_t np = c->np;
+  const int k = c->k, lwq = -1;
+  double *F = malloc(((size_t)k * k + 1) * sizeof(double));
+  double *w = malloc(((size_t)k + 1) * sizeof(double));
+  double *Qn = NULL, *work = NULL, wq = 0.0;
+  int a, b, info = 0, lwork, kk, ret = SBA_ERROR, held = 0, pass;
+  size_t q;
+  if (!F || !w) goto done;
+  for (q = 0; q < np && !held; ++q) held = !c->freep[q];
+  if (!held) { /* nothing held: all of it */
+    ret = 0;
+    goto done;
+  }
+  for (a = 0; a < k; ++a) { /* orthonormal over all the parameters */
+    double *qa = c->Q + (size_t)a * np, nn = 0.0;
+    for (pass = 0; pass < 2; ++pass)
+      for (b = 0; b < a; ++b) {
+        const double *qb = c->Q + (size_t)b * np;
+        double d = 0.0;
+        for (q = 0; q < np; ++q) d += qa[q] * qb[q];
+        for (q = 0; q < np; ++q) qa[q] -= d * qb[q];
+      }
+    for (q = 0; q < np; ++q) nn += qa[q] * qa[q];
+    if (!(nn > 0.0)) {
+      sbai_error(&c->pb.log, "null space vector %d is zero or a "
+                 "combination of the previous ones", a);
+      ret = SBAI_NOT_PD;
+      goto done;
+    }
+    for (q = 0, nn = 1.0 / sqrt(nn); q < np; ++q) qa[q] *= nn;
+  }
+  for (a = 0; a < k; ++a)
+    for (b = 0; b < k; ++b) {
+      double d = 0.0;
+      for (q = 0; q < np; ++q)
+        if (!c->freep[q]) d += c->Q[a * np + q] * c->Q[b * np + q];
+      F[b * k + a] = d;
+    }
+  dsyev_("V", "L", &k, F, &k, w, &wq, &lwq, &info, 1, 1);
+  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * k;
+  work = malloc(((size_t)lwork + 1) * sizeof(double));
+  if (!work) goto done;
+  dsyev_("V", "L", &k, F, &k, w, work, &lwork, &info, 1, 1);
+  if (info) goto done;
+  for (kk = 0; kk < k && w[kk] <= 1e-12; ++kk) {}
+  Qn = malloc((np * kk + 1) * sizeof(double));
+  if (!Qn) goto done;
+  for (b = 0; b < kk; ++b)
+    for (q = 0; q < np; ++q) {
+      double d = 0.0;
+      for (a = 0; a < k; ++a) d += c->Q[a * np + q] * F[b * k + a];
+      Qn[b * np + q] = d;
+    }
+  free(c->Q);
+  c->Q = Qn;
+  c->k = kk;
+  ret = 0;
+done:
+  free(F);
+  free(w);
+  free(work);
+  return ret;
+}
+
 /* cnp, pnp > 0: steps 3 to 6 */
 static int through_schur(struct cov *c, struct sba_covariance *cov)
 {
@@ -1167,12 +1239,17 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
     c->Q = malloc((c->np * c->k + 1) * sizeof(double));
     if (!c->Q) return SBA_ERROR;
     memcpy(c->Q, c->co->nullspace, c->np * c->k * sizeof(double));
+    if ((st = restrict_to_free(c))) return st;
   } else if (c->co->gauge == SBA_GAUGE_NUMERIC) {
     st = numeric_nullspace(c);
     if (st) return SBAI_NOT_PD; /* it said why */
   }
   cov->nullity = c->k;
   if (c->k && fix_gauge(c)) return SBAI_NOT_PD;
+  if (!c->k) { /* nothing left of the gauge */
+    free(c->Q);
+    c->Q = NULL;
+  }
 
   /* step 5 */
   st = sbai_selinv_factor(&c->si, &c->st, dense, &bad);

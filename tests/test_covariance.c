@@ -9,7 +9,8 @@
  * and some camera-point cross blocks must agree, for the dense and the
  * selected (sparse) inverse, with and without measurement covariances,
  * with the null space given (the test's own eigenvectors) and found
- * numerically.  The quality control's statistic of each measurement must
+ * numerically, and with one camera held and the similarity's null space
+ * given (one dimension, the scale about that camera, remains).  The quality control's statistic of each measurement must
  * equal r^T (Sigma - J_k C J_k^T)^-1 r computed from the dense C, its
  * chi-square quantiles known values.  Also: the result is the same bytes
  * on one and two threads; a singular problem (free gauge, none given) and
@@ -206,26 +207,29 @@ static void one_case(const double *p, int gauge, int method, int with_cov)
   sba_options_default(&o);
   sba_cov_options_default(&co);
   for (a = 0; a < np; ++a) freep[a] = 1;
-  if (gauge == 0) {
-    camfix[0] = camfix[1] = 1;
-    for (a = 0; a < 2 * CNP; ++a) freep[a] = 0;
+  dense_h(p, with_cov, H);
+  dense_inverse(H, freep, 7, C, N); /* the similarity's null space */
+  if (gauge == 0 || gauge == 3) { /* two cameras held, or one */
+    camfix[0] = 1, camfix[1] = gauge == 0;
+    for (a = 0; a < (gauge == 0 ? 2 : 1) * CNP; ++a) freep[a] = 0;
     o.cam_fixed = camfix;
   }
-  dense_h(p, with_cov, H);
-  ratio = dense_inverse(H, freep, gauge ? 7 : 0, C, N);
+  /* gauge 3: camera 0 held leaves a scale about it free */
+  ratio = dense_inverse(H, freep, gauge == 0 ? 0 : gauge == 3 ? 1 : 7, C,
+                        NULL);
   CHECK(ratio > 1e-14, "%s: the dense test problem is ill-posed (%g)", tag,
         ratio);
   co.method = method;
-  co.gauge = gauge == 0 ? SBA_GAUGE_FIXED
-             : gauge == 1 ? SBA_GAUGE_NULLSPACE
-                          : SBA_GAUGE_NUMERIC;
+  co.gauge = gauge == 0                ? SBA_GAUGE_FIXED
+             : gauge == 1 || gauge == 3 ? SBA_GAUGE_NULLSPACE
+                                        : SBA_GAUGE_NUMERIC;
   co.nullspace = N, co.nullity = 7;
   co.cross_cam = crc, co.cross_pt = crp, co.ncross = 4;
   ret = sba_covariance(&pr, p, &o, &co, &cov);
   CHECK(ret == 0, "%s: sba_covariance returned %d", tag, ret);
   if (ret == 0) {
-    CHECK(cov.nullity == (gauge ? 7 : 0), "%s: nullity %d", tag,
-          cov.nullity);
+    CHECK(cov.nullity == (gauge == 0 ? 0 : gauge == 3 ? 1 : 7),
+          "%s: nullity %d", tag, cov.nullity);
     CHECK(cov.method == (method == SBA_COV_SPARSE ? SBA_COV_SPARSE
                                                    : SBA_COV_DENSE),
           "%s: method %d", tag, cov.method);
@@ -404,7 +408,7 @@ int main(void)
     CHECK(sba_ext_levmar(&pr, p, &o, NULL) > 0, "the adjustment failed");
     free(camfix);
   }
-  for (gauge = 0; gauge < 3; ++gauge)
+  for (gauge = 0; gauge < 4; ++gauge)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (cov = 0; cov < 2; ++cov) one_case(p, gauge, method, cov);
   threads_case(p);
