@@ -2,14 +2,15 @@
 
 # eucdemo: the demo's camera models and file I/O, shared by the program and
 # by the tests of tests/.
-set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c text_file.c)
+set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c text_file.c
+                    similarity_gauge.c)
 
 add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
 target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eucdemo PUBLIC sba_static m)
 
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
-add_executable(eucsbademo eucsbademo.c sparsity_svg.c)
+add_executable(eucsbademo eucsbademo.c sparsity_svg.c covariance_out.c)
 target_link_libraries(eucsbademo PRIVATE eucdemo)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

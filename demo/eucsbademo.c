@@ -30,6 +30,8 @@
 #include "bal_camera.h"
 #include "bal_io.h"
 #include "sparsity_svg.h"
+#include "covariance_out.h"
+#include "similarity_gauge.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 
@@ -59,6 +61,8 @@ struct options {
   double stall_tol;    /* --stall TOL[:WINDOW] */
   int stall_window;
   const char *sparsity; /* --sparsity: the SVG of S's pattern */
+  const char *covariance, *outliers; /* --covariance, --outliers FILE */
+  int variance_factor;  /* --variance-factor */
 };
 
 static const char *progname = "eucsbademo";
@@ -101,6 +105,17 @@ static void usage(FILE *f)
       "                       ill-conditioned problems)\n"
       "      --trace FILE     write one CSV row per iteration to FILE\n"
       "                       (demo/plot_trace.py draws it)\n"
+      "      --covariance FILE  write the covariance of every free camera\n"
+      "                       and point after the adjustment to FILE, one\n"
+      "                       block a line (docs/formats.md), the gauge\n"
+      "                       (the similarity the held cameras leave\n"
+      "                       free) removed; print its quality control\n"
+      "      --outliers FILE  write the measurements whose normalized\n"
+      "                       residual fails the test at level 0.001\n"
+      "      --variance-factor  scale the covariance by the a posteriori\n"
+      "                       variance factor (default: sigma^2 = 1)\n"
+      , progname, progname);
+  fprintf(f,
       "      --out-cams FILE  write the refined cameras to FILE\n"
       "      --out-pts FILE   write the refined points to FILE\n"
       "      --robust KIND[:C] robust cost huber, cauchy or none, with the\n"
@@ -127,8 +142,7 @@ static void usage(FILE *f)
       "per image projection, in pixels^2, after [and before] the adjustment\n"
       "(sba's demo's convention); \"cost\" in the progress lines and the\n"
       "report is the sum over the projections (of the robust cost, with\n"
-      "--robust).\n",
-      progname, progname);
+      "--robust).\n");
 }
 
 static void bad_usage(const char *fmt, const char *arg)
@@ -230,6 +244,8 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->stall_tol = 0.0;
   o->stall_window = 10;
   o->sparsity = NULL;
+  o->covariance = o->outliers = NULL;
+  o->variance_factor = 0;
 
   for (a = 1; a < argc; ++a) {
     const char *arg = argv[a];
@@ -281,6 +297,12 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->verbose += name[1] == '-' ? 1 : (int)strlen(name + 1);
       continue;
     }
+    if (!strcmp(name, "--variance-factor")) {
+      if (val) bad_usage("option '%s' takes no value", name);
+      o->variance_factor = 1;
+      o->ext = 1;
+      continue;
+    }
     if (!strcmp(name, "--simple") || !strcmp(name, "--fd")) {
       if (val)
         bad_usage("option '%s' takes no value", name);
@@ -298,6 +320,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--out-pts") || !strcmp(name, "--bal") ||
         !strcmp(name, "--out-bal") || !strcmp(name, "--robust") ||
         !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
+        !strcmp(name, "--covariance") || !strcmp(name, "--outliers") ||
         !strcmp(name, "--threads") || !strcmp(name, "--trace") ||
         !strcmp(name, "--stall") ||
         !strcmp(name, "--sparsity")) {
@@ -358,6 +381,10 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->ext = 1;
     } else if (!strcmp(name, "--trace")) {
       o->trace = val;
+      o->ext = 1;
+    } else if (!strcmp(name, "--covariance") || !strcmp(name, "--outliers")) {
+      if (name[2] == 'c') o->covariance = val;
+      else o->outliers = val;
       o->ext = 1;
     } else if (!strcmp(name, "--stall")) {
       const char *c = strchr(val, ':');
@@ -423,8 +450,13 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
   if (o->ext && o->simple)
-    bad_usage("--robust, --damping, --solver, --threads, --stall and "
-              "--trace go with the expert driver, not %s", "--simple");
+    bad_usage("--robust, --damping, --solver, --threads, --stall, --trace, "
+              "--covariance, --outliers and --variance-factor go with the "
+              "expert driver, not %s", "--simple");
+  if (o->itmax == 0 && (o->covariance || o->outliers))
+    bad_usage("--covariance or --outliers '%s' and --itmax 0 (the "
+              "Jacobian check) do not go together",
+              o->covariance ? o->covariance : o->outliers);
   /* the extended driver prints the progress through its callback, with
      the same iterates as the sba 1.6 driver; --itmax 0 stays sba's
      Jacobian check */
@@ -457,6 +489,87 @@ static int trace_row(const struct sba_iteration *it, void *data)
 
 /* Runs sba_ext_levmar on pr with the options of the command line (the
    first mcon cameras fixed), and fills info as sba's drivers do. */
+/* the extended interface's options of the command line */
+static void ext_options(const struct options *o, struct sba_options *so)
+{
+  sba_options_default(so);
+  so->tau = o->opts[0];
+  so->eps1 = o->opts[1];
+  so->eps2 = o->opts[2];
+  so->eps3 = o->opts[3];
+  so->eps4 = o->opts[4];
+  so->itmax = o->itmax;
+  so->robust = o->robust;
+  so->robust_scale = o->robust_scale;
+  so->damping = o->damping;
+  so->linear_solver = o->solver;
+  so->nthreads = o->nthreads;
+  so->stall_tol = o->stall_tol;
+  so->stall_window = o->stall_window;
+}
+
+/* the first mcon cameras held, for so->cam_fixed: NULL when none (or out
+   of memory: *nomem) */
+static char *held_cameras(const struct sba_problem *pr, int mcon, int *nomem)
+{
+  char *fixed = NULL;
+  *nomem = 0;
+  if (mcon > 0 && pr->cnp > 0) {
+    fixed = calloc((size_t)pr->m, 1);
+    if (!fixed) *nomem = 1;
+    else memset(fixed, 1, (size_t)mcon);
+  }
+  return fixed;
+}
+
+/* the gauge's null space at p (similarity_gauge.h) */
+struct gauge {
+  void (*fn)(const void *data, const double *p, double *N);
+  const void *data;
+};
+
+static void bal_gauge(const void *data, const double *p, double *N)
+{
+  const struct sba_problem *pr = data;
+  bal_similarity_gauge(p, pr->m, pr->n, N);
+}
+
+static void euc_gauge(const void *data, const double *p, double *N)
+{
+  euc_similarity_gauge(data, p, N);
+}
+
+/* --covariance, --outliers of the adjusted p: 0, or 1 with a message */
+static int covariance(const struct options *o, const struct sba_problem *pr,
+                      const double *p, int mcon, const struct gauge *gauge)
+{
+  const size_t np = (size_t)pr->m * pr->cnp + (size_t)pr->n * pr->pnp;
+  struct sba_options so;
+  double *N = NULL;
+  int ret, nomem;
+  ext_options(o, &so);
+  so.verbose = o->verbose > 2 ? 2 : o->verbose;
+  so.cam_fixed = held_cameras(pr, mcon, &nomem);
+  if (nomem) {
+    fprintf(stderr, "%s: out of memory\n", progname);
+    return 1;
+  }
+  if (gauge) {
+    N = malloc(SIMILARITY_DOF * np * sizeof(double));
+    if (!N) {
+      fprintf(stderr, "%s: out of memory\n", progname);
+      free((char *)so.cam_fixed);
+      return 1;
+    }
+    gauge->fn(gauge->data, p, N);
+  }
+  ret = covariance_write(progname, pr, p, &so, N, SIMILARITY_DOF,
+                         o->variance_factor, o->covariance, o->outliers);
+  free(N);
+  free((char *)so.cam_fixed);
+  return ret;
+}
+
 static int adjust_ext(const struct options *o, const struct sba_problem *pr,
                       double *p, int mcon, double info[SBA_INFOSZ],
                       int *trace_bad)
@@ -465,22 +578,9 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
   struct sba_result res;
   struct trace tr;
   char *fixed = NULL;
-  int nvis = 0, ret, i, j;
+  int nvis = 0, ret, i, j, nomem;
 
-  sba_options_default(&so);
-  so.tau = o->opts[0];
-  so.eps1 = o->opts[1];
-  so.eps2 = o->opts[2];
-  so.eps3 = o->opts[3];
-  so.eps4 = o->opts[4];
-  so.itmax = o->itmax;
-  so.robust = o->robust;
-  so.robust_scale = o->robust_scale;
-  so.damping = o->damping;
-  so.linear_solver = o->solver;
-  so.nthreads = o->nthreads;
-  so.stall_tol = o->stall_tol;
-  so.stall_window = o->stall_window;
+  ext_options(o, &so);
   if (pr->obs_ptr)
     nvis = pr->obs_ptr[pr->n];
   else
@@ -500,17 +600,13 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
     so.callback = trace_row;
     so.cbdata = &tr;
   }
-  if (mcon > 0 && pr->cnp > 0) {
-    fixed = calloc((size_t)pr->m, 1);
-    if (!fixed) {
-      if (tr.f) fclose(tr.f);
-      return SBA_ERROR;
-    }
-    memset(fixed, 1, (size_t)mcon);
-    so.cam_fixed = fixed;
+  fixed = held_cameras(pr, mcon, &nomem);
+  if (nomem) {
+    if (tr.f) fclose(tr.f);
+    return SBA_ERROR;
   }
+  so.cam_fixed = fixed;
   ret = sba_ext_levmar(pr, p, &so, &res);
-  free(fixed);
   if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
     /* the adjustment stands; the exit status says the trace failed */
     fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
@@ -524,6 +620,7 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
       fputs(text, stdout);
     }
   }
+  free(fixed);
   return ret;
 }
 
@@ -550,6 +647,8 @@ static int run_bal(const struct options *o)
 {
   struct bal_problem bp;
   struct bal_globs g;
+  struct sba_problem pr;
+  const struct gauge gauge = {bal_gauge, &pr};
   double info[SBA_INFOSZ], t0, t1;
   char err[512];
   int ret, status = 0;
@@ -599,7 +698,6 @@ static int run_bal(const struct options *o)
                             o->fd ? NULL : bal_projac, &g, o->itmax,
                             o->verbose, o->opts, info);
   else if (use_ext) {
-    struct sba_problem pr;
     memset(&pr, 0, sizeof pr);
     pr.n = bp.n, pr.m = bp.m;
     pr.cnp = BAL_CNP, pr.pnp = BAL_PNP, pr.mnp = BAL_MNP;
@@ -627,6 +725,9 @@ static int run_bal(const struct options *o)
            (int)info[7], (int)info[8], (int)info[9]);
     printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
            (t1 - t0) * 1000.0);
+    if ((o->covariance || o->outliers) &&
+        covariance(o, &pr, bp.p, o->mcon, &gauge))
+      status = 1;
     if (o->outbal &&
         bal_write(o->outbal, &bp, NULL, 0, err, sizeof err) != 0) {
       fprintf(stderr, "%s: %s\n", progname, err);
@@ -644,6 +745,8 @@ int main(int argc, char **argv)
   struct eucio_cameras cams;
   struct eucio_points pts;
   struct euc_globs g;
+  struct sba_problem pr;
+  const struct gauge gauge = {euc_gauge, &g};
   double Kmat[9], K[5], info[SBA_INFOSZ];
   double *p = NULL, *cam0 = NULL, *filecams = NULL;
   char err[512];
@@ -771,7 +874,6 @@ int main(int argc, char **argv)
   memset(info, 0, sizeof info);
   t0 = now_seconds();
   if (o.ext) {
-    struct sba_problem pr;
     memset(&pr, 0, sizeof pr);
     pr.n = n, pr.m = m, pr.mnp = 2;
     pr.cnp = o.mode == MODE_STR ? 0 : cnp;
@@ -844,6 +946,11 @@ int main(int argc, char **argv)
          (int)info[8], (int)info[9]);
   printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
          (t1 - t0) * 1000.0);
+  if ((o.covariance || o.outliers) &&
+      covariance(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
+                 o.mode == MODE_STR ? 0 : o.mcon,
+                 o.mode == MODE_MOTSTR ? &gauge : NULL))
+    status = 1;
 
   /* ---- write ---- */
   if (o.outcams) {

@@ -24,18 +24,25 @@
  * (SBA_GAUGE_FIXED).  Otherwise J has a null space N (for Euclidean
  * cameras without fixed ones, the 7 dimensions of a similarity of the
  * whole scene) and C is the covariance of the inner-constraint solution
- * N^T dp = 0: the pseudo-inverse of J^T J.  It is computed as P G P, P
- * the orthogonal projector on the complement of N and G = (J^T J + E
- * Lambda E^T)^-1, E selecting nullity camera parameters on which N is well
- * conditioned: G is a generalized inverse that fixes the gauge on those
- * parameters (section 9.2.2), and the projection moves it to the inner
- * constraints (section 9.3).  N is given by the caller
+ * N^T M dp = 0: with M = I (SBA_GAUGE_METRIC_ALL) the pseudo-inverse of
+ * J^T J; with M the cameras' parameters only (SBA_GAUGE_METRIC_CAMERAS)
+ * the solution whose cameras move least, which points at nearly infinite
+ * depth (common in real data, their coordinates huge and uncertain) do
+ * not drag.  It is computed as P G P^T, P = I - N (N^T M N)^-1 N^T M the
+ * projector along N onto the constraints (orthogonal for M = I), and G =
+ * (J^T J + E Lambda E^T)^-1, E selecting nullity camera parameters on
+ * which N is well conditioned: G is a generalized inverse that fixes the
+ * gauge on those parameters (section 9.2.2), and the projection moves it
+ * to the inner constraints (section 9.3).  N is given by the caller
  * (SBA_GAUGE_NULLSPACE) or found numerically (SBA_GAUGE_NUMERIC: the
  * eigenvectors of the Jacobi-scaled S, whose diagonal is 1, with
  * eigenvalues below null_tol: by LAPACK's dsyev where S is inverted in
- * full, by subspace iteration with its factorization where it is sparse).  A rank deficiency beyond the gauge is reported:
- * when a parameter's variance exceeds 1/rank_tol times the inverse of its
- * diagonal of J^T J (its variance inflation), the call fails naming it.
+ * full, by subspace iteration with its factorization where it is
+ * sparse).  A rank deficiency beyond the gauge is reported: when a camera
+ * parameter's variance exceeds 1/rank_tol times the inverse of its
+ * diagonal of J^T J (its variance inflation), the call fails naming it; a
+ * point beyond it (seen along nearly one ray, its depth free) is listed as
+ * deficient and its block set to NaN, never left as huge numbers.
  *
  * Quality control (Triggs et al., section 10): for each measurement, its
  * whitened residual e_ij normalized by its own covariance,
@@ -71,6 +78,13 @@ extern "C" {
 #define SBA_GAUGE_NULLSPACE 1 /* null space given (nullspace, nullity) */
 #define SBA_GAUGE_NUMERIC 2   /* null space found numerically */
 
+/* the inner constraints of a free gauge: N^T M dp = 0 */
+#define SBA_GAUGE_METRIC_ALL 0     /* M = I: C is the pseudo-inverse */
+#define SBA_GAUGE_METRIC_CAMERAS 1 /* M = I on the cameras' parameters, 0
+                                      on the points': the cameras move
+                                      least (points at near-infinite depth
+                                      do not pin the gauge) */
+
 /* how S^-1 is formed */
 #define SBA_COV_AUTO 0   /* dense up to 1500 camera parameters, else sparse
                             (dense when built without CHOLMOD) */
@@ -103,6 +117,8 @@ struct sba_cov_options {
                               the gauge removed (none: the plain
                               inverse); each must satisfy J v = 0 */
   int nullity;
+  int gauge_metric;  /* SBA_GAUGE_METRIC_*; default CAMERAS (ALL: the
+                        pseudo-inverse) */
   int max_nullity;   /* SBA_GAUGE_NUMERIC: at most so many (default 16) */
   double null_tol;   /* SBA_GAUGE_NUMERIC: eigenvalues of the Jacobi-
                         scaled S (unit diagonal) below null_tol span the
@@ -162,6 +178,12 @@ struct sba_covariance {
   double chi2_low, chi2_high; /* chi^2(redundancy) quantiles outlier_level
                                  / 2 and 1 - outlier_level / 2 */
   int chi2_pass;        /* chi2_low <= chi2 <= chi2_high */
+
+  /* points not determined by their measurements (seen along nearly one
+     ray: a variance inflation above 1/rank_tol): their blocks are NaN,
+     and so are their measurements' statistics */
+  int ndeficient;
+  int *deficient;       /* ndeficient point indices, increasing */
 };
 
 /* The covariance of p for the problem and options (opt NULL: defaults;

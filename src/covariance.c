@@ -52,6 +52,7 @@ SBA_PUBLIC void sba_cov_options_default(struct sba_cov_options *co)
   co->cameras = SBA_COV_ALL;
   co->points = SBA_COV_ALL;
   co->gauge = SBA_GAUGE_FIXED;
+  co->gauge_metric = SBA_GAUGE_METRIC_CAMERAS;
   co->max_nullity = 16;
   co->null_tol = 1e-10;
   co->rank_tol = 1e-12;
@@ -72,6 +73,7 @@ SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
   free(cov->normalized);
   free(cov->statistic);
   free(cov->outlier);
+  free(cov->deficient);
   memset(cov, 0, sizeof *cov);
 }
 
@@ -191,6 +193,12 @@ static int check_cov_options(const struct sbai_log *lg,
     sbai_error(lg, "a free gauge needs cameras and points (cnp, pnp > 0)");
     return SBA_ERROR;
   }
+  if (co->gauge_metric != SBA_GAUGE_METRIC_ALL &&
+      co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS) {
+    sbai_error(lg, "gauge_metric = %d: SBA_GAUGE_METRIC_ALL or CAMERAS",
+               co->gauge_metric);
+    return SBA_ERROR;
+  }
   if (co->gauge == SBA_GAUGE_NUMERIC && co->max_nullity < 1) {
     sbai_error(lg, "max_nullity = %d: at least 1", co->max_nullity);
     return SBA_ERROR;
@@ -304,8 +312,17 @@ static double jv_norm2(const struct cov *c, const double *v)
   return s;
 }
 
-/* Q's columns orthonormal (Gram-Schmidt twice), on the free parameters.
-   0, or column index + 1 of a column dependent on the previous ones */
+/* parameter q counts in the gauge's metric: every free one, or the free
+   cameras' (SBA_GAUGE_METRIC_CAMERAS) */
+static int in_metric(const struct cov *c, size_t q)
+{
+  return c->freep[q] &&
+         (c->co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS || q < c->mc);
+}
+
+/* Q's columns orthonormal in the gauge's metric (Gram-Schmidt twice),
+   zero at held parameters.  0, or column index + 1 of a column dependent
+   on the previous ones there */
 static int orthonormalize(struct cov *c)
 {
   const size_t np = c->np;
@@ -315,16 +332,18 @@ static int orthonormalize(struct cov *c)
     size_t q;
     for (q = 0; q < np; ++q) {
       if (!c->freep[q]) qa[q] = 0.0;
-      n0 += qa[q] * qa[q];
+      if (in_metric(c, q)) n0 += qa[q] * qa[q];
     }
     for (pass = 0; pass < 2; ++pass)
       for (b = 0; b < a; ++b) {
         const double *qb = c->Q + (size_t)b * np;
         double d = 0.0;
-        for (q = 0; q < np; ++q) d += qa[q] * qb[q];
+        for (q = 0; q < np; ++q)
+          if (in_metric(c, q)) d += qa[q] * qb[q];
         for (q = 0; q < np; ++q) qa[q] -= d * qb[q];
       }
-    for (q = 0; q < np; ++q) n1 += qa[q] * qa[q];
+    for (q = 0; q < np; ++q)
+      if (in_metric(c, q)) n1 += qa[q] * qa[q];
     if (!(n1 > 1e-16 * n0) || !(n1 > 0.0)) return a + 1;
     n1 = 1.0 / sqrt(n1);
     for (q = 0; q < np; ++q) qa[q] *= n1;
@@ -527,6 +546,9 @@ static int numeric_nullspace(struct cov *c)
     goto done;
   }
   for (kk = 0; kk < n && w[kk] <= c->co->null_tol; ++kk) {}
+  for (a = 0; a < n && a < kk + 3; ++a)
+    sbai_say(lg, SBA_MSG_DEBUG, "sba_covariance: eigenvalue %d of the "
+             "scaled S: %.3e%s", a, w[a], a < kk ? " (null)" : "");
   if (kk > c->co->max_nullity) {
     sbai_error(lg, "the null space found numerically has %d dimensions, "
                "more than max_nullity = %d: the problem is rank deficient "
@@ -980,33 +1002,29 @@ done:
   return ret;
 }
 
-/* the largest variance inflation over the free parameters; SBA_ERROR
-   (with the message) beyond 1/rank_tol or for a variance that is not
-   positive */
+/* The largest variance inflation over the free parameters.  A camera
+   parameter beyond 1/rank_tol (or with a variance that is not positive)
+   is a rank deficiency of the whole: SBA_ERROR with the message.  A point
+   beyond it (one seen along nearly one ray: its depth undetermined) is
+   ill-determined on its own: its block becomes NaN, its measurements'
+   tests NaN, and it is listed in cov->deficient. */
 static int inflation(struct cov *c, struct sba_covariance *cov)
 {
   const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, pnp = pb->pnp;
-  double worst = 0.0;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const double lim = 1.0 / c->co->rank_tol;
+  double worst = 0.0, f;
   size_t q, at = 0;
+  int i, a, k, nd = 0;
   char name[64];
-  for (q = 0; q < c->np; ++q) {
-    double v, f;
+  for (q = 0; q < c->mc; ++q) {
+    const size_t j = q / cnp, r = q % cnp;
     if (!c->freep[q]) continue;
-    if (q < c->mc) {
-      const size_t j = q / cnp, a = q % cnp;
-      v = c->cblk[j * cnp * cnp + a * cnp + a];
-    } else {
-      const size_t i = (q - c->mc) / pnp, a = (q - c->mc) % pnp;
-      if (!c->pblk) continue;
-      v = c->pblk[i * pnp * pnp + a * pnp + a];
-    }
-    f = v * c->hdiag[q];
+    f = c->cblk[j * cnp * cnp + r * cnp + r] * c->hdiag[q];
     if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
     if (f > worst) worst = f, at = q;
   }
-  cov->inflation = worst;
-  if (worst * c->co->rank_tol > 1.0) {
+  if (worst > lim) {
     param_name(c, at, name, sizeof name);
     sbai_error(&pb->log,
                "the normal matrix is rank deficient beyond the gauge: the "
@@ -1017,6 +1035,41 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
                      "null space"
                    : "");
     return SBA_ERROR;
+  }
+  for (i = 0; c->pblk && pnp && i < pb->n; ++i) {
+    double pw = 0.0;
+    for (a = 0; a < pnp; ++a) {
+      q = c->mc + (size_t)i * pnp + a;
+      if (!c->freep[q]) continue;
+      f = c->pblk[(size_t)i * pnp * pnp + a * pnp + a] * c->hdiag[q];
+      if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
+      if (f > pw) pw = f;
+    }
+    if (pw > lim) {
+      double *G = c->pblk + (size_t)i * pnp * pnp;
+      for (a = 0; a < pnp * pnp; ++a) G[a] = NAN;
+      for (k = pb->idx.rowptr[i]; cov->statistic && k < pb->idx.rowptr[i + 1];
+           ++k) {
+        cov->statistic[k] = NAN;
+        cov->outlier[k] = 0;
+        for (a = 0; a < mnp; ++a) cov->normalized[(size_t)k * mnp + a] = NAN;
+      }
+      ++nd;
+    } else if (pw > worst) {
+      worst = pw;
+    }
+  }
+  cov->inflation = worst;
+  if (nd) {
+    cov->deficient = malloc((size_t)nd * sizeof(int));
+    if (!cov->deficient) return SBA_ERROR;
+    for (i = 0; i < pb->n; ++i)
+      if (isnan(c->pblk[(size_t)i * pnp * pnp]))
+        cov->deficient[cov->ndeficient++] = i;
+    sbai_say(&pb->log, SBA_MSG_INFO, "sba_covariance: %d point%s not "
+             "determined (variance inflation above %g), e.g. point %d: "
+             "their blocks are NaN", nd, nd == 1 ? " is" : "s are", lim,
+             cov->deficient[0]);
   }
   return 0;
 }
@@ -1274,14 +1327,19 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
     c->X = malloc((c->np * c->k + 1) * sizeof(double));
     c->M = malloc(((size_t)c->k * c->k + 1) * sizeof(double));
     if (!c->X || !c->M) return SBA_ERROR;
-    memcpy(c->X, c->Q, c->np * c->k * sizeof(double));
+    /* X = G M Q, M the metric's diagonal; c->M = (M Q)^T X */
+    for (a = 0; a < c->k; ++a) {
+      size_t q;
+      for (q = 0; q < c->np; ++q)
+        c->X[a * c->np + q] = in_metric(c, q) ? c->Q[a * c->np + q] : 0.0;
+    }
     if (g_solve(c, c->X, c->k)) return SBA_ERROR;
     for (a = 0; a < c->k; ++a)
       for (b = 0; b < c->k; ++b) {
         double d = 0.0;
         size_t q;
         for (q = 0; q < c->np; ++q)
-          d += c->Q[a * c->np + q] * c->X[b * c->np + q];
+          if (in_metric(c, q)) d += c->Q[a * c->np + q] * c->X[b * c->np + q];
         c->M[a * c->k + b] = d;
       }
   }
@@ -1458,12 +1516,15 @@ SBA_PUBLIC size_t sba_covariance_report(const struct sba_covariance *cov,
       buf, size,
       "covariance: %ld free parameters, gauge nullity %d, %s inverse, "
       "%.3f s\n"
+      "ill-determined points (blocks NaN): %d%s%.0d\n"
       "sigma^2 a posteriori %.6g (%s), redundancy %ld, largest variance "
       "inflation %.3g\n"
       "chi^2 test: %.6g against [%.6g, %.6g]: %s\n"
       "outliers: %ld of %ld measurements (statistic above %.4g)\n",
       cov->parameters, cov->nullity,
       cov->method == SBA_COV_SPARSE ? "selected" : "dense", cov->time,
+      cov->ndeficient, cov->ndeficient ? ", the first point " : "",
+      cov->ndeficient ? cov->deficient[0] : 0,
       cov->sigma2_post, cov->sigma2 == 1.0 ? "blocks with sigma^2 = 1"
                                            : "blocks scaled by it",
       cov->redundancy, cov->inflation, cov->chi2, cov->chi2_low,

@@ -10,7 +10,9 @@
  * selected (sparse) inverse, with and without measurement covariances,
  * with the null space given (the test's own eigenvectors) and found
  * numerically, and with one camera held and the similarity's null space
- * given (one dimension, the scale about that camera, remains).  The quality control's statistic of each measurement must
+ * given (one dimension, the scale about that camera, remains), and with
+ * the inner constraints on the cameras only (the pseudo-inverse projected
+ * obliquely along the null space, P C P^T).  The quality control's statistic of each measurement must
  * equal r^T (Sigma - J_k C J_k^T)^-1 r computed from the dense C, its
  * chi-square quantiles known values.  Also: the result is the same bytes
  * on one and two threads; a singular problem (free gauge, none given) and
@@ -185,8 +187,61 @@ static double dense_stat(const double *p, const double *C, int with_cov,
          det;
 }
 
+/* C := P C P^T, P = I - N (N^T M N)^-1 N^T M, M the cameras' parameters:
+   the covariance of the solution with the inner constraints on the
+   cameras only, from the pseudo-inverse C (any generalized inverse gives
+   the same) */
+static void camera_metric(double *C, const double *N)
+{
+  const int np = nparams, mc = sc.m * CNP;
+  double G[49], Gi[49], *P = malloc((size_t)np * np * sizeof(double));
+  double *T = malloc((size_t)np * np * sizeof(double));
+  int a, b, s, t, r;
+  for (a = 0; a < 7; ++a) /* N^T M N */
+    for (b = 0; b < 7; ++b) {
+      double d = 0.0;
+      for (r = 0; r < mc; ++r) d += N[a * np + r] * N[b * np + r];
+      G[a * 7 + b] = d;
+    }
+  for (a = 0; a < 49; ++a) Gi[a] = (a % 8 == 0); /* Gauss-Jordan */
+  for (a = 0; a < 7; ++a) {
+    const double piv = G[a * 7 + a];
+    for (b = 0; b < 7; ++b) G[a * 7 + b] /= piv, Gi[a * 7 + b] /= piv;
+    for (s = 0; s < 7; ++s)
+      if (s != a) {
+        const double f = G[s * 7 + a];
+        for (b = 0; b < 7; ++b)
+          G[s * 7 + b] -= f * G[a * 7 + b], Gi[s * 7 + b] -= f * Gi[a * 7 + b];
+      }
+  }
+  for (r = 0; r < np; ++r) /* P = I - N Gi N^T M */
+    for (t = 0; t < np; ++t) {
+      double d = 0.0;
+      if (t < mc)
+        for (a = 0; a < 7; ++a)
+          for (b = 0; b < 7; ++b)
+            d += N[a * np + r] * Gi[a * 7 + b] * N[b * np + t];
+      P[(size_t)r * np + t] = (r == t) - d;
+    }
+  for (r = 0; r < np; ++r) /* T = P C */
+    for (t = 0; t < np; ++t) {
+      double d = 0.0;
+      for (s = 0; s < np; ++s) d += P[(size_t)r * np + s] * C[(size_t)s * np + t];
+      T[(size_t)r * np + t] = d;
+    }
+  for (r = 0; r < np; ++r) /* C = T P^T */
+    for (t = 0; t < np; ++t) {
+      double d = 0.0;
+      for (s = 0; s < np; ++s) d += T[(size_t)r * np + s] * P[(size_t)t * np + s];
+      C[(size_t)r * np + t] = d;
+    }
+  free(P);
+  free(T);
+}
+
 /* one configuration: gauge (0 fixed by cameras 0 and 1, 1 null space
-   given, 2 numeric), method, covariances */
+   given, 2 numeric, 3 camera 0 held and the null space given, 4 the null
+   space given with the cameras' metric), method, covariances */
 static void one_case(const double *p, int gauge, int method, int with_cov)
 {
   const int np = nparams;
@@ -220,9 +275,12 @@ static void one_case(const double *p, int gauge, int method, int with_cov)
   CHECK(ratio > 1e-14, "%s: the dense test problem is ill-posed (%g)", tag,
         ratio);
   co.method = method;
-  co.gauge = gauge == 0                ? SBA_GAUGE_FIXED
-             : gauge == 1 || gauge == 3 ? SBA_GAUGE_NULLSPACE
-                                        : SBA_GAUGE_NUMERIC;
+  co.gauge = gauge == 0 ? SBA_GAUGE_FIXED
+             : gauge == 2 ? SBA_GAUGE_NUMERIC
+                          : SBA_GAUGE_NULLSPACE;
+  co.gauge_metric = gauge == 4 ? SBA_GAUGE_METRIC_CAMERAS
+                               : SBA_GAUGE_METRIC_ALL;
+  if (gauge == 4) camera_metric(C, N);
   co.nullspace = N, co.nullity = 7;
   co.cross_cam = crc, co.cross_pt = crp, co.ncross = 4;
   ret = sba_covariance(&pr, p, &o, &co, &cov);
@@ -408,7 +466,7 @@ int main(void)
     CHECK(sba_ext_levmar(&pr, p, &o, NULL) > 0, "the adjustment failed");
     free(camfix);
   }
-  for (gauge = 0; gauge < 4; ++gauge)
+  for (gauge = 0; gauge < 5; ++gauge)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (cov = 0; cov < 2; ++cov) one_case(p, gauge, method, cov);
   threads_case(p);
