@@ -85,6 +85,7 @@ static double now(void)
 }
 
 struct cov {
+  double tphase;          /* the start of the phase now timed */
   struct sbai_problem pb;
   const struct sba_options *o;
   const struct sba_cov_options *co;
@@ -121,6 +122,15 @@ static void cov_free(struct cov *c)
   free(c->cblk);
   free(c->pblk);
   sbai_front_close(&c->pb);
+}
+
+/* verbose 2: the time of the phase that just ended */
+static void phase(struct cov *c, const char *what)
+{
+  const double t = now();
+  sbai_say(&c->pb.log, SBA_MSG_DEBUG, "sba_covariance: %s: %.3f s", what,
+           t - c->tphase);
+  c->tphase = t;
 }
 
 /* the options of the covariance, checked: 0 or SBA_ERROR with a message */
@@ -290,26 +300,29 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
              (unsigned long long)((q - c->mc) % c->pb.pnp));
 }
 
-/* ||J v||^2 from the Jacobian blocks */
-static double jv_norm2(const struct cov *c, const double *v)
+/* out[v] = ||J q_v||^2 for Q's k columns, in one pass over the Jacobian
+   blocks */
+static void jq_norms(const struct cov *c, double *out)
 {
   const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  double s = 0.0;
-  int i, k, r, t;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, nv = c->k;
+  int i, k, r, t, v;
+  for (v = 0; v < nv; ++v) out[v] = 0.0;
   for (i = 0; i < pb->n; ++i)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
-      const double *va = v + (size_t)pb->idx.colidx[k] * cnp;
-      const double *vb = v + c->mc + (size_t)i * pnp;
-      for (r = 0; r < mnp; ++r) {
-        double d = 0.0;
-        for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * va[t];
-        for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * vb[t];
-        s += d * d;
+      for (v = 0; v < nv; ++v) {
+        const double *q = c->Q + (size_t)v * c->np;
+        const double *va = q + (size_t)pb->idx.colidx[k] * cnp;
+        const double *vb = q + c->mc + (size_t)i * pnp;
+        for (r = 0; r < mnp; ++r) {
+          double d = 0.0;
+          for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * va[t];
+          for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * vb[t];
+          out[v] += d * d;
+        }
       }
     }
-  return s;
 }
 
 /* parameter q counts in the gauge's metric: every free one, or the free
@@ -583,7 +596,7 @@ static int fix_gauge(struct cov *c)
 {
   const struct sbai_log *lg = &c->pb.log;
   const int k = c->k, ncp = (int)c->mc;
-  double *Bt = NULL, *tau = NULL, *work = NULL, wq = 0.0;
+  double *Bt = NULL, *tau = NULL, *work = NULL, *jnorm = NULL, wq = 0.0;
   int *jpvt = NULL, a, info = 0, lwork, lwq = -1, ret = SBA_ERROR, bad;
   size_t q;
   char name[64];
@@ -593,14 +606,17 @@ static int fix_gauge(struct cov *c)
                "ones (or zero on the free parameters)", bad - 1);
     return SBA_ERROR;
   }
+  jnorm = malloc(((size_t)k + 1) * sizeof(double));
+  if (!jnorm) goto nomem;
+  jq_norms(c, jnorm);
   for (a = 0; a < k; ++a) { /* each must be a null vector of J */
     const double *v = c->Q + (size_t)a * c->np;
-    double dv = 0.0, jv = jv_norm2(c, v);
+    double dv = 0.0, jv = jnorm[a];
     for (q = 0; q < c->np; ++q) dv += c->hdiag[q] * v[q] * v[q];
     if (!(jv <= NULL_CHECK * dv)) {
       sbai_error(lg, "null space vector %d is not in the null space of J: "
                  "||J v||^2 = %g times v^T diag(J^T J) v", a, jv / dv);
-      return SBA_ERROR;
+      goto done;
     }
   }
   /* QR with column pivoting of (D^1/2 Q_cameras)^T: k well-conditioned
@@ -636,6 +652,7 @@ static int fix_gauge(struct cov *c)
 nomem:
   sbai_error(lg, "out of memory");
 done:
+  free(jnorm);
   free(Bt);
   free(tau);
   free(jpvt);
@@ -665,57 +682,81 @@ static void add_w(const struct cov *c, int i, const double *y, double *ra,
 }
 
 /* x := G x for nrhs vectors of length np (one after the other): the
-   Schur solve with the factored S.  0 or SBA_ERROR. */
+   Schur solve with the factored S, each pass over the measurements
+   serving every vector.  0 or SBA_ERROR. */
 static int g_solve(struct cov *c, double *x, int nrhs)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
   const size_t np = c->np, mc = c->mc;
   double *ra = malloc((mc * nrhs + 1) * sizeof(double));
+  double *y = malloc(((size_t)pnp * nrhs + 1) * sizeof(double));
   int v, i, k, r, t, u;
-  if (!ra) return SBA_ERROR;
-  for (v = 0; v < nrhs; ++v) {
-    double *xv = x + (size_t)v * np, *rv = ra + (size_t)v * mc;
-    memcpy(rv, xv, mc * sizeof(double)); /* a - sum W V^-1 b */
-    for (i = 0; i < pb->n; ++i) {
-      const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
-      double y[16];
+  if (!ra || !y) {
+    free(ra);
+    free(y);
+    return SBA_ERROR;
+  }
+  for (v = 0; v < nrhs; ++v) /* a - sum_i W_i V_i^-1 b_i */
+    memcpy(ra + (size_t)v * mc, x + (size_t)v * np, mc * sizeof(double));
+  for (i = 0; i < pb->n; ++i) {
+    const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+    for (v = 0; v < nrhs; ++v) {
+      const double *b = x + (size_t)v * np + mc + (size_t)i * pnp;
       for (u = 0; u < pnp; ++u) {
         double d = 0.0;
-        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * xv[mc + i * pnp + t];
-        y[u] = d;
+        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * b[t];
+        y[v * pnp + u] = d;
       }
-      add_w(c, i, y, rv, mc, -1.0);
+    }
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = JA(c, k), *B = JB(c, k);
+      const size_t off = (size_t)pb->idx.colidx[k] * cnp;
+      for (v = 0; v < nrhs; ++v) {
+        double *out = ra + (size_t)v * mc + off;
+        for (r = 0; r < mnp; ++r) {
+          double d = 0.0;
+          for (u = 0; u < pnp; ++u) d += B[r * pnp + u] * y[v * pnp + u];
+          for (t = 0; t < cnp; ++t) out[t] -= A[r * cnp + t] * d;
+        }
+      }
     }
   }
   if (sbai_selinv_solve(&c->si, ra, nrhs) != SBAI_OK) {
     free(ra);
+    free(y);
     return SBA_ERROR;
   }
-  for (v = 0; v < nrhs; ++v) { /* b_i := V_i^-1 (b_i - sum_j W_ij^T a_j) */
-    double *xv = x + (size_t)v * np, *rv = ra + (size_t)v * mc;
-    for (i = 0; i < pb->n; ++i) {
-      const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
-      double w[16], *b = xv + mc + (size_t)i * pnp;
-      for (u = 0; u < pnp; ++u) w[u] = b[u];
-      for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-        const double *A = JA(c, k), *B = JB(c, k);
-        const double *a = rv + (size_t)pb->idx.colidx[k] * cnp;
+  for (i = 0; i < pb->n; ++i) { /* b_i := V_i^-1 (b_i - sum_j W_ij^T a_j) */
+    const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+    for (v = 0; v < nrhs; ++v)
+      memcpy(y + v * pnp, x + (size_t)v * np + mc + (size_t)i * pnp,
+             (size_t)pnp * sizeof(double));
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = JA(c, k), *B = JB(c, k);
+      const size_t off = (size_t)pb->idx.colidx[k] * cnp;
+      for (v = 0; v < nrhs; ++v) {
+        const double *a = ra + (size_t)v * mc + off;
         for (r = 0; r < mnp; ++r) {
           double d = 0.0;
           for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * a[t];
-          for (u = 0; u < pnp; ++u) w[u] -= B[r * pnp + u] * d;
+          for (u = 0; u < pnp; ++u) y[v * pnp + u] -= B[r * pnp + u] * d;
         }
       }
+    }
+    for (v = 0; v < nrhs; ++v) {
+      double *b = x + (size_t)v * np + mc + (size_t)i * pnp;
       for (u = 0; u < pnp; ++u) {
         double d = 0.0;
-        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * w[t];
+        for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * y[v * pnp + t];
         b[u] = d;
       }
     }
-    memcpy(xv, rv, mc * sizeof(double));
   }
+  for (v = 0; v < nrhs; ++v)
+    memcpy(x + (size_t)v * np, ra + (size_t)v * mc, mc * sizeof(double));
   free(ra);
+  free(y);
   return 0;
 }
 
@@ -1283,8 +1324,10 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   if (sbai_store_layout(&c->st, cnp) ||
       sbai_schur_active(&c->sc, pb, &c->lin.ne) != cnp)
     return SBA_ERROR;
+  phase(c, "S's pattern and storage");
   if (sbai_schur_eliminate(&c->sc, pb, &c->lin.ne, 0.0, &c->st))
     return SBAI_NOT_PD; /* checked above */
+  phase(c, "S formed");
 
   /* step 4 */
   if (c->co->gauge == SBA_GAUGE_NULLSPACE) {
@@ -1299,6 +1342,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   }
   cov->nullity = c->k;
   if (c->k && fix_gauge(c)) return SBAI_NOT_PD;
+  phase(c, "the gauge");
   if (!c->k) { /* nothing left of the gauge */
     free(c->Q);
     c->Q = NULL;
@@ -1319,8 +1363,10 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   if (st != SBAI_OK) return SBA_ERROR;
   sbai_store_free(&c->st); /* factored: S itself is no longer needed */
   c->have_st = 0;
+  phase(c, "S factored");
   if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
   if (!dense && gather_z(c)) return SBA_ERROR;
+  phase(c, "S inverted");
   cov->bytes = sbai_selinv_bytes(&c->si);
   if (c->k) {
     int a, b;
@@ -1334,6 +1380,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
         c->X[a * c->np + q] = in_metric(c, q) ? c->Q[a * c->np + q] : 0.0;
     }
     if (g_solve(c, c->X, c->k)) return SBA_ERROR;
+    phase(c, "G Q solved");
     for (a = 0; a < c->k; ++a)
       for (b = 0; b < c->k; ++b) {
         double d = 0.0;
@@ -1418,10 +1465,12 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   pc = malloc((c.np + 1) * sizeof(double));
   if (!pc) goto nomem;
   memcpy(pc, p, c.np * sizeof(double));
+  c.tphase = t0;
   st = sbai_linearize(&c.pb, opt, pc, &c.lin);
   free(pc);
   if (st) goto fail; /* it said why */
   if (decouple(&c)) goto nomem;
+  phase(&c, "linearized");
 
   {
     size_t q;
@@ -1476,6 +1525,7 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   } else if (cov->statistic) {
     qc_blockdiag(&c, cov);
   }
+  phase(&c, "points' blocks and tests");
   if (inflation(&c, cov)) goto fail;
   if (cov->outlier) {
     size_t k;

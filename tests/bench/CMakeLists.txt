@@ -11,6 +11,10 @@ add_test(NAME bench_quick
 set_tests_properties(bench_quick PROPERTIES LABELS bench
   SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# covariance_city: sba_covariance() on a BAL file, timed (covariance.sh)
+add_executable(covariance_city covariance_city.c)
+target_link_libraries(covariance_city PRIVATE eucdemo)
+
 # ceres_compare: needs Debian's libceres-dev.  CAUTION: that package pulls
 # ATLAS, which takes over libblas.so.3 and liblapack.so.3 through
 # update-alternatives; docs/performance.md says how to keep the reference
@@ -29,4 +33,11 @@ if(SBA_BENCH_CERES)
   target_link_libraries(ceres_compare PRIVATE eucdemo ${SBA_LAPACK}
                         ${BLAS_LIBRARIES} Ceres::ceres)
   target_link_options(ceres_compare PRIVATE "LINKER:--no-as-needed")
+  # ceres_covariance: ceres::Covariance against sba_covariance()
+  # (covariance.sh)
+  add_executable(ceres_covariance ceres_covariance.cc)
+  target_compile_features(ceres_covariance PRIVATE cxx_std_17)
+  target_link_libraries(ceres_covariance PRIVATE eucdemo ${SBA_LAPACK}
+                        ${BLAS_LIBRARIES} Ceres::ceres)
+  target_link_options(ceres_covariance PRIVATE "LINKER:--no-as-needed")
 endif()

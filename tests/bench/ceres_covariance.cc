@@ -1,0 +1,153 @@
+// ceres_covariance.cc: the covariance of a BAL problem by Ceres Solver's
+// ceres::Covariance (SPARSE_QR), for the comparison of docs/performance.md
+// with sba_covariance() (tests/bench/covariance.sh).
+//
+//   ceres_covariance --bal FILE [--fix N] [--cameras-only] [--out FILE]
+//
+// Holds the first N cameras constant (the gauge fixed, default 2), asks for
+// the block of every free camera and (unless --cameras-only) every point,
+// times Compute() and GetCovarianceBlock(), and writes the blocks in
+// eucsbademo's --covariance format (docs/formats.md).  The residual is the
+// BAL model with Ceres' automatic derivatives, so that the comparison also
+// checks the library's analytic ones.
+//
+// Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <sys/resource.h>
+
+#include "bal_io.h"
+
+namespace {
+
+const char *progname = "ceres_covariance";
+
+struct Residual {
+  Residual(double u, double v) : u_(u), v_(v) {}
+  template <typename T>
+  bool operator()(const T *cam, const T *X, T *r) const {
+    T P[3];
+    ceres::AngleAxisRotatePoint(cam, X, P);
+    for (int k = 0; k < 3; ++k) P[k] += cam[3 + k];
+    const T px = -P[0] / P[2], py = -P[1] / P[2];
+    const T r2 = px * px + py * py;
+    const T d = T(1.0) + r2 * (cam[7] + cam[8] * r2);
+    r[0] = cam[6] * d * px - u_;
+    r[1] = cam[6] * d * py - v_;
+    return true;
+  }
+  double u_, v_;
+};
+
+double now() {
+  return std::chrono::duration<double>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  const char *bal = nullptr, *out = nullptr;
+  int fix = 2;
+  bool cameras_only = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--cameras-only") {
+      cameras_only = true;
+    } else if ((arg == "--bal" || arg == "--fix" || arg == "--out") &&
+               a + 1 < argc) {
+      const char *v = argv[++a];
+      if (arg == "--bal") bal = v;
+      else if (arg == "--out") out = v;
+      else fix = std::atoi(v);
+    } else {
+      std::fprintf(stderr,
+                   "Usage: %s --bal FILE [--fix N] [--cameras-only] "
+                   "[--out FILE]\n",
+                   progname);
+      return 1;
+    }
+  }
+  if (!bal) {
+    std::fprintf(stderr, "%s: --bal FILE needed\n", progname);
+    return 1;
+  }
+  struct bal_problem bp;
+  char err[512];
+  if (bal_read(bal, BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+    std::fprintf(stderr, "%s: %s\n", progname, err);
+    return 1;
+  }
+  ceres::Problem problem;
+  double *cams = bp.p, *pts = bp.p + 9 * static_cast<size_t>(bp.m);
+  for (int i = 0; i < bp.n; ++i)
+    for (int k = bp.rowptr[i]; k < bp.rowptr[i + 1]; ++k)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Residual, 2, 9, 3>(
+              new Residual(bp.x[2 * k], bp.x[2 * k + 1])),
+          nullptr, cams + 9 * static_cast<size_t>(bp.colidx[k]),
+          pts + 3 * static_cast<size_t>(i));
+  for (int j = 0; j < fix && j < bp.m; ++j)
+    problem.SetParameterBlockConstant(cams + 9 * static_cast<size_t>(j));
+
+  std::vector<std::pair<const double *, const double *>> pairs;
+  for (int j = fix; j < bp.m; ++j) {
+    const double *c = cams + 9 * static_cast<size_t>(j);
+    pairs.emplace_back(c, c);
+  }
+  for (int i = 0; !cameras_only && i < bp.n; ++i) {
+    const double *X = pts + 3 * static_cast<size_t>(i);
+    pairs.emplace_back(X, X);
+  }
+  ceres::Covariance::Options copts;
+  copts.algorithm_type = ceres::SPARSE_QR;
+  copts.num_threads = 1;
+  ceres::Covariance covariance(copts);
+  const double t0 = now();
+  const bool ok = covariance.Compute(pairs, &problem);
+  const double t1 = now();
+  if (!ok) {
+    std::fprintf(stderr, "%s: Covariance::Compute failed\n", progname);
+    return 1;
+  }
+  std::vector<double> blk(81);
+  FILE *f = out ? std::fopen(out, "w") : nullptr;
+  for (int j = fix; j < bp.m; ++j) {
+    const double *c = cams + 9 * static_cast<size_t>(j);
+    covariance.GetCovarianceBlock(c, c, blk.data());
+    if (f) {
+      std::fprintf(f, "c %d", j);
+      for (int t = 0; t < 81; ++t) std::fprintf(f, " %.10e", blk[t]);
+      std::fputc('\n', f);
+    }
+  }
+  for (int i = 0; !cameras_only && i < bp.n; ++i) {
+    const double *X = pts + 3 * static_cast<size_t>(i);
+    covariance.GetCovarianceBlock(X, X, blk.data());
+    if (f) {
+      std::fprintf(f, "p %d", i);
+      for (int t = 0; t < 9; ++t) std::fprintf(f, " %.10e", blk[t]);
+      std::fputc('\n', f);
+    }
+  }
+  const double t2 = now();
+  if (f) std::fclose(f);
+  struct rusage ru;
+  std::memset(&ru, 0, sizeof ru);
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("ceres covariance: %zu blocks, Compute %.3f s, blocks %.3f s, "
+              "total %.3f s, peak memory %ld kB\n",
+              pairs.size(), t1 - t0, t2 - t1, t2 - t0, ru.ru_maxrss);
+  bal_free(&bp);
+  return 0;
+}

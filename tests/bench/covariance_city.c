@@ -1,0 +1,103 @@
+/*
+ * covariance_city.c: the camera blocks of the covariance of a BAL problem
+ * (typically data/gen_city's Venice-size one) by sba_covariance(), timed,
+ * with the peak memory of the process (tests/bench/covariance.sh).
+ *
+ *   covariance_city FILE [--points] [--method dense|sparse]
+ *
+ * Every camera block (and with --points every point block), the gauge the
+ * similarity's 7 generators (demo/similarity_gauge.h), no quality control;
+ * at the parameters of the file.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#include "bal_camera.h"
+#include "bal_io.h"
+#include "sba_covariance.h"
+#include "similarity_gauge.h"
+
+static double now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+  struct bal_problem bp;
+  struct bal_globs g;
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance cov;
+  struct rusage ru;
+  char err[512];
+  double *N, t0, t1;
+  int a, points = 0, method = SBA_COV_AUTO;
+  if (argc < 2) {
+    fprintf(stderr, "usage: covariance_city FILE [--points] "
+                    "[--method dense|sparse]\n");
+    return 1;
+  }
+  for (a = 2; a < argc; ++a) {
+    if (!strcmp(argv[a], "--points")) points = 1;
+    else if (!strcmp(argv[a], "--method") && a + 1 < argc)
+      method = !strcmp(argv[++a], "dense") ? SBA_COV_DENSE : SBA_COV_SPARSE;
+    else {
+      fprintf(stderr, "covariance_city: unknown option '%s'\n", argv[a]);
+      return 1;
+    }
+  }
+  t0 = now();
+  if (bal_read(argv[1], BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+    fprintf(stderr, "covariance_city: %s\n", err);
+    return 1;
+  }
+  if (bal_globs_init(&g, bp.m) != 0) return 1;
+  t1 = now();
+  printf("read %d cameras, %d points, %d observations in %.2f s\n", bp.m,
+         bp.n, bp.nvis, t1 - t0);
+  N = malloc(SIMILARITY_DOF * sizeof(double) *
+             ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  if (!N) return 1;
+  bal_similarity_gauge(bp.p, bp.m, bp.n, N);
+  memset(&pr, 0, sizeof pr);
+  pr.n = bp.n, pr.m = bp.m, pr.cnp = BAL_CNP, pr.pnp = BAL_PNP;
+  pr.mnp = BAL_MNP;
+  pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx, pr.x = bp.x;
+  pr.func = bal_func, pr.fjac = bal_fjac, pr.adata = &g;
+  sba_options_default(&o);
+  o.verbose = getenv("SBA_COV_VERBOSE") ? 2 : 0; /* the phases' times */
+  sba_cov_options_default(&co);
+  co.points = points ? SBA_COV_ALL : SBA_COV_NONE;
+  co.outlier_level = 0.0;
+  co.gauge = SBA_GAUGE_NULLSPACE;
+  co.nullspace = N;
+  co.nullity = SIMILARITY_DOF;
+  co.method = method;
+  t0 = now();
+  if (sba_covariance(&pr, bp.p, &o, &co, &cov) != 0) return 1;
+  t1 = now();
+  memset(&ru, 0, sizeof ru);
+  getrusage(RUSAGE_SELF, &ru);
+  printf("covariance: %d camera blocks%s, %s inverse, %.3f s (library "
+         "%.3f s), factor and inverse %.1f MiB, peak memory %ld KiB, "
+         "nullity %d, largest variance inflation %.3g\n",
+         cov.ncameras, points ? " and point blocks" : "",
+         cov.method == SBA_COV_SPARSE ? "selected" : "dense", t1 - t0,
+         cov.time, (double)cov.bytes / 1048576.0, ru.ru_maxrss, cov.nullity,
+         cov.inflation);
+  sba_covariance_free(&cov);
+  free(N);
+  bal_globs_free(&g);
+  bal_free(&bp);
+  return 0;
+}
