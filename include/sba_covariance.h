@@ -125,6 +125,12 @@ struct sba_cov_options {
                         null space; default 1e-10 */
   double rank_tol;   /* a variance inflation above 1/rank_tol is a rank
                         deficiency; default 1e-12 */
+  double point_tol;  /* a point whose V_i = sum_j B_ij^T B_ij has an
+                        eigenvalue below point_tol times its largest (seen
+                        along nearly one ray) is not determined: that
+                        direction is held, the point listed in deficient
+                        and its block NaN; default 1e-8 (0: only exactly
+                        singular V_i) */
   int method;        /* SBA_COV_AUTO, DENSE or SPARSE; default AUTO */
   double outlier_level; /* the quality control's level alpha, in (0, 1);
                            default 0.001.  0: no quality control */
@@ -179,9 +185,9 @@ struct sba_covariance {
                                  / 2 and 1 - outlier_level / 2 */
   int chi2_pass;        /* chi2_low <= chi2 <= chi2_high */
 
-  /* points not determined by their measurements (seen along nearly one
-     ray: a variance inflation above 1/rank_tol): their blocks are NaN,
-     and so are their measurements' statistics */
+  /* points not determined by their measurements (point_tol, or a
+     variance inflation above 1/rank_tol): their blocks are NaN, and so
+     are their measurements' statistics */
   int ndeficient;
   int *deficient;       /* ndeficient point indices, increasing */
 };

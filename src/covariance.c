@@ -56,6 +56,7 @@ SBA_PUBLIC void sba_cov_options_default(struct sba_cov_options *co)
   co->max_nullity = 16;
   co->null_tol = 1e-10;
   co->rank_tol = 1e-12;
+  co->point_tol = 1e-8;
   co->method = SBA_COV_AUTO;
   co->outlier_level = 1e-3;
 }
@@ -98,6 +99,8 @@ struct cov {
   int have_sc, have_st, have_zst, have_si;
   size_t np, mc;          /* parameters, camera parameters */
   char *freep;            /* np: free parameter */
+  char *held;             /* n: point not determined (hold_weak) */
+  long weak;              /* directions of points held by hold_weak */
   double *hdiag;          /* np: diagonal of J^T J (free parameters) */
   int k;                  /* nullity */
   double *Q, *X, *M;      /* np x k, np x k, k x k */
@@ -115,6 +118,7 @@ static void cov_free(struct cov *c)
   free(c->kptr);
   free(c->rows);
   free(c->freep);
+  free(c->held);
   free(c->hdiag);
   free(c->Q);
   free(c->X);
@@ -214,9 +218,11 @@ static int check_cov_options(const struct sbai_log *lg,
     return SBA_ERROR;
   }
   if (!(co->null_tol > 0.0 && co->null_tol < 1.0) ||
-      !(co->rank_tol > 0.0 && co->rank_tol < 1.0)) {
-    sbai_error(lg, "null_tol = %g, rank_tol = %g: each in (0, 1)",
-               co->null_tol, co->rank_tol);
+      !(co->rank_tol > 0.0 && co->rank_tol < 1.0) ||
+      !(co->point_tol >= 0.0 && co->point_tol < 1.0)) {
+    sbai_error(lg, "null_tol = %g, rank_tol = %g, point_tol = %g: each in "
+               "(0, 1) (point_tol may be 0)", co->null_tol, co->rank_tol,
+               co->point_tol);
     return SBA_ERROR;
   }
   if (co->method < SBA_COV_AUTO || co->method > SBA_COV_SPARSE) {
@@ -252,7 +258,8 @@ static int decouple(struct cov *c)
   int j, i, a;
   c->freep = calloc(c->np + 1, 1);
   c->hdiag = calloc(c->np + 1, sizeof(double));
-  if (!c->freep || !c->hdiag) return SBA_ERROR;
+  c->held = calloc((size_t)pb->n + 1, 1);
+  if (!c->freep || !c->hdiag || !c->held) return SBA_ERROR;
   for (a = 0; a < cnp; ++a) { /* parameter a seen by some free camera? */
     int seen = 0;
     for (j = 0; j < pb->m && !seen; ++j)
@@ -1077,9 +1084,9 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
                    : "");
     return SBA_ERROR;
   }
-  for (i = 0; c->pblk && pnp && i < pb->n; ++i) {
-    double pw = 0.0;
-    for (a = 0; a < pnp; ++a) {
+  for (i = 0; pnp && i < pb->n; ++i) {
+    double pw = c->held[i] ? HUGE_VAL : 0.0;
+    for (a = 0; c->pblk && a < pnp; ++a) {
       q = c->mc + (size_t)i * pnp + a;
       if (!c->freep[q]) continue;
       f = c->pblk[(size_t)i * pnp * pnp + a * pnp + a] * c->hdiag[q];
@@ -1087,8 +1094,9 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
       if (f > pw) pw = f;
     }
     if (pw > lim) {
-      double *G = c->pblk + (size_t)i * pnp * pnp;
-      for (a = 0; a < pnp * pnp; ++a) G[a] = NAN;
+      double *G = c->pblk ? c->pblk + (size_t)i * pnp * pnp : NULL;
+      for (a = 0; G && a < pnp * pnp; ++a) G[a] = NAN;
+      c->held[i] = 1;
       for (k = pb->idx.rowptr[i]; cov->statistic && k < pb->idx.rowptr[i + 1];
            ++k) {
         cov->statistic[k] = NAN;
@@ -1105,12 +1113,11 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
     cov->deficient = malloc((size_t)nd * sizeof(int));
     if (!cov->deficient) return SBA_ERROR;
     for (i = 0; i < pb->n; ++i)
-      if (isnan(c->pblk[(size_t)i * pnp * pnp]))
-        cov->deficient[cov->ndeficient++] = i;
+      if (c->held[i]) cov->deficient[cov->ndeficient++] = i;
     sbai_say(&pb->log, SBA_MSG_INFO, "sba_covariance: %d point%s not "
-             "determined (variance inflation above %g), e.g. point %d: "
-             "their blocks are NaN", nd, nd == 1 ? " is" : "s are", lim,
-             cov->deficient[0]);
+             "determined (seen along nearly one ray, or a variance "
+             "inflation above %g), e.g. point %d: their blocks are NaN", nd,
+             nd == 1 ? " is" : "s are", lim, cov->deficient[0]);
   }
   return 0;
 }
@@ -1283,12 +1290,94 @@ done:
   return ret;
 }
 
+static int o_pt_fixed(const struct cov *c, int i)
+{
+  return c->o->pt_fixed && c->o->pt_fixed[i];
+}
+
+/* The eigenvalues w (increasing) and eigenvectors (columns of v, k x k
+   row-major) of the symmetric k x k a, by cyclic Jacobi rotations (a is
+   destroyed) */
+static void sym_eigen(double *a, int k, double *w, double *v)
+{
+  int sweep, p, q, r, i, j;
+  for (p = 0; p < k * k; ++p) v[p] = p % (k + 1) == 0;
+  for (sweep = 0; sweep < 50; ++sweep) {
+    double off = 0.0, on = 0.0;
+    for (p = 0; p < k; ++p) {
+      on += a[p * k + p] * a[p * k + p];
+      for (q = p + 1; q < k; ++q) off += a[p * k + q] * a[p * k + q];
+    }
+    if (!(off > 1e-32 * on)) break;
+    for (p = 0; p < k; ++p)
+      for (q = p + 1; q < k; ++q) {
+        const double apq = a[p * k + q];
+        double th, t, cs, sn;
+        if (apq == 0.0) continue;
+        th = (a[q * k + q] - a[p * k + p]) / (2.0 * apq);
+        t = (th >= 0.0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+        cs = 1.0 / sqrt(t * t + 1.0);
+        sn = t * cs;
+        for (r = 0; r < k; ++r) { /* columns p, q */
+          const double x = a[r * k + p], y = a[r * k + q];
+          a[r * k + p] = cs * x - sn * y;
+          a[r * k + q] = sn * x + cs * y;
+        }
+        for (r = 0; r < k; ++r) { /* rows p, q */
+          const double x = a[p * k + r], y = a[q * k + r];
+          a[p * k + r] = cs * x - sn * y;
+          a[q * k + r] = sn * x + cs * y;
+        }
+        for (r = 0; r < k; ++r) {
+          const double x = v[r * k + p], y = v[r * k + q];
+          v[r * k + p] = cs * x - sn * y;
+          v[r * k + q] = sn * x + cs * y;
+        }
+      }
+  }
+  for (p = 0; p < k; ++p) w[p] = a[p * k + p];
+  for (i = 1; i < k; ++i) /* sort increasing, with the vectors */
+    for (j = i; j > 0 && w[j] < w[j - 1]; --j) {
+      const double t = w[j];
+      w[j] = w[j - 1], w[j - 1] = t;
+      for (r = 0; r < k; ++r) {
+        const double x = v[r * k + j];
+        v[r * k + j] = v[r * k + j - 1], v[r * k + j - 1] = x;
+      }
+    }
+}
+
+/* Point i's V_i has directions its measurements barely see (eigenvalues
+   below point_tol times the largest: a point along nearly one ray, its
+   depth free).  Eliminating it as it is would put V_i^-1's rounding,
+   eps cond(V_i) relative, into S; so those directions are held (V_i gets
+   its largest eigenvalue added along them), the point is listed as not
+   determined and its block NaN.  Returns the directions held. */
+static int hold_weak(struct cov *c, int i)
+{
+  const int pnp = c->pb.pnp;
+  double *V = c->lin.ne.V + (size_t)i * pnp * pnp, A[256], w[16], E[256];
+  int a, b, r, held = 0;
+  memcpy(A, V, (size_t)pnp * pnp * sizeof(double));
+  sym_eigen(A, pnp, w, E);
+  for (r = 0; r < pnp; ++r) {
+    if (w[pnp - 1] > 0.0 && w[r] > c->co->point_tol * w[pnp - 1]) continue;
+    for (a = 0; a < pnp; ++a)
+      for (b = 0; b < pnp; ++b)
+        V[a * pnp + b] += (w[pnp - 1] > 0.0 ? w[pnp - 1] : 1.0) *
+                          E[a * pnp + r] * E[b * pnp + r];
+    ++held;
+  }
+  if (held) c->held[i] = 1;
+  return held;
+}
+
 /* cnp, pnp > 0: steps 3 to 6 */
 static int through_schur(struct cov *c, struct sba_covariance *cov)
 {
   struct sbai_problem *pb = &c->pb;
   const struct sbai_log *lg = &pb->log;
-  const int cnp = pb->cnp, pnp = pb->pnp, nfc = pb->m;
+  const int cnp = pb->cnp, nfc = pb->m;
   const size_t c2 = (size_t)cnp * cnp;
   const int dense = c->co->method == SBA_COV_DENSE ||
 #ifdef SBA_HAVE_CHOLMOD
@@ -1299,18 +1388,8 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
 #endif
   int maxq = sbai_schur_maxq(pb), i, j, st, bad = -1;
   char name[64];
-  double *vtmp = NULL;
-
-  vtmp = malloc(((size_t)pnp * pnp + 1) * sizeof(double));
-  if (!vtmp) return SBA_ERROR;
-  for (i = 0; i < pb->n; ++i) /* each point determined by its cameras */
-    if (sbai_vstar_inverse(&c->lin.ne, i, pnp, 0.0, vtmp)) {
-      free(vtmp);
-      sbai_error(lg, "point %d is not determined by its measurements (its "
-                 "block V_i of J^T J is singular)", i);
-      return SBAI_NOT_PD;
-    }
-  free(vtmp);
+  for (i = 0; i < pb->n; ++i) /* each point determined by its cameras? */
+    if (!o_pt_fixed(c, i)) c->weak += hold_weak(c, i);
   if (sbai_schur_init(&c->sc, pb, NULL, maxq)) return SBA_ERROR;
   c->have_sc = 1;
   if (dense) {
@@ -1328,6 +1407,15 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   if (sbai_schur_eliminate(&c->sc, pb, &c->lin.ne, 0.0, &c->st))
     return SBAI_NOT_PD; /* checked above */
   phase(c, "S formed");
+  /* no longer needed: g, V (V^-1 is in sc), and e without quality
+     control (memory at city scale) */
+  free(c->lin.ne.g);
+  free(c->lin.ne.V);
+  c->lin.ne.g = c->lin.ne.V = NULL;
+  if (c->co->outlier_level == 0.0) {
+    free(c->lin.e);
+    c->lin.e = NULL;
+  }
 
   /* step 4 */
   if (c->co->gauge == SBA_GAUGE_NULLSPACE) {
@@ -1472,12 +1560,6 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (decouple(&c)) goto nomem;
   phase(&c, "linearized");
 
-  {
-    size_t q;
-    long nfree = 0;
-    for (q = 0; q < c.np; ++q) nfree += c.freep[q];
-    cov->parameters = nfree;
-  }
   cov->cost = c.lin.cost, cov->sqerror = c.lin.sqerror;
   cov->measurements = c.pb.nvis;
   nobs = (long)c.pb.nvis * c.pb.mnp;
@@ -1489,6 +1571,12 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   }
   if (st == SBAI_NOT_PD) goto fail;
   if (st) goto nomem;
+  {
+    size_t q;
+    long nfree = 0;
+    for (q = 0; q < c.np; ++q) nfree += c.freep[q];
+    cov->parameters = nfree - c.weak;
+  }
   cov->redundancy = nobs - (cov->parameters - cov->nullity);
   cov->sigma2_post =
       cov->redundancy > 0 ? cov->sqerror / (double)cov->redundancy : 0.0;

@@ -374,6 +374,58 @@ static void threads_case(const double *p)
   }
 }
 
+/* a point at nearly infinite depth (its V_i of condition ~1e-16) is
+   listed as not determined, its block NaN, and the rest comes out finite
+   and close to the covariance without it */
+static void far_point(const double *p0)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance cov, ref;
+  double *p = malloc(nparams * sizeof(double)), *x = sc.x, d;
+  double *xs = malloc(2 * sc.nvis * sizeof(double));
+  char camfix[64] = {1, 1};
+  int k, a, r1, r2, finite = 1;
+  memcpy(p, p0, nparams * sizeof(double));
+  memcpy(xs, sc.x, 2 * sc.nvis * sizeof(double));
+  problem(&pr, 0);
+  sba_options_default(&o);
+  o.cam_fixed = camfix;
+  sba_cov_options_default(&co);
+  r2 = sba_covariance(&pr, p, &o, &co, &ref); /* before */
+  d = sqrt(0.01 + 0.04 + 1.0);
+  p[sc.m * CNP + 0] = 1e8 * 0.1 / d; /* point 0 far away */
+  p[sc.m * CNP + 1] = 1e8 * 0.2 / d;
+  p[sc.m * CNP + 2] = 1e8 * 1.0 / d;
+  for (k = 0; k < sc.nvis; ++k)
+    if (sc.meas_i[k] == 0)
+      synth_proj(p + sc.meas_j[k] * CNP, p + sc.m * CNP, x + 2 * k);
+  r1 = sba_covariance(&pr, p, &o, &co, &cov);
+  CHECK(r1 == 0 && r2 == 0, "far point: %d %d", r1, r2);
+  if (r1 == 0 && r2 == 0) {
+    CHECK(cov.ndeficient == 1 && cov.deficient[0] == 0,
+          "far point: %d deficient, the first %d", cov.ndeficient,
+          cov.ndeficient ? cov.deficient[0] : -1);
+    CHECK(isnan(cov.point_block[0]), "far point: its block is not NaN");
+    for (a = PNP * PNP; a < sc.n * PNP * PNP; ++a)
+      finite &= isfinite(cov.point_block[a]);
+    for (a = 0; a < sc.m * CNP * CNP; ++a)
+      finite &= isfinite(cov.camera_block[a]);
+    CHECK(finite, "far point: other blocks not finite");
+    /* the other blocks barely change: one point of 30 less */
+    CHECK(fabs(cov.camera_block[3 * CNP * CNP] /
+                   ref.camera_block[3 * CNP * CNP] - 1.0) < 0.5,
+          "far point: camera 3's variance %g against %g",
+          cov.camera_block[3 * CNP * CNP], ref.camera_block[3 * CNP * CNP]);
+  }
+  sba_covariance_free(&cov);
+  sba_covariance_free(&ref);
+  memcpy(sc.x, xs, 2 * sc.nvis * sizeof(double));
+  free(xs);
+  free(p);
+}
+
 static char lastmsg[512];
 static void grab(int level, const char *text, void *data)
 {
@@ -470,6 +522,7 @@ int main(void)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (cov = 0; cov < 2; ++cov) one_case(p, gauge, method, cov);
   threads_case(p);
+  far_point(p);
   refusals(p);
   quantiles();
   free(p);

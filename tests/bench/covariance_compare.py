@@ -23,8 +23,8 @@ def main():
     errs = {"c": [], "p": []}
     for key, va in a.items():
         vb = b.get(key)
-        if vb is None or len(vb) != len(va):
-            continue
+        if vb is None or len(vb) != len(va) or any(x != x for x in va + vb):
+            continue  # absent, or NaN (a point not determined)
         k = int(round(len(va) ** 0.5))
         scale = max(abs(vb[r * k + r]) for r in range(k)) or 1.0
         errs[key[0]].append(max(abs(x - y) for x, y in zip(va, vb)) / scale)
