@@ -680,7 +680,8 @@ int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
     goto done;
   }
   lin->e = w.e, lin->jac = w.jac, lin->sw = w.sw, lin->ne = w.ne;
-  memset(&w, 0, sizeof w); /* now lin's */
+  w.e = w.jac = w.sw = NULL; /* now lin's */
+  memset(&w.ne, 0, sizeof w.ne);
   ret = 0;
   goto done;
 nomem:

@@ -10,7 +10,8 @@
  * counted and tracked only while `g_armed` is set, i.e. during a driver
  * call.  For k = 1, 2, ... the k-th allocation of the call fails (and, in a
  * second pass, every allocation from the k-th on), until a run completes
- * without reaching the k-th allocation.  The same for sba_rcs_pattern.
+ * without reaching the k-th allocation.  The same for sba_rcs_pattern and
+ * sba_covariance.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -23,7 +24,7 @@
 #include <unistd.h>
 
 #include "sba.h"
-#include "sba_ext.h"
+#include "sba_covariance.h"
 #include "synth_scene.h"
 
 void *__real_malloc(size_t size);
@@ -378,6 +379,81 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
   free(pf);
 }
 
+/* sba_covariance with every allocation failing in turn: SBA_ERROR with
+   an empty result, or the same result; nothing leaked.  gauge: the
+   numeric null space (one camera held: the scale remains) or fixed by two
+   held cameras; method dense or sparse; with the quality control. */
+static void run_covariance(const synth_scene *sc, int method, int gauge)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance ref, cov;
+  synth_adata ad;
+  long k, nref;
+  int ret, pass, j, nerr = 0;
+  const int cross_cam[2] = {2, 3}, cross_pt[2] = {1, 1};
+  memset(&pr, 0, sizeof pr);
+  synth_adata_init(&ad, sc, SYNTH_MOTSTR);
+  pr.n = sc->n, pr.m = sc->m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
+  pr.obs_ptr = g_obs_ptr, pr.obs_cam = g_obs_cam;
+  pr.x = sc->x, pr.covx = sc->covx;
+  pr.func = synth_func_motstr, pr.fjac = synth_fjac_motstr, pr.adata = &ad;
+  sba_options_default(&o);
+  o.message = quiet;
+  for (j = 0; j < sc->m; ++j) g_cam_fixed[j] = j == 0 || (gauge == 0 && j == 1);
+  o.cam_fixed = g_cam_fixed;
+  sba_cov_options_default(&co);
+  co.method = method;
+  co.gauge = gauge ? SBA_GAUGE_NUMERIC : SBA_GAUGE_FIXED;
+  co.cross_cam = cross_cam, co.cross_pt = cross_pt, co.ncross = 2;
+  g_nalloc = 0, g_failat = 0, g_failafter = 0, g_hit = 0, g_badfree = 0;
+  g_nlive = 0;
+  g_armed = 1;
+  ret = sba_covariance(&pr, sc->ptrue, &o, &co, &ref);
+  g_armed = 0;
+  nref = g_nalloc;
+  CHECK(ret == 0, "covariance %d/%d: the reference call returned %d", method,
+        gauge, ret);
+  if (ret != 0) return;
+  for (pass = 0; pass < 2; pass++)
+    for (k = 1; k <= nref + 1; k++) {
+      g_nalloc = 0, g_failat = k, g_failafter = pass, g_hit = 0;
+      g_badfree = 0, g_nlive = 0;
+      g_armed = 1;
+      ret = sba_covariance(&pr, sc->ptrue, &o, &co, &cov);
+      g_armed = 0;
+      if (ret == 0) {
+        CHECK(!memcmp(cov.camera_block, ref.camera_block,
+                      (size_t)sc->m * 36 * sizeof(double)) &&
+                  !memcmp(cov.point_block, ref.point_block,
+                          (size_t)sc->n * 9 * sizeof(double)),
+              "covariance %d/%d: failing allocation %ld: other blocks",
+              method, gauge, k);
+        g_armed = 1; /* its arrays were tracked */
+        sba_covariance_free(&cov);
+        g_armed = 0;
+      } else {
+        ++nerr;
+        CHECK(ret == SBA_ERROR && !cov.camera_block && !cov.statistic,
+              "covariance %d/%d: failing allocation %ld: returned %d, "
+              "result not empty", method, gauge, k, ret);
+      }
+      CHECK(g_nlive == 0, "covariance %d/%d: failing allocation %ld%s: %d "
+            "blocks leaked", method, gauge, k, pass ? " and later" : "",
+            g_nlive);
+      CHECK(!g_badfree, "covariance %d/%d: a bad free", method, gauge);
+    }
+  printf("sba_covariance, method %d, gauge %s: %ld allocations; failures "
+         "gave %d SBA_ERROR\n", method, gauge ? "numeric" : "fixed", nref,
+         nerr);
+  CHECK(nerr > 0, "covariance %d/%d: no failure observed", method, gauge);
+  g_armed = 1;
+  g_nlive = 0;
+  sba_covariance_free(&ref);
+  g_armed = 0;
+}
+
 int main(void)
 {
   synth_params sp;
@@ -410,6 +486,10 @@ int main(void)
   for (s = SBA_SOLVER_AUTO; s <= SBA_SOLVER_CHOLMOD; s++) {
     run_pattern(&sc, (int)s, 0);
     run_pattern(&sc, (int)s, 1);
+  }
+  for (s = SBA_COV_DENSE; s <= SBA_COV_SPARSE; s++) {
+    run_covariance(&sc, (int)s, 0);
+    run_covariance(&sc, (int)s, 1);
   }
   free(g_obs_ptr);
   free(g_obs_cam);

@@ -34,7 +34,7 @@
 #include <string.h>
 
 #include "sba.h"
-#include "sba_ext.h"
+#include "sba_covariance.h"
 
 #define MAXN 8
 #define MAXM 8
@@ -490,6 +490,37 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
           q = (size_t)m * cnpe + (size_t)i * pnpe + k;
           if (!same(p[q], p0[q])) die("a fixed point was changed");
         }
+  }
+
+  /* the covariance of what came out (or of the start, after an error):
+     it returns 0 or SBA_ERROR, and what it returns is symmetric */
+  if (mode == EXT) {
+    struct sba_cov_options co;
+    struct sba_covariance cov;
+    const unsigned f = u8(&in);
+    int r;
+    sba_cov_options_default(&co);
+    co.gauge = (int)(f % 3);
+    co.method = (int)((f / 3) % 3);
+    co.variance_factor = (int)((f / 9) % 2);
+    co.gauge_metric = (int)((f / 18) % 2);
+    co.outlier_level = (f / 36) % 2 ? 0.0 : 1e-3;
+    o.callback = NULL;
+    r = sba_covariance(&prob, p, &o, &co, &cov);
+    if (r != 0 && r != SBA_ERROR) die("sba_covariance: bad return value");
+    if (r == 0) {
+      const int c2 = cov.cnp * cov.cnp;
+      int x, a, b2;
+      for (x = 0; x < cov.ncameras; ++x)
+        for (a = 0; a < cov.cnp; ++a)
+          for (b2 = 0; b2 < cov.cnp; ++b2)
+            if (!same(cov.camera_block[x * c2 + a * cov.cnp + b2],
+                      cov.camera_block[x * c2 + b2 * cov.cnp + a]))
+              die("sba_covariance: a camera block is not symmetric");
+    } else if (cov.camera_block || cov.point_block || cov.statistic) {
+      die("sba_covariance: an error left a result");
+    }
+    sba_covariance_free(&cov);
   }
 
 out:
