@@ -48,12 +48,14 @@ if(SBA_BUILD_TESTS)
                 --simple 7cams.txt 7pts.txt calib.txt)
   endif()
   # the BAL path of the command line, on Ladybug (the final error of
-  # test_bal_ladybug_ext, with --bal's defaults)
+  # test_bal_ladybug_ext, with --bal's defaults: Ceres' 0.838132 to the
+  # printed digits but the last; the default stagnation stop ends it after
+  # 28 iterations, reason 10, instead of 32, reason 4)
   set(EUCDEMO_BAL "${PROJECT_SOURCE_DIR}/../shared/data/bal/problem-49-7776-pre.txt")
   if(EXISTS "${EUCDEMO_BAL}")
     add_test(NAME eucsbademo_bal_ladybug COMMAND eucsbademo --bal ${EUCDEMO_BAL})
     set_tests_properties(eucsbademo_bal_ladybug PROPERTIES TIMEOUT 300
-      PASS_REGULAR_EXPRESSION "in 3[0-9] iter, reason 4, error 0\\.8381[0-3][0-9]* \\[initial 53\\.4442\\]")
+      PASS_REGULAR_EXPRESSION "in [23][0-9] iter, reason (4|9|10), error 0\\.8381[0-3][0-9]* \\[initial 53\\.4442\\]")
   endif()
   add_test(NAME eucsbademo_bad_usage COMMAND eucsbademo --no-such-option a b)
   set_tests_properties(eucsbademo_bad_usage PROPERTIES WILL_FAIL TRUE)

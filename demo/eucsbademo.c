@@ -100,9 +100,10 @@ static void usage(FILE *f)
       "                       --simple, sba's drivers: -v the start line,\n"
       "                       -vv the iterations, -vvv the steps)\n"
       "      --stall TOL[:W]  stop when the cost fell by less than TOL of\n"
-      "                       itself over W (default 10) accepted steps\n"
-      "                       (default: never; 1e-4 ends the slow crawl of\n"
-      "                       ill-conditioned problems)\n"
+      "                       itself over W (default 10) accepted steps,\n"
+      "                       0 never (default: the library's 1e-4 with\n"
+      "                       --bal, never on sba's files, whose output\n"
+      "                       stays sba 1.6's)\n"
       "      --trace FILE     write one CSV row per iteration to FILE\n"
       "                       (demo/plot_trace.py draws it)\n"
       "      --covariance FILE  write the covariance of every free camera\n"
@@ -241,7 +242,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->opts_given = o->damping_given = 0;
   o->nthreads = 0;
   o->trace = NULL;
-  o->stall_tol = 0.0;
+  o->stall_tol = -1.0; /* not given */
   o->stall_window = 10;
   o->sparsity = NULL;
   o->covariance = o->outliers = NULL;
@@ -392,8 +393,8 @@ static void parse_args(int argc, char **argv, struct options *o)
       errno = 0;
       o->stall_tol = strtod(val, &end);
       if (errno || end == val || (c ? end != c : *end != '\0') ||
-          !(o->stall_tol > 0.0 && o->stall_tol < 1.0))
-        bad_usage("--stall: bad tolerance in '%s' (a number in (0, 1))", val);
+          !(o->stall_tol >= 0.0 && o->stall_tol < 1.0))
+        bad_usage("--stall: bad tolerance in '%s' (a number in [0, 1))", val);
       if (c) o->stall_window = parse_int(c + 1, "--stall", 1, 1000000000);
       o->ext = 1;
     } else if (!strcmp(name, "--threads")) {
@@ -504,7 +505,13 @@ static void ext_options(const struct options *o, struct sba_options *so)
   so->damping = o->damping;
   so->linear_solver = o->solver;
   so->nthreads = o->nthreads;
-  so->stall_tol = o->stall_tol;
+  /* the stagnation stop: --stall; else the library's default for --bal,
+     and off for sba's text files, whose runs then print the compatible
+     drivers' iterates and counts (those of sba 1.6's demo), with -v too */
+  if (o->stall_tol >= 0.0)
+    so->stall_tol = o->stall_tol;
+  else if (!o->bal)
+    so->stall_tol = 0.0;
   so->stall_window = o->stall_window;
 }
 

@@ -50,7 +50,7 @@ extern "C" {
                                (SPARSE when built without CHOLMOD) */
 
 /* Why the adjustment stopped: sba 1.6's reasons 1..7 (info[6]) and ours,
-   8 and 9.  sba_stop_text() gives a short text for each. */
+   8 to 10.  sba_stop_text() gives a short text for each. */
 enum sba_stop_reason {
   SBA_STOP_SMALL_GRADIENT = 1, /* ||J^T e||_inf <= eps1 */
   SBA_STOP_SMALL_DP = 2,       /* ||dp|| <= eps2 ||p|| */
@@ -63,8 +63,14 @@ enum sba_stop_reason {
                                   lowers the cost */
   SBA_STOP_NONFINITE = 7,      /* a prediction or Jacobian is not finite */
   SBA_STOP_CALLBACK = 8,       /* the iteration callback asked to stop */
-  SBA_STOP_STAGNATION = 9      /* the cost fell by less than stall_tol
+  SBA_STOP_STAGNATION = 9,     /* the cost fell by less than stall_tol
                                   over stall_window accepted steps */
+  SBA_STOP_NULL_SPACE = 10     /* stagnation as 9, the steps lying in the
+                                  null space of J: large steps with a
+                                  negligible predicted reduction (the
+                                  parameters drift along the gauge or
+                                  another direction the measurements do
+                                  not determine) */
 };
 
 /* A short text (no newline) for reason r of enum sba_stop_reason, or
@@ -139,11 +145,13 @@ struct sba_options {
      produced. */
   void (*message)(int level, const char *text, void *msgdata);
   void *msgdata;
-  /* added in version 4: stop with SBA_STOP_STAGNATION when the cost fell
-     by less than stall_tol times itself over the last stall_window
-     iterations that accepted a step.  stall_tol 0 (default): never; a
-     value such as 1e-4 ends the slow crawl of ill-conditioned problems
-     along a flat valley (docs/api.md).  stall_window >= 1, default 10. */
+  /* added in version 4: stop with SBA_STOP_STAGNATION (or, when the
+     steps lay in the null space of J, SBA_STOP_NULL_SPACE) when the cost
+     fell by less than stall_tol times itself over the last stall_window
+     iterations that accepted a step.  Default 1e-4 and 10: ends the slow
+     crawl of ill-conditioned and degenerate problems along a flat valley
+     (docs/api.md); stall_tol 0: never (the compatible drivers' rule).
+     stall_window >= 1. */
   double stall_tol;
   int stall_window;
 };

@@ -30,6 +30,7 @@ static void compat_options(const double *opts, int itmax, int verbose,
   }
   o->itmax = itmax;
   o->verbose = verbose;
+  o->stall_tol = 0.0; /* sba 1.6's tests only: the same iterates */
 }
 
 /* the arguments every compatible driver has, as a struct sba_problem */

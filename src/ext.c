@@ -25,7 +25,7 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->linear_solver = SBA_SOLVER_AUTO;
   o->pcg_eta = 0.1;
   o->pcg_maxit = 500;
-  o->stall_tol = 0.0;
+  o->stall_tol = 1e-4; /* measured: docs/api.md, "stall_tol" */
   o->stall_window = 10;
 }
 

@@ -64,8 +64,9 @@ struct lm_work {
   double *fdp, *fdm; /* finite differences' scratch, or NULL */
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
-  double *costs;      /* stall_tol > 0: the cost after each of the last
-                         nstall + 1 accepted steps (a ring), or NULL */
+  double *costs;      /* stall_tol > 0: rings over the last nstall + 1
+                         accepted steps of the cost after each, or NULL */
+  char *nullstep;     /* and whether each lay in J's null space (stalled) */
   int nstall;         /* the window, at most itmax */
   struct sbai_normal ne;
   struct sbai_solver solver; /* of the reduced camera system */
@@ -83,6 +84,7 @@ static void work_free(struct lm_work *w)
   free(w->swnew);
   free(w->dscale);
   free(w->costs);
+  free(w->nullstep);
   sbai_normal_free(&w->ne);
   sbai_solver_close(&w->solver);
 }
@@ -110,12 +112,13 @@ static int work_alloc(const struct sbai_problem *pb,
   if (o->stall_tol > 0.0) { /* a window beyond itmax never closes */
     w->nstall = o->stall_window < o->itmax ? o->stall_window : o->itmax;
     w->costs = malloc(((size_t)w->nstall + 1) * sizeof(double));
+    w->nullstep = malloc((size_t)w->nstall + 1);
   }
   if (!w->e || !w->jac || !w->pnew || !w->dp ||
       (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
       (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
-      (o->stall_tol > 0.0 && !w->costs) ||
+      (o->stall_tol > 0.0 && (!w->costs || !w->nullstep)) ||
       sbai_normal_alloc(pb, &w->ne) || sbai_solver_open(&w->solver, pb, o)) {
     work_free(w);
     return SBA_ERROR;
@@ -297,6 +300,44 @@ static int normal_ok(const struct sbai_problem *pb,
   return all_finite(ne->g, pb->nparams);
 }
 
+/* Where the step dp lies against J (the Jacobian in w->jac, at the point
+   the step was taken from): *jdp2 = ||J dp||^2 and *ddp2 = dp^T D dp,
+   D = diag(J^T J), in one pass over the Jacobian.  Their ratio is the
+   Rayleigh quotient of the column-normalized D^-1/2 J^T J D^-1/2 along
+   D^1/2 dp, invariant to the units of the parameters: about 1 for a step
+   the measurements determine, near 0 for one in the null space of J (the
+   gauge, a depth no camera pair observes).  With Marquardt damping the
+   Jacobian holds J D^-1/2 and dp is taken back to that scale. */
+static void step_in_j(const struct sbai_problem *pb, const struct lm_work *w,
+                      const double *dp, double *jdp2, double *ddp2)
+{
+  const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp, nc = cnp + pnp;
+  const size_t jstride = (size_t)mnp * nc;
+  double s = 0.0, d = 0.0, v, t;
+  size_t col[2];
+  int i, k, r, c;
+  for (i = 0; i < pb->n; ++i)
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+      const double *A = w->jac + (size_t)k * jstride;
+      const double *B = A + (size_t)mnp * cnp;
+      col[0] = (size_t)pb->idx.colidx[k] * cnp; /* dp of camera j */
+      col[1] = (size_t)pb->m * cnp + (size_t)i * pnp; /* of point i */
+      for (r = 0; r < mnp; ++r) {
+        v = 0.0;
+        for (c = 0; c < nc; ++c) {
+          const size_t q = c < cnp ? col[0] + c : col[1] + (c - cnp);
+          const double jrc = c < cnp ? A[r * cnp + c] : B[r * pnp + c - cnp];
+          t = w->dscale ? dp[q] / w->dscale[q] : dp[q];
+          v += jrc * t;
+          d += jrc * jrc * t * t;
+        }
+        s += v * v;
+      }
+    }
+  *jdp2 = s;
+  *ddp2 = d;
+}
+
 static double sq_norm(const double *v, size_t len)
 {
   double s = 0.0;
@@ -322,6 +363,30 @@ static double grad_inf(const struct lm_work *w, size_t np)
     if (v > s) s = v;
   }
   return s;
+}
+
+/* The stagnation stop (stall_tol > 0), after the nacc-th accepted step,
+   of cost e2 and step_in_j's jdp2, ddp2: records them, then returns 0
+   while the cost fell by stall_tol * e2 or more over the last nstall
+   accepted steps.  Else the stop: SBA_STOP_NULL_SPACE when at least half
+   of these steps lay in the null space of J -- large, dp^T D dp >= e2 /
+   10 (had J seen the step, it would have been worth a tenth of the cost
+   or more), with a negligible predicted reduction, ||J dp||^2 <= 1e-3
+   dp^T D dp: the parameters drift along directions the measurements do
+   not determine, such as the gauge or the depths of a scene seen from one
+   centre -- and SBA_STOP_STAGNATION otherwise (steps that shrink as they
+   converge are small).  The constants are measured (docs/api.md). */
+static int stalled(struct lm_work *w, const struct sba_options *o, int nacc,
+                   double e2, double jdp2, double ddp2)
+{
+  const int W = w->nstall;
+  int a, nnull = 0;
+  w->costs[nacc % (W + 1)] = e2;
+  w->nullstep[nacc % (W + 1)] = ddp2 >= 0.1 * e2 && jdp2 <= 1e-3 * ddp2;
+  if (nacc < W || w->costs[(nacc - W) % (W + 1)] - e2 >= o->stall_tol * e2)
+    return 0;
+  for (a = nacc - W + 1; a <= nacc; ++a) nnull += w->nullstep[a % (W + 1)];
+  return 2 * nnull >= W ? SBA_STOP_NULL_SPACE : SBA_STOP_STAGNATION;
 }
 
 static int levmar(struct sbai_problem *pb, double *p,
@@ -531,6 +596,13 @@ static int levmar(struct sbai_problem *pb, double *p,
         double *tmp;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2))
           stop = SBA_STOP_SMALL_REDUCTION;
+        if (w.costs) { /* J is still the one the step was taken with */
+          double jdp2, ddp2;
+          int why;
+          step_in_j(pb, &w, w.dp, &jdp2, &ddp2);
+          why = stalled(&w, o, nacc + 1, enew2, jdp2, ddp2);
+          if (!stop) stop = why;
+        }
         memcpy(p, w.pnew, np * sizeof(double));
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
@@ -564,16 +636,7 @@ static int levmar(struct sbai_problem *pb, double *p,
         break;
       }
     }
-    if (accepted) {
-      ++nacc;
-      if (w.costs) { /* stagnation: the cost nstall accepted steps ago */
-        const int W = w.nstall;
-        w.costs[nacc % (W + 1)] = e2;
-        if (!stop && nacc >= W &&
-            w.costs[(nacc - W) % (W + 1)] - e2 < o->stall_tol * e2)
-          stop = SBA_STOP_STAGNATION;
-      }
-    }
+    if (accepted) ++nacc;
     if (!stop && e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
     if (!stop && k >= o->itmax) stop = SBA_STOP_ITMAX;
     it.iteration = k, it.error = e2, it.sqerror = sq, it.grad_inf = ginf;

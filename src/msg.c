@@ -70,7 +70,8 @@ static const char *const stop_texts[] = {
     "no step lowers the error: the damping cannot grow further",
     "a prediction or Jacobian entry is not finite",
     "stopped by the iteration callback",
-    "stagnation: cost down by less than stall_tol in stall_window steps"};
+    "stagnation: cost down by less than stall_tol in stall_window steps",
+    "stagnation along the null space of J: large steps, no gain (gauge)"};
 
 SBA_PUBLIC const char *sba_stop_text(int r)
 {

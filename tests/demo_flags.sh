@@ -10,6 +10,8 @@
 #  - --opts with fewer than five numbers keeps the remaining defaults: with
 #    --bal, "--opts 1e-4" (the BAL default tau) runs exactly as no --opts
 #    (the BAL eps4 kept);
+#  - --stall 0 (off, the default for sba's text files) prints the
+#    compatible driver's summary line;
 #  - --trace with --itmax 0 (no iterations) is refused, so are bad
 #    --stall values, an unwritable --trace file and --version=VALUE, each
 #    with a message naming the option;
@@ -70,7 +72,7 @@ if "$demo" --trace "$work/x.csv" --itmax 0 $scene > /dev/null 2>&1; then
 fi
 
 # bad values refused with a message naming the option
-for bad in "--stall 0" "--stall 2" "--stall 1e-4:0" "--stall x" \
+for bad in "--stall -1" "--stall 2" "--stall 1e-4:0" "--stall x" \
            "--trace $work/no/such/dir/t.csv" "--version=1"; do
   # shellcheck disable=SC2086
   if "$demo" $bad $scene > /dev/null 2> "$work/bad"; then
@@ -81,6 +83,13 @@ for bad in "--stall 0" "--stall 2" "--stall 1e-4:0" "--stall x" \
 done
 # shellcheck disable=SC2086
 "$demo" --stall 1e-4:3 $scene | grep -q "^SBA returned" || fail "--stall 1e-4:3"
+# sba's text files: the stagnation stop off unless asked, so --stall 0 (the
+# extended driver without it) prints the compatible driver's summary line
+# shellcheck disable=SC2086
+"$demo" $scene | grep "^SBA returned" > "$work/s1"
+# shellcheck disable=SC2086
+"$demo" --stall 0 $scene | grep "^SBA returned" > "$work/s2"
+cmp -s "$work/s1" "$work/s2" || fail "--stall 0: $(cat "$work/s2"), not $(cat "$work/s1")"
 
 if "$demo" "$work/city.txt" > /dev/null 2> "$work/hint"; then
   fail "a BAL file without --bal succeeded"

@@ -446,6 +446,7 @@ int synth_make_scene(synth_scene *sc, const synth_params *sp)
     C[0] = sp->dist * sin(psi);
     C[1] = 0.5 * synth_sym(&rng);
     C[2] = -sp->dist * cos(psi);
+    if (sp->one_centre) C[0] = C[1] = 0.0, C[2] = -sp->dist;
     for (k = 0; k < 3; k++)
       a[3 + k] = -(R[3 * k] * C[0] + R[3 * k + 1] * C[1] + R[3 * k + 2] * C[2]);
   }

@@ -88,6 +88,9 @@ typedef struct {
   double pt_pert;      /* start: X += pt_pert * U(-1,1) */
   double noise;        /* x += noise * U(-1,1) (pixels) */
   int with_cov;        /* generate random SPD 2x2 covariances */
+  int one_centre;      /* every camera's centre at (0, 0, -dist), turned
+                          by up to arc/2: the points' depths along their
+                          rays are unobservable (a degenerate scene) */
 } synth_params;
 
 void synth_default_params(synth_params *sp, int n, int m,

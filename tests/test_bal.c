@@ -14,7 +14,10 @@
  *                           sba_motstr_levmar_x down to at most Ceres' final
  *                           0.838132; exits 77 (skipped) if FILE is absent;
  *   test_bal --ladybug-ext FILE  the same with sba_ext_levmar, Marquardt
- *                           damping and Ceres' stopping tolerance.
+ *                           damping and Ceres' stopping tolerance; with
+ *                           the default stagnation stop as well, within
+ *                           0.1% of Ceres' final in at most its 32
+ *                           iterations.
  */
 #define _POSIX_C_SOURCE 200112L /* clock_gettime */
 
@@ -483,6 +486,26 @@ static int test_ladybug(const char *path, int ext)
     o.eps4 = 5e-7;
     o.itmax = 100;
     o.damping = SBA_DAMP_MARQUARDT;
+    { /* with the default stagnation stop too (sba_options_default):
+         Ceres' optimum within 0.1%, in no more iterations */
+      const size_t np = (size_t)9 * bp.m + (size_t)3 * bp.n;
+      double *p0 = malloc(np * sizeof(double));
+      CHECK(p0 != NULL, "out of memory");
+      if (p0) {
+        memcpy(p0, bp.p, np * sizeof(double));
+        ret = sba_ext_levmar(&pr, p0, &o, &res);
+        printf("sba_ext_levmar with the default stall_tol %g: %d iterations, "
+               "reason %d, error %.7f\n", o.stall_tol, ret, res.stop_reason,
+               res.final_error / bp.nvis);
+        CHECK(ret > 0 && res.final_error / bp.nvis <= 1.001 * ceres_final &&
+                  ret <= 32,
+              "default stall_tol: %d iterations, final MSE %.7f, more than "
+              "0.1%% above Ceres' %.6f or more than its 32 iterations", ret,
+              res.final_error / bp.nvis, ceres_final);
+        free(p0);
+      }
+    }
+    o.stall_tol = 0.0; /* Ceres' function tolerance (eps4) alone */
     ret = sba_ext_levmar(&pr, bp.p, &o, &res);
     memcpy(info, res.info, sizeof info);
   }

@@ -374,6 +374,7 @@ int main(void)
     int a, first = -1, ret0;
     sba_options_default(&o);
     o.callback = log_costs, o.cbdata = &l;
+    o.stall_tol = 0.0;
     memcpy(q, p0, len * sizeof(double));
     l.n = 0;
     ret0 = sba_ext_levmar(&pr, q, &o, &r2); /* without: the whole run */

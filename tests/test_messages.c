@@ -384,16 +384,16 @@ static void compat_verbose(void)
 /* ---- 3. stop reasons ---- */
 static void stop_texts(void)
 {
-  static const int unknown[] = {0, 10, -1, INT_MAX, INT_MIN};
-  const char *t[10];
+  static const int unknown[] = {0, 11, -1, INT_MAX, INT_MIN};
+  const char *t[11];
   int r, s;
   CHECK(SBA_STOP_SMALL_GRADIENT == 1 && SBA_STOP_SMALL_DP == 2 &&
             SBA_STOP_ITMAX == 3 && SBA_STOP_SMALL_REDUCTION == 4 &&
             SBA_STOP_SMALL_ERROR == 5 && SBA_STOP_DAMPING == 6 &&
             SBA_STOP_NONFINITE == 7 && SBA_STOP_CALLBACK == 8 &&
-            SBA_STOP_STAGNATION == 9,
+            SBA_STOP_STAGNATION == 9 && SBA_STOP_NULL_SPACE == 10,
         "enum sba_stop_reason is not sba's numbering");
-  for (r = 1; r <= 9; ++r) {
+  for (r = 1; r <= 10; ++r) {
     t[r] = sba_stop_text(r);
     CHECK(t[r] && t[r][0] != '\0', "reason %d: empty text", r);
     if (!t[r]) continue;
