@@ -13,7 +13,8 @@
  * (3), relative reduction of ||e|| below eps4, or a predicted reduction
  * below the rounding noise of the cost (4), ||e|| <= eps3 (5), the
  * damping cannot grow further (6), a non-finite prediction or Jacobian (7),
- * the iteration callback (8).
+ * the iteration callback (8), stagnation over stall_window accepted steps
+ * (9; 10 when the steps lay in the null space of J: stalled()).
  *
  * Extensions (sba_ext.h), each reducing to a plain least-squares problem so
  * that the step, the gain ratio and the reported cost stay consistent:
@@ -300,37 +301,31 @@ static int normal_ok(const struct sbai_problem *pb,
   return all_finite(ne->g, pb->nparams);
 }
 
-/* Where the step dp lies against J (the Jacobian in w->jac, at the point
-   the step was taken from): *jdp2 = ||J dp||^2 and *ddp2 = dp^T D dp,
-   D = diag(J^T J), in one pass over the Jacobian.  Their ratio is the
-   Rayleigh quotient of the column-normalized D^-1/2 J^T J D^-1/2 along
-   D^1/2 dp, invariant to the units of the parameters: about 1 for a step
-   the measurements determine, near 0 for one in the null space of J (the
-   gauge, a depth no camera pair observes).  With Marquardt damping the
-   Jacobian holds J D^-1/2 and dp is taken back to that scale. */
-static void step_in_j(const struct sbai_problem *pb, const struct lm_work *w,
+/* Where the step dp lies against J (the Jacobian in jac, at the point
+   the step was taken from; dp in its scale): *jdp2 = ||J dp||^2 and
+   *ddp2 = dp^T D dp, D = diag(J^T J), in one pass over the Jacobian.
+   Their ratio is the Rayleigh quotient of the column-normalized
+   D^-1/2 J^T J D^-1/2 along D^1/2 dp, invariant to the units of the
+   parameters: about 1 for a step the measurements determine, near 0 for
+   one in the null space of J (the gauge, the depths of points seen from
+   one centre). */
+static void step_in_j(const struct sbai_problem *pb, const double *jac,
                       const double *dp, double *jdp2, double *ddp2)
 {
-  const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp, nc = cnp + pnp;
-  const size_t jstride = (size_t)mnp * nc;
+  const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
   double s = 0.0, d = 0.0, v, t;
-  size_t col[2];
   int i, k, r, c;
   for (i = 0; i < pb->n; ++i)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = w->jac + (size_t)k * jstride;
+      const double *A = jac + (size_t)k * jstride;
       const double *B = A + (size_t)mnp * cnp;
-      col[0] = (size_t)pb->idx.colidx[k] * cnp; /* dp of camera j */
-      col[1] = (size_t)pb->m * cnp + (size_t)i * pnp; /* of point i */
+      const double *da = dp + (size_t)pb->idx.colidx[k] * cnp;
+      const double *db = dp + (size_t)pb->m * cnp + (size_t)i * pnp;
       for (r = 0; r < mnp; ++r) {
         v = 0.0;
-        for (c = 0; c < nc; ++c) {
-          const size_t q = c < cnp ? col[0] + c : col[1] + (c - cnp);
-          const double jrc = c < cnp ? A[r * cnp + c] : B[r * pnp + c - cnp];
-          t = w->dscale ? dp[q] / w->dscale[q] : dp[q];
-          v += jrc * t;
-          d += jrc * jrc * t * t;
-        }
+        for (c = 0; c < cnp; ++c) t = A[r * cnp + c] * da[c], v += t, d += t * t;
+        for (c = 0; c < pnp; ++c) t = B[r * pnp + c] * db[c], v += t, d += t * t;
         s += v * v;
       }
     }
@@ -596,14 +591,17 @@ static int levmar(struct sbai_problem *pb, double *p,
         double *tmp;
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2))
           stop = SBA_STOP_SMALL_REDUCTION;
+        memcpy(p, w.pnew, np * sizeof(double));
         if (w.costs) { /* J is still the one the step was taken with */
-          double jdp2, ddp2;
+          double jdp2, ddp2, *dps = w.dp;
           int why;
-          step_in_j(pb, &w, w.dp, &jdp2, &ddp2);
+          if (w.dscale) /* Marquardt: J D^-1/2, so the step D^1/2 dp */
+            for (dps = w.pnew, q = 0; q < np; ++q)
+              dps[q] = w.dp[q] / w.dscale[q];
+          step_in_j(pb, w.jac, dps, &jdp2, &ddp2);
           why = stalled(&w, o, nacc + 1, enew2, jdp2, ddp2);
           if (!stop) stop = why;
         }
-        memcpy(p, w.pnew, np * sizeof(double));
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
         sq = sqnew;

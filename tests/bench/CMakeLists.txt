@@ -41,3 +41,11 @@ if(SBA_BENCH_CERES)
                         ${BLAS_LIBRARIES} Ceres::ceres)
   target_link_options(ceres_covariance PRIVATE "LINKER:--no-as-needed")
 endif()
+
+# stall_scenes: the default stagnation stop against none on synthetic
+# scenes (one camera centre, and well posed), alternated; by hand:
+# build/tests/bench/stall_scenes [REPS [ITMAX]].  stall.sh does the same on
+# sba's demo sequences and Ladybug through eucsbademo.
+add_executable(stall_scenes stall_scenes.c ${PROJECT_SOURCE_DIR}/tests/synth_scene.c)
+target_include_directories(stall_scenes PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(stall_scenes PRIVATE sba_static m)
