@@ -301,36 +301,36 @@ static int normal_ok(const struct sbai_problem *pb,
   return all_finite(ne->g, pb->nparams);
 }
 
-/* Where the step dp lies against J (the Jacobian in jac, at the point
-   the step was taken from; dp in its scale): *jdp2 = ||J dp||^2 and
-   *ddp2 = dp^T D dp, D = diag(J^T J), in one pass over the Jacobian.
-   Their ratio is the Rayleigh quotient of the column-normalized
-   D^-1/2 J^T J D^-1/2 along D^1/2 dp, invariant to the units of the
-   parameters: about 1 for a step the measurements determine, near 0 for
-   one in the null space of J (the gauge, the depths of points seen from
-   one centre). */
-static void step_in_j(const struct sbai_problem *pb, const double *jac,
-                      const double *dp, double *jdp2, double *ddp2)
+/* Where the step dp (in the scale of ne, the normal equations it was
+   solved with, dL their predicted reduction) lies against J: *ddp2 =
+   dp^T D dp, D = diag(J^T J) from the diagonals of U and V, and *jdp2 =
+   ||J dp||^2 = 2 dp^T g - dL, since the model's reduction is
+   dL = 2 dp^T g - ||J dp||^2 (for the direct solvers up to the rounding
+   of the solve).  O(parameters), no pass over the Jacobian.  Their ratio
+   is the Rayleigh quotient of the column-normalized D^-1/2 J^T J D^-1/2
+   along D^1/2 dp, invariant to the units of the parameters: about 1 for
+   a step the measurements determine, near 0 for one in the null space of
+   J (the gauge, the depths of points seen from one centre). */
+static void step_in_j(const struct sbai_problem *pb,
+                      const struct sbai_normal *ne, const double *dp,
+                      double dL, double *jdp2, double *ddp2)
 {
-  const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
-  double s = 0.0, d = 0.0, v, t;
-  int i, k, r, c;
+  const int cnp = pb->cnp, pnp = pb->pnp;
+  const double *db = dp + (size_t)pb->m * cnp;
+  double d = 0.0, dg = 0.0;
+  size_t q;
+  int j, i, c;
+  for (j = 0; j < pb->m; ++j)
+    for (c = 0; c < cnp; ++c)
+      d += ne->U[((size_t)j * cnp + c) * cnp + c] * dp[(size_t)j * cnp + c] *
+           dp[(size_t)j * cnp + c];
   for (i = 0; i < pb->n; ++i)
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = jac + (size_t)k * jstride;
-      const double *B = A + (size_t)mnp * cnp;
-      const double *da = dp + (size_t)pb->idx.colidx[k] * cnp;
-      const double *db = dp + (size_t)pb->m * cnp + (size_t)i * pnp;
-      for (r = 0; r < mnp; ++r) {
-        v = 0.0;
-        for (c = 0; c < cnp; ++c) t = A[r * cnp + c] * da[c], v += t, d += t * t;
-        for (c = 0; c < pnp; ++c) t = B[r * pnp + c] * db[c], v += t, d += t * t;
-        s += v * v;
-      }
-    }
-  *jdp2 = s;
+    for (c = 0; c < pnp; ++c)
+      d += ne->V[((size_t)i * pnp + c) * pnp + c] * db[(size_t)i * pnp + c] *
+           db[(size_t)i * pnp + c];
+  for (q = 0; q < pb->nparams; ++q) dg += dp[q] * ne->g[q];
   *ddp2 = d;
+  *jdp2 = 2.0 * dg - dL > 0.0 ? 2.0 * dg - dL : 0.0;
 }
 
 static double sq_norm(const double *v, size_t len)
@@ -592,13 +592,13 @@ static int levmar(struct sbai_problem *pb, double *p,
         if (eps4 > 0.0 && sqrt(e2) - sqrt(enew2) < eps4 * sqrt(e2))
           stop = SBA_STOP_SMALL_REDUCTION;
         memcpy(p, w.pnew, np * sizeof(double));
-        if (w.costs) { /* J is still the one the step was taken with */
+        if (w.costs) { /* ne is still the one the step was solved with */
           double jdp2, ddp2, *dps = w.dp;
           int why;
           if (w.dscale) /* Marquardt: J D^-1/2, so the step D^1/2 dp */
             for (dps = w.pnew, q = 0; q < np; ++q)
               dps[q] = w.dp[q] / w.dscale[q];
-          step_in_j(pb, w.jac, dps, &jdp2, &ddp2);
+          step_in_j(pb, &w.ne, dps, dL, &jdp2, &ddp2);
           why = stalled(&w, o, nacc + 1, enew2, jdp2, ddp2);
           if (!stop) stop = why;
         }
