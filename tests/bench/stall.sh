@@ -4,8 +4,8 @@
 # (9camsvarK too) with --stall 0 and --stall 1e-4 (the library's default,
 # which the demo keeps off for sba's files), and the BAL Ladybug problem
 # with --stall 0 and the demo's --bal default, alone and with two cameras
-# fixed.  The two runs of a row alternate REPS times (the host's speed
-# drifts); the times are the medians of the demo's own "Elapsed time".
+# fixed.  The two runs of a row alternate REPS times, in turn first (the
+# host's speed drifts); the times are the medians of the demo's own "Elapsed time".
 #
 #   tests/bench/stall.sh EUCSBADEMO [REPS [DATA_DIR]]   (REPS default 5)
 # Prints a markdown table; exits 77 when the data is absent.
@@ -28,10 +28,15 @@ row() { # name, the option of the "after" run ("" for the demo's default), files
   : > /tmp/stall_a.$$
   : > /tmp/stall_b.$$
   i=0
-  while [ "$i" -lt "$reps" ]; do
-    one --stall 0 "$@" >> /tmp/stall_a.$$
+  while [ "$i" -lt "$reps" ]; do # ABBA
+    if [ $((i % 2)) -eq 0 ]; then
+      one --stall 0 "$@" >> /tmp/stall_a.$$
+    fi
     # shellcheck disable=SC2086
     one $after "$@" >> /tmp/stall_b.$$
+    if [ $((i % 2)) -eq 1 ]; then
+      one --stall 0 "$@" >> /tmp/stall_a.$$
+    fi
     i=$((i + 1))
   done
   a=$(tail -1 /tmp/stall_a.$$) b=$(tail -1 /tmp/stall_b.$$)
