@@ -370,7 +370,8 @@ static double grad_inf(const struct lm_work *w, size_t np)
    dp^T D dp: the parameters drift along directions the measurements do
    not determine, such as the gauge or the depths of a scene seen from one
    centre -- and SBA_STOP_STAGNATION otherwise (steps that shrink as they
-   converge are small).  The constants are measured (docs/api.md). */
+   converge are small).  The constants are measured (docs/algorithm.md,
+   "Stagnation"). */
 static int stalled(struct lm_work *w, const struct sba_options *o, int nacc,
                    double e2, double jdp2, double ddp2)
 {
