@@ -100,6 +100,8 @@ struct cov {
   size_t np, mc;          /* parameters, camera parameters */
   char *freep;            /* np: free parameter */
   char *held;             /* n: point not determined (hold_weak) */
+  int need_points;        /* point rows of G Q wanted (blocks of points,
+                             cross blocks, quality control, the metric) */
   long weak;              /* directions of points held by hold_weak */
   double *hdiag;          /* np: diagonal of J^T J (free parameters) */
   int k;                  /* nullity */
@@ -307,15 +309,19 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
              (unsigned long long)((q - c->mc) % c->pb.pnp));
 }
 
-/* out[v] = ||J q_v||^2 for Q's k columns, in one pass over the Jacobian
-   blocks */
-static void jq_norms(const struct cov *c, double *out)
+/* out[v] = ||J q_v||^2 and ref[v] = sum ||A_ij a_j||^2 + ||B_ij b_i||^2
+   (the size of its terms, which cancel for a null vector) for Q's k
+   columns, over the measurements of every point, or of every s-th point
+   of a large problem (about 20000 points: each camera sees some, and a
+   vector that is not a null vector fails on nearly every measurement) */
+static void jq_norms(const struct cov *c, double *out, double *ref)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, nv = c->k;
+  const int step = pb->n > 40000 ? pb->n / 20000 : 1;
   int i, k, r, t, v;
-  for (v = 0; v < nv; ++v) out[v] = 0.0;
-  for (i = 0; i < pb->n; ++i)
+  for (v = 0; v < nv; ++v) out[v] = ref[v] = 0.0;
+  for (i = 0; i < pb->n; i += step)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
       for (v = 0; v < nv; ++v) {
@@ -323,10 +329,11 @@ static void jq_norms(const struct cov *c, double *out)
         const double *va = q + (size_t)pb->idx.colidx[k] * cnp;
         const double *vb = q + c->mc + (size_t)i * pnp;
         for (r = 0; r < mnp; ++r) {
-          double d = 0.0;
-          for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * va[t];
-          for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * vb[t];
-          out[v] += d * d;
+          double da = 0.0, db = 0.0;
+          for (t = 0; t < cnp; ++t) da += A[r * cnp + t] * va[t];
+          for (t = 0; t < pnp; ++t) db += B[r * pnp + t] * vb[t];
+          out[v] += (da + db) * (da + db);
+          ref[v] += da * da + db * db;
         }
       }
     }
@@ -613,19 +620,16 @@ static int fix_gauge(struct cov *c)
                "ones (or zero on the free parameters)", bad - 1);
     return SBA_ERROR;
   }
-  jnorm = malloc(((size_t)k + 1) * sizeof(double));
+  jnorm = malloc(((size_t)2 * k + 1) * sizeof(double));
   if (!jnorm) goto nomem;
-  jq_norms(c, jnorm);
-  for (a = 0; a < k; ++a) { /* each must be a null vector of J */
-    const double *v = c->Q + (size_t)a * c->np;
-    double dv = 0.0, jv = jnorm[a];
-    for (q = 0; q < c->np; ++q) dv += c->hdiag[q] * v[q] * v[q];
-    if (!(jv <= NULL_CHECK * dv)) {
+  jq_norms(c, jnorm, jnorm + k);
+  for (a = 0; a < k; ++a) /* each must be a null vector of J */
+    if (!(jnorm[a] <= NULL_CHECK * jnorm[k + a])) {
       sbai_error(lg, "null space vector %d is not in the null space of J: "
-                 "||J v||^2 = %g times v^T diag(J^T J) v", a, jv / dv);
+                 "||J v||^2 is %g times the sum of its terms' squares",
+                 a, jnorm[a] / jnorm[k + a]);
       goto done;
     }
-  }
   /* QR with column pivoting of (D^1/2 Q_cameras)^T: k well-conditioned
      camera parameters */
   Bt = malloc(((size_t)k * ncp + 1) * sizeof(double));
@@ -688,10 +692,21 @@ static void add_w(const struct cov *c, int i, const double *y, double *ra,
   (void)ld;
 }
 
+/* some of the nrhs vectors x has a point part */
+static int any_point_part(const struct cov *c, const double *x, int nrhs)
+{
+  size_t q;
+  int v;
+  for (v = 0; v < nrhs; ++v)
+    for (q = c->mc; q < c->np; ++q)
+      if (x[(size_t)v * c->np + q] != 0.0) return 1;
+  return 0;
+}
+
 /* x := G x for nrhs vectors of length np (one after the other): the
    Schur solve with the factored S, each pass over the measurements
    serving every vector.  0 or SBA_ERROR. */
-static int g_solve(struct cov *c, double *x, int nrhs)
+static int g_solve(struct cov *c, double *x, int nrhs, int points)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
@@ -706,7 +721,7 @@ static int g_solve(struct cov *c, double *x, int nrhs)
   }
   for (v = 0; v < nrhs; ++v) /* a - sum_i W_i V_i^-1 b_i */
     memcpy(ra + (size_t)v * mc, x + (size_t)v * np, mc * sizeof(double));
-  for (i = 0; i < pb->n; ++i) {
+  for (i = 0; i < pb->n && any_point_part(c, x, nrhs); ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
     for (v = 0; v < nrhs; ++v) {
       const double *b = x + (size_t)v * np + mc + (size_t)i * pnp;
@@ -734,7 +749,7 @@ static int g_solve(struct cov *c, double *x, int nrhs)
     free(y);
     return SBA_ERROR;
   }
-  for (i = 0; i < pb->n; ++i) { /* b_i := V_i^-1 (b_i - sum_j W_ij^T a_j) */
+  for (i = 0; i < pb->n && points; ++i) { /* b_i := V_i^-1 (b_i - W_i^T a) */
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
     for (v = 0; v < nrhs; ++v)
       memcpy(y + v * pnp, x + (size_t)v * np + mc + (size_t)i * pnp,
@@ -1467,7 +1482,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
       for (q = 0; q < c->np; ++q)
         c->X[a * c->np + q] = in_metric(c, q) ? c->Q[a * c->np + q] : 0.0;
     }
-    if (g_solve(c, c->X, c->k)) return SBA_ERROR;
+    if (g_solve(c, c->X, c->k, c->need_points)) return SBA_ERROR;
     phase(c, "G Q solved");
     for (a = 0; a < c->k; ++a)
       for (b = 0; b < c->k; ++b) {
@@ -1547,6 +1562,9 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (c.pb.nthreads < 1) c.pb.nthreads = 1;
   c.pb.team = c.pb.nthreads;
   c.np = c.pb.nparams;
+  c.need_points = co->points != SBA_COV_NONE || co->ncross > 0 ||
+                  co->outlier_level > 0.0 ||
+                  co->gauge_metric == SBA_GAUGE_METRIC_ALL;
   c.mc = (size_t)c.pb.m * c.pb.cnp;
   cov->cnp = c.pb.cnp, cov->pnp = c.pb.pnp, cov->mnp = c.pb.mnp;
 

@@ -117,8 +117,9 @@ static int cmp_int(const void *a, const void *b)
    share a free point with K (K itself always), increasing; and the most
    free cameras of a point.  Each column is gathered once with a marker
    per camera (camera K's points, their cameras), so the memory is that of
-   the distinct blocks, not of every camera pair of every point.  0 or
-   SBA_ERROR.  (schur.h) */
+   the distinct blocks, not of every camera pair of every point; one pass
+   over the measurements (memory-latency bound at city scale), the rows
+   growing as needed.  0 or SBA_ERROR.  (schur.h) */
 int sbai_schur_pattern(const struct sbai_problem *pb, const int *perm,
                        int **kptr_out, int **rows_out, int *maxq)
 {
@@ -127,48 +128,47 @@ int sbai_schur_pattern(const struct sbai_problem *pb, const int *perm,
   int *kptr = calloc((size_t)nfc + 1, sizeof(int)), *rows = NULL;
   int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
   int *ptof = malloc(((size_t)pb->nvis + 1) * sizeof(int)); /* k: point */
-  int i, k, l, K, pass;
-  size_t tot = 0;
+  int i, k, l, K;
+  size_t tot = 0, cap = 4 * (size_t)nfc + 16;
   *maxq = 0;
-  if (!kptr || !mark || !ptof || (perm && !iperm)) goto fail;
+  rows = malloc(cap * sizeof(int));
+  if (!kptr || !mark || !ptof || !rows || (perm && !iperm)) goto fail;
   for (K = 0; perm && K < nfc; ++K) iperm[perm[K]] = K;
   *maxq = sbai_schur_maxq(pb);
   for (i = 0; i < pb->n; ++i)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) ptof[k] = i;
-  for (pass = 0; pass < 2; ++pass) { /* count, then fill */
-    for (K = 0; K < nfc; ++K) mark[K] = -1;
-    for (K = 0; K < nfc; ++K) {
-      const int j = (iperm ? iperm[K] : K) + mcon;
-      int n = 0, *col = pass ? rows + kptr[K] : NULL;
-      mark[K] = K;
-      if (col) col[n] = K;
-      ++n;
-      for (l = pb->cam_ptr[j]; l < pb->cam_ptr[j + 1]; ++l) {
-        const int pt = ptof[pb->cam_meas[l]];
-        if (pt < pb->ncon) continue;
-        for (k = pb->idx.rowptr[pt]; k < pb->idx.rowptr[pt + 1]; ++k) {
-          int J = pb->idx.colidx[k] - mcon;
-          if (J < 0) continue;
-          if (perm) {
-            J = perm[J];
-          } else if (J >= K) {
-            break; /* cameras increase within a point */
-          }
-          if (J > K || mark[J] == K) continue;
-          mark[J] = K;
-          if (col) col[n] = J;
-          ++n;
+  for (K = 0; K < nfc; ++K) mark[K] = -1;
+  for (K = 0; K < nfc; ++K) {
+    const int j = (iperm ? iperm[K] : K) + mcon;
+    size_t n0 = tot;
+    /* room for every camera of this column: at most K + 1 */
+    if (cap - tot < (size_t)K + 1) {
+      int *grown;
+      while (cap - tot < (size_t)K + 1) cap *= 2;
+      if (!(grown = realloc(rows, cap * sizeof(int)))) goto fail;
+      rows = grown;
+    }
+    mark[K] = K;
+    rows[tot++] = K;
+    for (l = pb->cam_ptr[j]; l < pb->cam_ptr[j + 1]; ++l) {
+      const int pt = ptof[pb->cam_meas[l]];
+      if (pt < pb->ncon) continue;
+      for (k = pb->idx.rowptr[pt]; k < pb->idx.rowptr[pt + 1]; ++k) {
+        int J = pb->idx.colidx[k] - mcon;
+        if (J < 0) continue;
+        if (perm) {
+          J = perm[J];
+        } else if (J >= K) {
+          break; /* cameras increase within a point */
         }
-      }
-      if (col) {
-        qsort(col, (size_t)n, sizeof(int), cmp_int);
-      } else {
-        tot += (size_t)n;
-        if (tot > INT_MAX) goto fail;
-        kptr[K + 1] = (int)tot;
+        if (J > K || mark[J] == K) continue;
+        mark[J] = K;
+        rows[tot++] = J;
       }
     }
-    if (!pass && !(rows = malloc((tot + 1) * sizeof(int)))) goto fail;
+    qsort(rows + n0, tot - n0, sizeof(int), cmp_int);
+    if (tot > INT_MAX) goto fail;
+    kptr[K + 1] = (int)tot;
   }
   free(mark);
   free(ptof);

@@ -23,6 +23,15 @@
 #include "sba_covariance.h"
 #include "similarity_gauge.h"
 
+static double cpu(void)
+{
+  struct rusage r;
+  memset(&r, 0, sizeof r);
+  getrusage(RUSAGE_SELF, &r);
+  return (double)r.ru_utime.tv_sec + 1e-6 * (double)r.ru_utime.tv_usec +
+         (double)r.ru_stime.tv_sec + 1e-6 * (double)r.ru_stime.tv_usec;
+}
+
 static double now(void)
 {
   struct timespec ts;
@@ -40,7 +49,7 @@ int main(int argc, char **argv)
   struct sba_covariance cov;
   struct rusage ru;
   char err[512];
-  double *N, t0, t1;
+  double *N, t0, t1, c0, c1, cread;
   int a, points = 0, method = SBA_COV_AUTO;
   if (argc < 2) {
     fprintf(stderr, "usage: covariance_city FILE [--points] "
@@ -57,14 +66,16 @@ int main(int argc, char **argv)
     }
   }
   t0 = now();
+  c0 = cpu();
   if (bal_read(argv[1], BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
     fprintf(stderr, "covariance_city: %s\n", err);
     return 1;
   }
   if (bal_globs_init(&g, bp.m) != 0) return 1;
   t1 = now();
-  printf("read %d cameras, %d points, %d observations in %.2f s\n", bp.m,
-         bp.n, bp.nvis, t1 - t0);
+  cread = cpu() - c0;
+  printf("read %d cameras, %d points, %d observations in %.2f s (CPU "
+         "%.2f s)\n", bp.m, bp.n, bp.nvis, t1 - t0, cread);
   N = malloc(SIMILARITY_DOF * sizeof(double) *
              ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
   if (!N) return 1;
@@ -84,16 +95,18 @@ int main(int argc, char **argv)
   co.nullity = SIMILARITY_DOF;
   co.method = method;
   t0 = now();
+  c0 = cpu();
   if (sba_covariance(&pr, bp.p, &o, &co, &cov) != 0) return 1;
   t1 = now();
+  c1 = cpu();
   memset(&ru, 0, sizeof ru);
   getrusage(RUSAGE_SELF, &ru);
   printf("covariance: %d camera blocks%s, %s inverse, %.3f s (library "
-         "%.3f s), factor and inverse %.1f MiB, peak memory %ld KiB, "
-         "nullity %d, largest variance inflation %.3g\n",
+         "%.3f s, CPU %.3f s), factor and inverse %.1f MiB, peak memory "
+         "%ld KiB, nullity %d, largest variance inflation %.3g\n",
          cov.ncameras, points ? " and point blocks" : "",
          cov.method == SBA_COV_SPARSE ? "selected" : "dense", t1 - t0,
-         cov.time, (double)cov.bytes / 1048576.0, ru.ru_maxrss, cov.nullity,
+         cov.time, c1 - c0, (double)cov.bytes / 1048576.0, ru.ru_maxrss, cov.nullity,
          cov.inflation);
   sba_covariance_free(&cov);
   free(N);
