@@ -210,6 +210,12 @@ if(TARGET eucsbademo)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_flags.sh
             $<TARGET_FILE:eucsbademo> $<TARGET_FILE:gen_city>
             ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/demo_flags)
+  # --covariance, --outliers, --variance-factor
+  add_test(NAME demo_covariance
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_covariance.sh
+            $<TARGET_FILE:eucsbademo> $<TARGET_FILE:gen_city>
+            ${PROJECT_SOURCE_DIR}/data
+            ${CMAKE_CURRENT_BINARY_DIR}/demo_covariance)
 endif()
 
 # eucsbademo --sparsity: a well-formed SVG of S's pattern, on sba 1.6's

@@ -14,7 +14,8 @@
  * the inner constraints on the cameras only (the pseudo-inverse projected
  * obliquely along the null space, P C P^T).  The quality control's statistic of each measurement must
  * equal r^T (Sigma - J_k C J_k^T)^-1 r computed from the dense C, its
- * chi-square quantiles known values.  Also: the result is the same bytes
+ * chi-square quantiles known values.  Every block symmetric and positive
+ * semidefinite.  Also: the result is the same bytes
  * on one and two threads; a singular problem (free gauge, none given) and
  * a wrong null space are refused with a message.
  *
@@ -322,6 +323,22 @@ static void one_case(const double *p, int gauge, int method, int with_cov)
     }
     CHECK(sworst < 1e-6, "%s: statistics differ from the dense ones by %g",
           tag, sworst);
+    /* positive semidefinite blocks: the smallest eigenvalue of each
+       (dsyev) at least -1e-12 of the largest */
+    for (j = 0; j < sc.m + sc.n; ++j) {
+      const int d = j < sc.m ? CNP : PNP;
+      const double *b0 = j < sc.m ? cov.camera_block + j * CNP * CNP
+                                  : cov.point_block + (j - sc.m) * PNP * PNP;
+      double A[36], w[6], work[64];
+      int lw = 64, info = 0;
+      memcpy(A, b0, (size_t)d * d * sizeof(double));
+      dsyev_("N", "L", &d, A, &d, w, work, &lw, &info, 1, 1);
+      if (info || w[0] < -1e-12 * fabs(w[d - 1])) {
+        CHECK(0, "%s: block %d is not positive semidefinite (%g, %g)", tag,
+              j, w[0], w[d - 1]);
+        break;
+      }
+    }
     /* symmetric blocks */
     for (j = 0; j < sc.m; ++j)
       for (a = 0; a < CNP * CNP; ++a) {
