@@ -177,6 +177,7 @@ struct sba_covariance {
   double *statistic;    /* measurements: t = ||normalized||^2, or NaN */
   char *outlier;        /* measurements: 1 where t > threshold */
   long noutliers;
+  long nuntested;       /* measurements without redundancy: NaN tests */
   double threshold;     /* the chi^2(mnp) quantile 1 - outlier_level */
   double chi2;          /* sqerror: the test statistic for measurements
                            whose covariances are right (a priori sigma 1);

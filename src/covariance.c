@@ -28,6 +28,7 @@
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -200,9 +201,9 @@ static int check_cov_options(const struct sbai_log *lg,
     return SBA_ERROR;
   }
   if (co->gauge == SBA_GAUGE_NULLSPACE &&
-      (co->nullity < 1 || !co->nullspace)) {
-    sbai_error(lg, "SBA_GAUGE_NULLSPACE needs nullspace and nullity >= 1 "
-               "(nullity = %d)", co->nullity);
+      (co->nullity < 1 || co->nullity > 1024 || !co->nullspace)) {
+    sbai_error(lg, "SBA_GAUGE_NULLSPACE needs nullspace and nullity 1 .. "
+               "1024 (nullity = %d)", co->nullity);
     return SBA_ERROR;
   }
   if (co->gauge != SBA_GAUGE_FIXED && (prob->cnp == 0 || prob->pnp == 0)) {
@@ -215,8 +216,9 @@ static int check_cov_options(const struct sbai_log *lg,
                co->gauge_metric);
     return SBA_ERROR;
   }
-  if (co->gauge == SBA_GAUGE_NUMERIC && co->max_nullity < 1) {
-    sbai_error(lg, "max_nullity = %d: at least 1", co->max_nullity);
+  if (co->gauge == SBA_GAUGE_NUMERIC &&
+      (co->max_nullity < 1 || co->max_nullity > 1024)) {
+    sbai_error(lg, "max_nullity = %d: 1 .. 1024", co->max_nullity);
     return SBA_ERROR;
   }
   if (!(co->null_tol > 0.0 && co->null_tol < 1.0) ||
@@ -238,8 +240,10 @@ static int check_cov_options(const struct sbai_log *lg,
     return SBA_ERROR;
   }
 #endif
-  if (!(co->outlier_level >= 0.0 && co->outlier_level < 1.0)) {
-    sbai_error(lg, "outlier_level = %g: in [0, 1)", co->outlier_level);
+  if (!(co->outlier_level == 0.0 ||
+        (co->outlier_level >= 1e-12 && co->outlier_level < 1.0))) {
+    sbai_error(lg, "outlier_level = %g: 0 (none), or in [1e-12, 1)",
+               co->outlier_level);
     return SBA_ERROR;
   }
   return 0;
@@ -274,6 +278,12 @@ static int decouple(struct cov *c)
         for (b = 0; b < cnp; ++b) Uj[a * cnp + b] = a == b ? 1.0 : 0.0;
       } else if (!seen) {
         Uj[a * cnp + a] = 1.0; /* its row and column are zero */
+      } else if (!(Uj[a * cnp + a] > 0.0)) {
+        sbai_error(&pb->log, "camera %d parameter %d has no effect on the "
+                   "camera's measurements (while it has on other "
+                   "cameras'): its variance is infinite; hold the camera "
+                   "fixed", j, a);
+        return SBAI_NOT_PD;
       } else {
         c->freep[q] = 1;
         c->hdiag[q] = Uj[a * cnp + a];
@@ -543,8 +553,8 @@ done:
   return ret;
 }
 
-/* step 4, numerically: the eigenvectors of the scaled dense S with
-   eigenvalues below null_tol times the largest.  0 or SBA_ERROR. */
+/* step 4, numerically: the eigenvectors of the Jacobi-scaled dense S
+   (unit diagonal) with eigenvalues below null_tol.  0 or SBA_ERROR. */
 static int numeric_nullspace(struct cov *c)
 {
   const int n = c->st.nb * c->st.bs, lwq = -1;
@@ -620,11 +630,21 @@ static int fix_gauge(struct cov *c)
                "ones (or zero on the free parameters)", bad - 1);
     return SBA_ERROR;
   }
+  for (q = 0, a = 0; q < c->mc; ++q) a += c->freep[q];
+  if (k > a) {
+    sbai_error(lg, "a gauge of %d dimensions cannot be fixed on %d free "
+               "camera parameters", k, a);
+    return SBA_ERROR;
+  }
   jnorm = malloc(((size_t)2 * k + 1) * sizeof(double));
   if (!jnorm) goto nomem;
   jq_norms(c, jnorm, jnorm + k);
   for (a = 0; a < k; ++a) /* each must be a null vector of J */
-    if (!(jnorm[a] <= NULL_CHECK * jnorm[k + a])) {
+    if (!(jnorm[k + a] > 0.0)) {
+      sbai_error(lg, "null space vector %d moves only parameters that no "
+                 "measurement sees (on the points checked)", a);
+      goto done;
+    } else if (!(jnorm[a] <= NULL_CHECK * jnorm[k + a])) {
       sbai_error(lg, "null space vector %d is not in the null space of J: "
                  "||J v||^2 is %g times the sum of its terms' squares",
                  a, jnorm[a] / jnorm[k + a]);
@@ -713,6 +733,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
   const size_t np = c->np, mc = c->mc;
   double *ra = malloc((mc * nrhs + 1) * sizeof(double));
   double *y = malloc(((size_t)pnp * nrhs + 1) * sizeof(double));
+  const int has_b = any_point_part(c, x, nrhs);
   int v, i, k, r, t, u;
   if (!ra || !y) {
     free(ra);
@@ -721,7 +742,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
   }
   for (v = 0; v < nrhs; ++v) /* a - sum_i W_i V_i^-1 b_i */
     memcpy(ra + (size_t)v * mc, x + (size_t)v * np, mc * sizeof(double));
-  for (i = 0; i < pb->n && any_point_part(c, x, nrhs); ++i) {
+  for (i = 0; has_b && i < pb->n; ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
     for (v = 0; v < nrhs; ++v) {
       const double *b = x + (size_t)v * np + mc + (size_t)i * pnp;
@@ -855,25 +876,47 @@ static int gather_z(struct cov *c)
   return 0;
 }
 
-/* The normalized residual nr (mnp) of a measurement whose whitened,
-   weighted residual is e (weight sw) and whose residual covariance,
-   sigma^2 times H = I - leverage, is positive definite with some
-   redundancy left: nr = L^-1 (e / sw) / sigma, L L^T = H, and *t =
-   ||nr||^2.  Returns 1, or 0 (nr NaN) without redundancy. */
-static int normalize(double *H, int mnp, const double *e, double sw,
+/* The normalized residual nr (mnp) of a measurement with whitened
+   residual r = e / sw (e the weighted one, w = sw^2 its robust weight)
+   and leverage L = J_ij C J_ij^T (C in units of sigma^2 = 1; L is
+   overwritten).  The statistic is that of the deleted residual, exact for
+   fixed weights: d = (I - w L)^-1 r, the prediction error of the
+   measurement by the others, has covariance I + L (I - w L)^-1, so
+
+     t = r^T [(I + (1 - w) L) (I - w L)]^-1 r / sigma^2
+
+   (for w = 1 the familiar r^T (I - L)^-1 r; a heavily down-weighted
+   outlier is still tested, by its prediction from the others).  nr =
+   F^-1 r / sigma with F F^T that matrix, *t = ||nr||^2.  Returns 1, or 0
+   (nr NaN) where no redundancy is left (the matrix not positive definite
+   or its smallest pivot below 1e-5). */
+static int normalize(double *L, int mnp, const double *e, double sw,
                      double sigma2, double *nr, double *t)
 {
-  double dmin = HUGE_VAL, s = 0.0;
-  int r, u;
+  const double w = sw * sw;
+  double M[16 * 16], A[16 * 16], dmin = HUGE_VAL, s = 0.0;
+  int r, u, v;
   for (r = 0; r < mnp; ++r) nr[r] = NAN;
-  if (sbai_chol_lower(H, mnp)) return 0;
+  for (r = 0; r < mnp; ++r) /* A = I - w L, M = (I + (1 - w) L) A */
+    for (u = 0; u < mnp; ++u)
+      A[r * mnp + u] = (r == u) - w * L[r * mnp + u];
   for (r = 0; r < mnp; ++r)
-    if (H[r * mnp + r] < dmin) dmin = H[r * mnp + r];
+    for (u = 0; u < mnp; ++u) {
+      double d = A[r * mnp + u];
+      for (v = 0; v < mnp; ++v) d += (1.0 - w) * L[r * mnp + v] * A[v * mnp + u];
+      M[r * mnp + u] = d;
+    }
+  for (r = 0; r < mnp; ++r) /* they commute: symmetric up to rounding */
+    for (u = r + 1; u < mnp; ++u)
+      M[r * mnp + u] = M[u * mnp + r] = 0.5 * (M[r * mnp + u] + M[u * mnp + r]);
+  if (sbai_chol_lower(M, mnp)) return 0;
+  for (r = 0; r < mnp; ++r)
+    if (M[r * mnp + r] < dmin) dmin = M[r * mnp + r];
   if (!(dmin * dmin > 1e-10)) return 0; /* redundancy below 1e-10 */
   for (r = 0; r < mnp; ++r) {
     double d = e[r] / sw;
-    for (u = 0; u < r; ++u) d -= H[r * mnp + u] * nr[u];
-    nr[r] = d / H[r * mnp + r];
+    for (u = 0; u < r; ++u) d -= M[r * mnp + u] * nr[u];
+    nr[r] = d / M[r * mnp + r];
   }
   for (r = 0; r < mnp; ++r) {
     nr[r] /= sqrt(sigma2);
@@ -977,7 +1020,7 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
         double d = 0.0;
         for (l = 0; l < cnp; ++l) d += AC[r * cnp + l] * A[t * cnp + l];
         for (l = 0; l < pnp; ++l) d += BC[r * pnp + l] * B[t * pnp + l];
-        H[r * mnp + t] = (r == t ? 1.0 : 0.0) - d / w2;
+        H[r * mnp + t] = d / w2; /* the unweighted leverage L */
       }
     cov->statistic[k] = NAN;
     cov->outlier[k] = 0;
@@ -1057,7 +1100,8 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
       for (u = 0; u < pnp; ++u)
         blk[t * pnp + u] = -T[(size_t)u * mc + (size_t)j * cnp + t];
     project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
-    for (t = 0; t < cnp * pnp; ++t) blk[t] *= cov->sigma2;
+    for (t = 0; t < cnp * pnp; ++t)
+      blk[t] = c->held[i] ? NAN : blk[t] * cov->sigma2; /* not determined */
   }
   ret = 0;
 done:
@@ -1223,7 +1267,7 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
           for (l = 0; l < nb; ++l)
             for (u = 0; u < nb; ++u)
               d += A[r * nb + l] * C[l * nb + u] * A[t * nb + u];
-          H[r * mnp + t] = (r == t ? 1.0 : 0.0) - d / (sw * sw);
+          H[r * mnp + t] = d / (sw * sw); /* the unweighted leverage */
         }
       if (normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, cov->sigma2, nr,
                     &tt)) {
@@ -1419,8 +1463,12 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
       sbai_schur_active(&c->sc, pb, &c->lin.ne) != cnp)
     return SBA_ERROR;
   phase(c, "S's pattern and storage");
-  if (sbai_schur_eliminate(&c->sc, pb, &c->lin.ne, 0.0, &c->st))
-    return SBAI_NOT_PD; /* checked above */
+  if (sbai_schur_eliminate(&c->sc, pb, &c->lin.ne, 0.0, &c->st)) {
+    sbai_error(lg, "a point's block V_i of J^T J is not positive definite "
+               "(its measurements are not finite, or it is seen along one "
+               "ray and point_tol is 0)");
+    return SBAI_NOT_PD;
+  }
   phase(c, "S formed");
   /* no longer needed: g, V (V^-1 is in sc), and e without quality
      control (memory at city scale) */
@@ -1433,11 +1481,24 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   }
 
   /* step 4 */
+  if (c->np > SIZE_MAX / sizeof(double) / 2048) {
+    sbai_error(lg, "%llu parameters: too many for the gauge's vectors",
+               (unsigned long long)c->np);
+    return SBA_ERROR;
+  }
   if (c->co->gauge == SBA_GAUGE_NULLSPACE) {
+    size_t q;
     c->k = c->co->nullity;
     c->Q = malloc((c->np * c->k + 1) * sizeof(double));
     if (!c->Q) return SBA_ERROR;
     memcpy(c->Q, c->co->nullspace, c->np * c->k * sizeof(double));
+    for (q = 0; q < (size_t)c->k * c->np; ++q)
+      if (!isfinite(c->Q[q])) {
+        sbai_error(lg, "nullspace[%llu] = %g (vector %llu) is not finite",
+                   (unsigned long long)q, c->Q[q],
+                   (unsigned long long)(q / c->np));
+        return SBAI_NOT_PD;
+      }
     if ((st = restrict_to_free(c))) return st;
   } else if (c->co->gauge == SBA_GAUGE_NUMERIC) {
     st = numeric_nullspace(c);
@@ -1575,7 +1636,8 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   st = sbai_linearize(&c.pb, opt, pc, &c.lin);
   free(pc);
   if (st) goto fail; /* it said why */
-  if (decouple(&c)) goto nomem;
+  if ((st = decouple(&c)) == SBAI_NOT_PD) goto fail;
+  if (st) goto nomem;
   phase(&c, "linearized");
 
   cov->cost = c.lin.cost, cov->sqerror = c.lin.sqerror;
@@ -1583,6 +1645,7 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   nobs = (long)c.pb.nvis * c.pb.mnp;
 
   if (c.pb.cnp == 0 || c.pb.pnp == 0) {
+    cov->method = SBA_COV_DENSE; /* each block inverted in full */
     st = blockdiag(&c);
   } else {
     st = through_schur(&c, cov);
@@ -1635,7 +1698,10 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (inflation(&c, cov)) goto fail;
   if (cov->outlier) {
     size_t k;
-    for (k = 0; k < (size_t)c.pb.nvis; ++k) cov->noutliers += cov->outlier[k];
+    for (k = 0; k < (size_t)c.pb.nvis; ++k) {
+      cov->noutliers += cov->outlier[k];
+      cov->nuntested += isnan(cov->statistic[k]);
+    }
   }
   if (copy_out(&c, cov)) goto nomem;
   if (co->ncross) {
@@ -1663,29 +1729,32 @@ fail:
 SBA_PUBLIC size_t sba_covariance_report(const struct sba_covariance *cov,
                                         char *buf, size_t size)
 {
+  char first[24] = "";
   int len;
   if (!cov) {
     if (buf && size) buf[0] = '\0';
     return 0;
   }
+  if (cov->ndeficient && cov->deficient)
+    snprintf(first, sizeof first, "%d", cov->deficient[0]);
   len = snprintf(
       buf, size,
       "covariance: %ld free parameters, gauge nullity %d, %s inverse, "
       "%.3f s\n"
-      "ill-determined points (blocks NaN): %d%s%.0d\n"
+      "ill-determined points (blocks NaN): %d%s%s\n"
       "sigma^2 a posteriori %.6g (%s), redundancy %ld, largest variance "
       "inflation %.3g\n"
       "chi^2 test: %.6g against [%.6g, %.6g]: %s\n"
-      "outliers: %ld of %ld measurements (statistic above %.4g)\n",
+      "outliers: %ld of %ld measurements (statistic above %.4g; %ld "
+      "untested, without redundancy)\n",
       cov->parameters, cov->nullity,
       cov->method == SBA_COV_SPARSE ? "selected" : "dense", cov->time,
-      cov->ndeficient, cov->ndeficient ? ", the first point " : "",
-      cov->ndeficient ? cov->deficient[0] : 0,
+      cov->ndeficient, cov->ndeficient ? ", the first point " : "", first,
       cov->sigma2_post, cov->sigma2 == 1.0 ? "blocks with sigma^2 = 1"
                                            : "blocks scaled by it",
       cov->redundancy, cov->inflation, cov->chi2, cov->chi2_low,
       cov->chi2_high, cov->statistic ? (cov->chi2_pass ? "passed" : "failed")
                                      : "not made",
-      cov->noutliers, cov->measurements, cov->threshold);
+      cov->noutliers, cov->measurements, cov->threshold, cov->nuntested);
   return len < 0 ? 0 : (size_t)len;
 }

@@ -205,6 +205,7 @@ static double chm_entry(const struct chm_inv *c, int r, int q)
     lo = pr - super[s];
   } else {
     const int *rows = Ls + Lpi[s];
+    if (nsrow <= nsc) return 0.0; /* no rows below: off the pattern */
     lo = nsc, hi = nsrow - 1;
     while (lo < hi) {
       const int mid = lo + (hi - lo) / 2;

@@ -47,7 +47,7 @@ npts=$(sed -n '/^[^#]/p' "$data/synth-pts.txt" | grep -c .)
 check "$work/c0.txt" 6 "$ncams" "$npts" || fail "--covariance: bad file"
 grep -q "gauge nullity 7," "$work/c0.out" || fail "nullity with nothing held"
 nout=$(sed -n 's/^outliers: \([0-9]*\) of .*/\1/p' "$work/c0.out")
-thr=$(sed -n 's/^outliers: .*above \([0-9.]*\))$/\1/p' "$work/c0.out")
+thr=$(sed -n 's/^outliers: .*above \([0-9.]*\);.*/\1/p' "$work/c0.out")
 [ "$(grep -c . "$work/o0.txt")" = "$nout" ] || fail "--outliers: count"
 awk -v t="$thr" 'NF != 3 || !($3 > t) { exit 1 }' "$work/o0.txt" ||
   fail "--outliers: a line below the threshold"

@@ -443,6 +443,57 @@ static void far_point(const double *p0)
   free(p);
 }
 
+/* a gross outlier (60 px) is flagged by the quality control, without
+   and with a robust cost (Cauchy: its weight ~1e-3, tested by its
+   deleted residual), and with the robust cost few others are */
+static void robust_outlier(const double *p0)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance cov;
+  double *p = malloc(nparams * sizeof(double));
+  double *xs = malloc(2 * sc.nvis * sizeof(double));
+  char camfix[64] = {1, 1};
+  int k, bad = -1, robust, r;
+  memcpy(xs, sc.x, 2 * sc.nvis * sizeof(double));
+  for (k = 0; k < sc.nvis && bad < 0; ++k) { /* a point seen 4+ times */
+    int views = 0, q;
+    for (q = 0; q < sc.nvis; ++q) views += sc.meas_i[q] == sc.meas_i[k];
+    if (views >= 4 && sc.meas_j[k] >= 2) bad = k;
+  }
+  CHECK(bad >= 0, "robust_outlier: no point seen 4 times");
+  if (bad < 0) return;
+  sc.x[2 * bad] += 60.0;
+  for (robust = 0; robust < 2; ++robust) {
+    problem(&pr, 0);
+    sba_options_default(&o);
+    o.cam_fixed = camfix;
+    o.itmax = 200;
+    if (robust) o.robust = SBA_ROBUST_CAUCHY, o.robust_scale = 2.0;
+    memcpy(p, p0, nparams * sizeof(double));
+    CHECK(sba_ext_levmar(&pr, p, &o, NULL) > 0, "robust_outlier: adjust");
+    sba_cov_options_default(&co);
+    co.points = SBA_COV_NONE;
+    r = sba_covariance(&pr, p, &o, &co, &cov);
+    CHECK(r == 0, "robust_outlier %d: %d", robust, r);
+    if (r == 0) {
+      CHECK(cov.outlier[bad] && cov.statistic[bad] > 100.0,
+            "robust_outlier %d: the outlier's statistic %g (threshold %g)",
+            robust, cov.statistic[bad], cov.threshold);
+      /* least squares smears the outlier over its neighbours (17 of
+         them flagged here); the robust fit does not */
+      CHECK(!robust || cov.noutliers <= 1 + sc.nvis / 50,
+            "robust_outlier %d: %ld measurements flagged", robust,
+            cov.noutliers);
+    }
+    sba_covariance_free(&cov);
+  }
+  memcpy(sc.x, xs, 2 * sc.nvis * sizeof(double));
+  free(xs);
+  free(p);
+}
+
 static char lastmsg[512];
 static void grab(int level, const char *text, void *data)
 {
@@ -540,6 +591,7 @@ int main(void)
       for (cov = 0; cov < 2; ++cov) one_case(p, gauge, method, cov);
   threads_case(p);
   far_point(p);
+  robust_outlier(p);
   refusals(p);
   quantiles();
   free(p);
