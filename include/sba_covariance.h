@@ -48,8 +48,10 @@
  * whitened residual e_ij normalized by its own covariance,
  *   sigma^2 (I - J_ij C J_ij^T / sigma^2),
  * the statistic t_ij = ||normalized||^2, distributed as chi^2 with mnp
- * degrees of freedom for a correct model, and a flag where it exceeds the
- * chi^2 quantile of outlier_level; and a test of the whole adjustment: the
+ * degrees of freedom for a correct model (fewer where the residual's
+ * covariance is singular, e.g. a point seen twice: the test is then made
+ * in its range), and a flag where it exceeds the chi^2 quantile of
+ * outlier_level; and a test of the whole adjustment: the
  * sum of squared whitened errors against the chi^2 distribution of the
  * redundancy (measurements' numbers minus the free parameters, the gauge
  * not counted), two-sided at outlier_level.
@@ -172,10 +174,16 @@ struct sba_covariance {
 
   /* quality control (outlier_level > 0; else NULL and zero) */
   double *normalized;   /* measurements * mnp: each measurement's
-                           normalized residual (point-major, as x); NaN
-                           where its residual has no redundancy */
+                           residual in the eigenvectors of its own
+                           covariance, each over its standard deviation
+                           (point-major, as x; 0 along directions without
+                           redundancy); NaN where it has none at all */
   double *statistic;    /* measurements: t = ||normalized||^2, or NaN */
-  char *outlier;        /* measurements: 1 where t > threshold */
+  unsigned char *dof;   /* measurements: t's degrees of freedom, the
+                           residual covariance's rank (mnp, fewer for a
+                           point seen twice; 0: not tested) */
+  char *outlier;        /* measurements: 1 where t exceeds the chi^2(dof)
+                           quantile 1 - outlier_level */
   long noutliers;
   long nuntested;       /* measurements without redundancy: NaN tests */
   double threshold;     /* the chi^2(mnp) quantile 1 - outlier_level */

@@ -75,6 +75,7 @@ SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
   free(cov->normalized);
   free(cov->statistic);
   free(cov->outlier);
+  free(cov->dof);
   free(cov->deficient);
   memset(cov, 0, sizeof *cov);
 }
@@ -101,6 +102,7 @@ struct cov {
   size_t np, mc;          /* parameters, camera parameters */
   char *freep;            /* np: free parameter */
   char *held;             /* n: point not determined (hold_weak) */
+  double thr[17];         /* chi^2(d) quantiles 1 - outlier_level */
   int need_points;        /* point rows of G Q wanted (blocks of points,
                              cross blocks, quality control, the metric) */
   long weak;              /* directions of points held by hold_weak */
@@ -876,6 +878,8 @@ static int gather_z(struct cov *c)
   return 0;
 }
 
+static void sym_eigen(double *a, int k, double *w, double *v);
+
 /* The normalized residual nr (mnp) of a measurement with whitened
    residual r = e / sw (e the weighted one, w = sw^2 its robust weight)
    and leverage L = J_ij C J_ij^T (C in units of sigma^2 = 1; L is
@@ -886,16 +890,20 @@ static int gather_z(struct cov *c)
      t = r^T [(I + (1 - w) L) (I - w L)]^-1 r / sigma^2
 
    (for w = 1 the familiar r^T (I - L)^-1 r; a heavily down-weighted
-   outlier is still tested, by its prediction from the others).  nr =
-   F^-1 r / sigma with F F^T that matrix, *t = ||nr||^2.  Returns 1, or 0
-   (nr NaN) where no redundancy is left (the matrix not positive definite
-   or its smallest pivot below 1e-5). */
+   outlier is still tested, by its prediction from the others).  Where
+   that matrix is singular (a point seen twice leaves one degree of
+   freedom to its four numbers) the test is made in its range, with the
+   pseudo-inverse: nr holds r's coordinates in the matrix's eigenvectors,
+   each over the square root of its eigenvalue and sigma (0 along the
+   eigenvalues below 1e-8, the null directions), *t = ||nr||^2, and the
+   degrees of freedom, the eigenvalues kept, are returned (0: no
+   redundancy at all, nr NaN). */
 static int normalize(double *L, int mnp, const double *e, double sw,
                      double sigma2, double *nr, double *t)
 {
   const double w = sw * sw;
-  double M[16 * 16], A[16 * 16], dmin = HUGE_VAL, s = 0.0;
-  int r, u, v;
+  double M[16 * 16], A[16 * 16], E[16 * 16], lam[16], s = 0.0;
+  int r, u, v, dof = 0;
   for (r = 0; r < mnp; ++r) nr[r] = NAN;
   for (r = 0; r < mnp; ++r) /* A = I - w L, M = (I + (1 - w) L) A */
     for (u = 0; u < mnp; ++u)
@@ -909,21 +917,26 @@ static int normalize(double *L, int mnp, const double *e, double sw,
   for (r = 0; r < mnp; ++r) /* they commute: symmetric up to rounding */
     for (u = r + 1; u < mnp; ++u)
       M[r * mnp + u] = M[u * mnp + r] = 0.5 * (M[r * mnp + u] + M[u * mnp + r]);
-  if (sbai_chol_lower(M, mnp)) return 0;
-  for (r = 0; r < mnp; ++r)
-    if (M[r * mnp + r] < dmin) dmin = M[r * mnp + r];
-  if (!(dmin * dmin > 1e-10)) return 0; /* redundancy below 1e-10 */
+  for (r = 0; r < mnp * mnp; ++r)
+    if (!isfinite(M[r])) return 0;
+  sym_eigen(M, mnp, lam, E);
   for (r = 0; r < mnp; ++r) {
-    double d = e[r] / sw;
-    for (u = 0; u < r; ++u) d -= M[r * mnp + u] * nr[u];
-    nr[r] = d / M[r * mnp + r];
+    double d = 0.0;
+    for (u = 0; u < mnp; ++u) d += E[u * mnp + r] * e[u] / sw;
+    if (lam[r] > 1e-8) {
+      nr[r] = d / sqrt(lam[r] * sigma2);
+      s += nr[r] * nr[r];
+      ++dof;
+    } else {
+      nr[r] = 0.0;
+    }
   }
-  for (r = 0; r < mnp; ++r) {
-    nr[r] /= sqrt(sigma2);
-    s += nr[r] * nr[r];
+  if (!dof) {
+    for (r = 0; r < mnp; ++r) nr[r] = NAN;
+    return 0;
   }
   *t = s;
-  return 1;
+  return dof;
 }
 
 /* the scratch of one point's pass: q cameras' Y and P (cnp x pnp), a Z
@@ -995,6 +1008,7 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
     const double *Cjj = c->cblk + (size_t)j * cnp * cnp;
     double *Cab = s->P + a * cp; /* -P_a projected: C(j, i) */
     double H[16 * 16], AC[16 * 16], BC[16 * 16], w2, tt = 0.0;
+    int dof;
     const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
     double *nr = cov->normalized + (size_t)k * mnp;
     for (t = 0; t < (int)cp; ++t) Cab[t] = -Cab[t];
@@ -1024,10 +1038,12 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
       }
     cov->statistic[k] = NAN;
     cov->outlier[k] = 0;
-    if (normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr, &tt)) {
+    if ((dof = normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr,
+                         &tt))) {
       cov->statistic[k] = tt;
-      cov->outlier[k] = tt > cov->threshold;
+      cov->outlier[k] = tt > c->thr[dof];
     }
+    cov->dof[k] = (unsigned char)dof;
   }
 }
 
@@ -1258,6 +1274,7 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
                             : c->pblk + (size_t)i * nb * nb;
       const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
       double H[16 * 16], *nr = cov->normalized + (size_t)k * mnp, tt = 0.0;
+      int dof;
       for (r = 0; r < mnp; ++r) nr[r] = NAN;
       cov->statistic[k] = NAN;
       cov->outlier[k] = 0;
@@ -1269,11 +1286,12 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
               d += A[r * nb + l] * C[l * nb + u] * A[t * nb + u];
           H[r * mnp + t] = d / (sw * sw); /* the unweighted leverage */
         }
-      if (normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, cov->sigma2, nr,
-                    &tt)) {
+      if ((dof = normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw,
+                           cov->sigma2, nr, &tt))) {
         cov->statistic[k] = tt;
-        cov->outlier[k] = tt > cov->threshold;
+        cov->outlier[k] = tt > c->thr[dof];
       }
+      cov->dof[k] = (unsigned char)dof;
     }
 }
 
@@ -1670,11 +1688,16 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
 
   if (co->outlier_level > 0.0) {
     const size_t nv = (size_t)c.pb.nvis;
+    int d;
     cov->threshold = sba_chi2_quantile(1.0 - co->outlier_level, c.pb.mnp);
+    for (d = 1; d <= c.pb.mnp; ++d)
+      c.thr[d] = sba_chi2_quantile(1.0 - co->outlier_level, d);
     cov->normalized = malloc((nv * c.pb.mnp + 1) * sizeof(double));
     cov->statistic = malloc((nv + 1) * sizeof(double));
     cov->outlier = calloc(nv + 1, 1);
-    if (!cov->normalized || !cov->statistic || !cov->outlier) goto nomem;
+    cov->dof = calloc(nv + 1, 1);
+    if (!cov->normalized || !cov->statistic || !cov->outlier || !cov->dof)
+      goto nomem;
     cov->chi2 = cov->sqerror;
     if (cov->redundancy > 0) {
       cov->chi2_low =
