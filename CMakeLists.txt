@@ -153,6 +153,7 @@ if(SBA_OPENMP AND OpenMP_C_FOUND)
   target_link_libraries(sba_static PUBLIC OpenMP::OpenMP_C)
 endif()
 
+add_subdirectory(models)   # libsba_models: camera models, readers, one-call adjustment
 if(SBA_BUILD_DEMO)
   add_subdirectory(demo)
 endif()

@@ -6,9 +6,9 @@ target_link_libraries(gen_city m)
 # gen_synthetic: the bundled small scene (synth-*.txt), in the demo's
 # formats, with the demo's readers, writers and quaternion helpers.
 add_executable(gen_synthetic ${PROJECT_SOURCE_DIR}/data/gen_synthetic.c
-  ${PROJECT_SOURCE_DIR}/demo/euc_io.c ${PROJECT_SOURCE_DIR}/demo/text_file.c
-  ${PROJECT_SOURCE_DIR}/demo/euc_camera.c)
-target_include_directories(gen_synthetic PRIVATE ${PROJECT_SOURCE_DIR}/demo
+  ${PROJECT_SOURCE_DIR}/models/euc_io.c ${PROJECT_SOURCE_DIR}/models/text_file.c
+  ${PROJECT_SOURCE_DIR}/models/euc_camera.c)
+target_include_directories(gen_synthetic PRIVATE ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/include
                                                  ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(gen_synthetic m)
 
@@ -45,6 +45,7 @@ endif()
 # for benchmarks of camera orderings (tests/bench/permuted.sh); the demo's
 # BAL reader and writer.
 add_executable(permute_bal ${PROJECT_SOURCE_DIR}/data/permute_bal.c
-  ${PROJECT_SOURCE_DIR}/demo/bal_io.c ${PROJECT_SOURCE_DIR}/demo/text_file.c)
-target_include_directories(permute_bal PRIVATE ${PROJECT_SOURCE_DIR}/demo)
+  ${PROJECT_SOURCE_DIR}/models/bal_io.c ${PROJECT_SOURCE_DIR}/models/text_file.c)
+target_include_directories(permute_bal PRIVATE ${PROJECT_SOURCE_DIR}/models
+                                               ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(permute_bal m)

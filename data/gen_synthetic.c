@@ -29,8 +29,8 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
-#include "euc_camera.h"
-#include "euc_io.h"
+#include "sba_euc_camera.h"
+#include "sba_euc_io.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bal_io.h"
+#include "sba_bal_io.h"
 
 /* splitmix64 (Steele, Lea, Flood 2014) */
 static unsigned long long next64(unsigned long long *s)

@@ -1,22 +1,16 @@
 # The Euclidean demo: camera models, file readers and writers, eucsbademo.
 
-# eucdemo: the demo's camera models and file I/O, shared by the program and
-# by the tests of tests/.
-set(EUCDEMO_SOURCES euc_camera.c euc_io.c bal_camera.c bal_io.c text_file.c
-                    similarity_gauge.c)
-
-add_library(eucdemo STATIC ${EUCDEMO_SOURCES})
-target_include_directories(eucdemo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(eucdemo PUBLIC sba_static m)
-
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
 add_executable(eucsbademo eucsbademo.c sparsity_svg.c covariance_out.c)
 target_link_libraries(eucsbademo PRIVATE eucdemo)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # vgg2sba: converts Oxford VGG data (Model House) into the demo's files.
-add_executable(vgg2sba vgg2sba.c euc_io.c text_file.c euc_camera.c)
-target_include_directories(vgg2sba PRIVATE ${PROJECT_SOURCE_DIR}/include)
+add_executable(vgg2sba vgg2sba.c ${PROJECT_SOURCE_DIR}/models/euc_io.c
+               ${PROJECT_SOURCE_DIR}/models/text_file.c
+               ${PROJECT_SOURCE_DIR}/models/euc_camera.c)
+target_include_directories(vgg2sba PRIVATE ${PROJECT_SOURCE_DIR}/include
+                           ${PROJECT_SOURCE_DIR}/models)
 target_link_libraries(vgg2sba PRIVATE m)
 
 # Regression runs of eucsbademo on sba 1.6's demo sequences (when the shared

@@ -25,13 +25,13 @@
 
 #include "sba.h"
 #include "sba_ext.h"
-#include "euc_camera.h"
-#include "euc_io.h"
-#include "bal_camera.h"
-#include "bal_io.h"
+#include "sba_euc_camera.h"
+#include "sba_euc_io.h"
+#include "sba_bal_camera.h"
+#include "sba_bal_io.h"
 #include "sparsity_svg.h"
 #include "covariance_out.h"
-#include "similarity_gauge.h"
+#include "sba_similarity_gauge.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 

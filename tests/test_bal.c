@@ -21,8 +21,8 @@
  */
 #define _POSIX_C_SOURCE 200112L /* clock_gettime */
 
-#include "bal_camera.h"
-#include "bal_io.h"
+#include "sba_bal_camera.h"
+#include "sba_bal_io.h"
 #include "sba.h"
 #include "sba_ext.h"
 

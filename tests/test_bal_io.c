@@ -14,7 +14,7 @@
  */
 #define _POSIX_C_SOURCE 200112L /* clock_gettime */
 
-#include "bal_io.h"
+#include "sba_bal_io.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -11,7 +11,7 @@
  *
  * Temporary files are made in the current directory and removed.
  */
-#include "euc_io.h"
+#include "sba_euc_io.h"
 #include "text_file.h"
 
 #include <math.h>

@@ -20,8 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "euc_camera.h"
-#include "euc_io.h"
+#include "sba_euc_camera.h"
+#include "sba_euc_io.h"
 #include "sba.h"
 
 #ifdef _OPENMP

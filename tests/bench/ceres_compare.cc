@@ -50,9 +50,9 @@
 #include <ceres/version.h>
 #include <sys/resource.h>
 
-#include "bal_camera.h"
-#include "euc_camera.h"
-#include "euc_io.h"
+#include "sba_bal_camera.h"
+#include "sba_euc_camera.h"
+#include "sba_euc_io.h"
 
 namespace {
 

@@ -25,7 +25,7 @@
 
 #include <sys/resource.h>
 
-#include "bal_io.h"
+#include "sba_bal_io.h"
 
 namespace {
 

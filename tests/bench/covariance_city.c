@@ -18,10 +18,10 @@
 #include <sys/resource.h>
 #include <time.h>
 
-#include "bal_camera.h"
-#include "bal_io.h"
+#include "sba_bal_camera.h"
+#include "sba_bal_io.h"
 #include "sba_covariance.h"
-#include "similarity_gauge.h"
+#include "sba_similarity_gauge.h"
 
 static double cpu(void)
 {

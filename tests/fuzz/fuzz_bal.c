@@ -16,7 +16,7 @@
 
 #include <math.h>
 
-#include "bal_io.h"
+#include "sba_bal_io.h"
 
 static void die(const char *what) { fuzz_die("fuzz_bal", what); }
 

@@ -21,7 +21,7 @@
 
 #include <math.h>
 
-#include "euc_io.h"
+#include "sba_euc_io.h"
 
 #ifndef FUZZ_READER
 #error "define FUZZ_READER to 1 (calib), 2 (cameras) or 3 (points)"

@@ -9,7 +9,7 @@
  * so no line length or count limits apply.  See euc_io.h for the formats
  * and the error conventions.
  */
-#include "euc_io.h"
+#include "sba_euc_io.h"
 #include "text_file.h"
 
 #include <errno.h>

@@ -48,7 +48,7 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
-#include "euc_camera.h"
+#include "sba_euc_camera.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -16,7 +16,7 @@
 #ifndef SIMILARITY_GAUGE_H
 #define SIMILARITY_GAUGE_H
 
-#include "euc_camera.h"
+#include "sba_euc_camera.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -16,7 +16,7 @@
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
-#include "bal_io.h"
+#include "sba_bal_io.h"
 #include "text_file.h"
 
 #include <errno.h>

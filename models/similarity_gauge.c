@@ -7,8 +7,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "bal_camera.h"
-#include "similarity_gauge.h"
+#include "sba_bal_camera.h"
+#include "sba_similarity_gauge.h"
 
 /* the generators' action on a point X: dX for generator g */
 static void point_motion(const double X[3], int g, double d[3])
