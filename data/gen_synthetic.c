@@ -3,7 +3,7 @@
  * gen_synthetic - writes the small synthetic scene of data/ in the demo's
  * file formats (see data/README.md).
  *
- *   cc -std=c99 -O2 -Idemo data/gen_synthetic.c demo/euc_io.c -lm \
+ *   cc -std=c99 -O2 -Imodels -Iinclude data/gen_synthetic.c models/euc_io.c -lm \
  *      -o gen_synthetic && ./gen_synthetic data/synth
  *
  * writes PREFIX-calib.txt, PREFIX-cams.txt, PREFIX-pts.txt (the perturbed
@@ -100,7 +100,7 @@ static void project(const double cam[7], const double X[3], double uv[2],
   double R[9], Xc[3];
   int r;
 
-  euc_quat_to_rotmat(cam, R);
+  sba_euc_quat_to_rotmat(cam, R);
   for (r = 0; r < 3; ++r)
     Xc[r] = R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] +
             cam[4 + r];
@@ -158,7 +158,7 @@ int main(int argc, char **argv)
       R[3 + k] = ya[k];
       R[6 + k] = za[k];
     }
-    euc_rotmat_to_quat(R, c);
+    sba_euc_rotmat_to_quat(R, c);
     for (k = 0; k < 3; ++k)
       c[4 + k] = -(R[3 * k] * C[0] + R[3 * k + 1] * C[1] +
                    R[3 * k + 2] * C[2]);
@@ -207,7 +207,7 @@ int main(int argc, char **argv)
     dq[0] = cos(0.5 * a);
     for (k = 0; k < 3; ++k)
       dq[1 + k] = a > 0.0 ? sin(0.5 * a) * w[k] / a : 0.0;
-    euc_quat_mult(dq, cams + 7 * j, q);
+    sba_euc_quat_mult(dq, cams + 7 * j, q);
     if (q[0] < 0.0)
       for (k = 0; k < 4; ++k)
         q[k] = -q[k];
@@ -240,22 +240,22 @@ int main(int argc, char **argv)
           se0 / nvis);
 
   snprintf(path, sizeof path, "%s-calib.txt", argv[1]);
-  if (report(eucio_write_calib(path, K, 0, err, sizeof err), err))
+  if (report(sba_eucio_write_calib(path, K, 0, err, sizeof err), err))
     return 1;
   snprintf(path, sizeof path, "%s-cams.txt", argv[1]);
-  if (report(eucio_write_cameras(path, cams0, NCAM, 7, PREC, err,
+  if (report(sba_eucio_write_cameras(path, cams0, NCAM, 7, PREC, err,
                                  sizeof err), err))
     return 1;
   snprintf(path, sizeof path, "%s-pts.txt", argv[1]);
-  if (report(eucio_write_points(path, NPTS, NCAM, X0, vmask, x, NULL, PREC,
+  if (report(sba_eucio_write_points(path, NPTS, NCAM, X0, vmask, x, NULL, PREC,
                                 err, sizeof err), err))
     return 1;
   snprintf(path, sizeof path, "%s-true-cams.txt", argv[1]);
-  if (report(eucio_write_cameras(path, cams, NCAM, 7, PREC, err,
+  if (report(sba_eucio_write_cameras(path, cams, NCAM, 7, PREC, err,
                                  sizeof err), err))
     return 1;
   snprintf(path, sizeof path, "%s-true-pts.txt", argv[1]);
-  if (report(eucio_write_points(path, NPTS, NCAM, X, vmask, x, NULL, PREC,
+  if (report(sba_eucio_write_points(path, NPTS, NCAM, X, vmask, x, NULL, PREC,
                                 err, sizeof err), err))
     return 1;
   return 0;

@@ -5,7 +5,7 @@
  *
  *   permute_bal [--identity] IN OUT [SEED]
  *
- * Reads IN with the demo's BAL reader (demo/bal_io.c: any observation
+ * Reads IN with the demo's BAL reader (models/bal_io.c: any observation
  * order, every malformed line reported as FILE:LINE), draws a random
  * permutation of the cameras from SEED (default 1; own splitmix64
  * generator, so the output depends on the arguments only), and writes OUT:
@@ -75,7 +75,7 @@ static int usage(const char *prog)
 
 int main(int argc, char **argv)
 {
-  struct bal_problem bp, nb;
+  struct sba_bal_problem bp, nb;
   struct obs *o = NULL;
   unsigned long long seed = 1, rs;
   int *newid = NULL, j, i, k, q, rc = 1, maxq = 0, identity = 0;
@@ -98,7 +98,7 @@ int main(int argc, char **argv)
     }
   }
   memset(&nb, 0, sizeof nb);
-  if (bal_read(argv[1], BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(argv[1], SBA_BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", prog, err);
     return 1;
   }
@@ -111,7 +111,7 @@ int main(int argc, char **argv)
   o = malloc(sizeof *o * ((size_t)maxq + 1));
   nb.m = bp.m, nb.n = bp.n, nb.nvis = bp.nvis;
   nb.p = malloc(sizeof(double) *
-                (BAL_CAM_PARAMS * (size_t)bp.m + BAL_PT_PARAMS * (size_t)bp.n));
+                (SBA_BAL_CAM_PARAMS * (size_t)bp.m + SBA_BAL_PT_PARAMS * (size_t)bp.n));
   nb.x = malloc(sizeof(double) * 2 * (size_t)bp.nvis);
   nb.colidx = malloc(sizeof(int) * (size_t)bp.nvis);
   nb.fileidx = malloc(sizeof(int) * (size_t)bp.nvis);
@@ -129,12 +129,12 @@ int main(int argc, char **argv)
 
   /* cameras in the new order, points as they were */
   nb.cams = nb.p;
-  nb.pts = nb.p + BAL_CAM_PARAMS * (size_t)bp.m;
+  nb.pts = nb.p + SBA_BAL_CAM_PARAMS * (size_t)bp.m;
   for (j = 0; j < bp.m; ++j)
-    memcpy(nb.cams + BAL_CAM_PARAMS * (size_t)newid[j],
-           bp.cams + BAL_CAM_PARAMS * (size_t)j,
-           BAL_CAM_PARAMS * sizeof(double));
-  memcpy(nb.pts, bp.pts, BAL_PT_PARAMS * (size_t)bp.n * sizeof(double));
+    memcpy(nb.cams + SBA_BAL_CAM_PARAMS * (size_t)newid[j],
+           bp.cams + SBA_BAL_CAM_PARAMS * (size_t)j,
+           SBA_BAL_CAM_PARAMS * sizeof(double));
+  memcpy(nb.pts, bp.pts, SBA_BAL_PT_PARAMS * (size_t)bp.n * sizeof(double));
   /* observations by point, then new camera: sba's order, written as is */
   for (i = 0; i < bp.n; ++i) {
     const int k0 = bp.rowptr[i], cnt = bp.rowptr[i + 1] - k0;
@@ -152,7 +152,7 @@ int main(int argc, char **argv)
   }
   for (k = 0; k < bp.nvis; ++k) nb.fileidx[k] = k;
 
-  if (bal_write(argv[2], &nb, NULL, 0, err, sizeof err) != 0) {
+  if (sba_bal_write(argv[2], &nb, NULL, 0, err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", prog, err);
     goto done;
   }
@@ -172,6 +172,6 @@ done:
   free(nb.x);
   free(nb.colidx);
   free(nb.fileidx);
-  bal_free(&bp);
+  sba_bal_free(&bp);
   return rc;
 }

@@ -529,7 +529,7 @@ static char *held_cameras(const struct sba_problem *pr, int mcon, int *nomem)
   return fixed;
 }
 
-/* the gauge's null space at p (similarity_gauge.h) */
+/* the gauge's null space at p (sba_similarity_gauge.h) */
 struct gauge {
   void (*fn)(const void *data, const double *p, double *N);
   const void *data;
@@ -538,12 +538,12 @@ struct gauge {
 static void bal_gauge(const void *data, const double *p, double *N)
 {
   const struct sba_problem *pr = data;
-  bal_similarity_gauge(p, pr->m, pr->n, N);
+  sba_bal_similarity_gauge(p, pr->m, pr->n, N);
 }
 
 static void euc_gauge(const void *data, const double *p, double *N)
 {
-  euc_similarity_gauge(data, p, N);
+  sba_euc_similarity_gauge(data, p, N);
 }
 
 /* --covariance, --outliers of the adjusted p: 0, or 1 with a message */
@@ -562,7 +562,7 @@ static int covariance(const struct options *o, const struct sba_problem *pr,
     return 1;
   }
   if (gauge) {
-    N = malloc(SIMILARITY_DOF * np * sizeof(double));
+    N = malloc(SBA_SIMILARITY_DOF * np * sizeof(double));
     if (!N) {
       fprintf(stderr, "%s: out of memory\n", progname);
       free((char *)so.cam_fixed);
@@ -570,7 +570,7 @@ static int covariance(const struct options *o, const struct sba_problem *pr,
     }
     gauge->fn(gauge->data, p, N);
   }
-  ret = covariance_write(progname, pr, p, &so, N, SIMILARITY_DOF,
+  ret = covariance_write(progname, pr, p, &so, N, SBA_SIMILARITY_DOF,
                          o->variance_factor, o->covariance, o->outliers);
   free(N);
   free((char *)so.cam_fixed);
@@ -642,8 +642,8 @@ static double now_seconds(void)
 static const char *kind_text(int kind)
 {
   switch (kind) {
-  case EUC_FIXED_K: return "fixed intrinsics";
-  case EUC_VAR_K: return "varying intrinsics";
+  case SBA_EUC_FIXED_K: return "fixed intrinsics";
+  case SBA_EUC_VAR_K: return "varying intrinsics";
   default: return "varying intrinsics and distortion";
   }
 }
@@ -652,8 +652,8 @@ static const char *kind_text(int kind)
  * print the summary, write --out-bal.  Returns the exit status. */
 static int run_bal(const struct options *o)
 {
-  struct bal_problem bp;
-  struct bal_globs g;
+  struct sba_bal_problem bp;
+  struct sba_bal_globs g;
   struct sba_problem pr;
   const struct gauge gauge = {bal_gauge, &pr};
   double info[SBA_INFOSZ], t0, t1;
@@ -665,7 +665,7 @@ static int run_bal(const struct options *o)
      1.8 GB) */
   const int use_ext = !o->simple && o->itmax > 0;
 
-  if (bal_read(o->bal, use_ext ? BAL_NO_VMASK : 0, &bp, err, sizeof err) !=
+  if (sba_bal_read(o->bal, use_ext ? SBA_BAL_NO_VMASK : 0, &bp, err, sizeof err) !=
       0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     return 1;
@@ -673,49 +673,49 @@ static int run_bal(const struct options *o)
   if (o->mcon > bp.m) {
     fprintf(stderr, "%s: --fix-cameras %d: there are only %d cameras\n",
             progname, o->mcon, bp.m);
-    bal_free(&bp);
+    sba_bal_free(&bp);
     return 1;
   }
-  if (bal_globs_init(&g, bp.m) != 0) {
+  if (sba_bal_globs_init(&g, bp.m) != 0) {
     fprintf(stderr, "%s: out of memory\n", progname);
-    bal_free(&bp);
+    sba_bal_free(&bp);
     return 1;
   }
   printf("SBA using %d 3D pts, %d frames and %d image projections, %d "
          "variables\n",
-         bp.n, bp.m, bp.nvis, bp.m * BAL_CNP + bp.n * BAL_PNP);
+         bp.n, bp.m, bp.nvis, bp.m * SBA_BAL_CNP + bp.n * SBA_BAL_PNP);
   printf("Motion and structure bundle adjustment, BAL cameras (angle-axis, "
          "f, k1, k2), %s Jacobians, %s driver\n",
          o->fd ? "finite-difference" : "analytic",
          o->simple ? "simple" : "expert");
   fflush(stdout);
   if (o->sparsity &&
-      sparsity_svg(o->sparsity, o->bal, bp.n, bp.m, BAL_CNP, BAL_PNP,
+      sparsity_svg(o->sparsity, o->bal, bp.n, bp.m, SBA_BAL_CNP, SBA_BAL_PNP,
                    bp.vmask, bp.rowptr, bp.colidx, o->mcon, o->solver)) {
-    bal_globs_free(&g);
-    bal_free(&bp);
+    sba_bal_globs_free(&g);
+    sba_bal_free(&bp);
     return 1;
   }
 
   memset(info, 0, sizeof info);
   t0 = now_seconds();
   if (o->simple)
-    ret = sba_motstr_levmar(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p, BAL_CNP,
-                            BAL_PNP, bp.x, NULL, BAL_MNP, bal_proj,
-                            o->fd ? NULL : bal_projac, &g, o->itmax,
+    ret = sba_motstr_levmar(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p, SBA_BAL_CNP,
+                            SBA_BAL_PNP, bp.x, NULL, SBA_BAL_MNP, sba_bal_proj,
+                            o->fd ? NULL : sba_bal_projac, &g, o->itmax,
                             o->verbose, o->opts, info);
   else if (use_ext) {
     memset(&pr, 0, sizeof pr);
     pr.n = bp.n, pr.m = bp.m;
-    pr.cnp = BAL_CNP, pr.pnp = BAL_PNP, pr.mnp = BAL_MNP;
+    pr.cnp = SBA_BAL_CNP, pr.pnp = SBA_BAL_PNP, pr.mnp = SBA_BAL_MNP;
     pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
     pr.x = bp.x;
-    pr.func = bal_func, pr.fjac = o->fd ? NULL : bal_fjac, pr.adata = &g;
+    pr.func = sba_bal_func, pr.fjac = o->fd ? NULL : sba_bal_fjac, pr.adata = &g;
     ret = adjust_ext(o, &pr, bp.p, o->mcon, info, &status);
   } else
     ret = sba_motstr_levmar_x(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p,
-                              BAL_CNP, BAL_PNP, bp.x, NULL, BAL_MNP, bal_func,
-                              o->fd ? NULL : bal_fjac, &g, o->itmax,
+                              SBA_BAL_CNP, SBA_BAL_PNP, bp.x, NULL, SBA_BAL_MNP, sba_bal_func,
+                              o->fd ? NULL : sba_bal_fjac, &g, o->itmax,
                               o->verbose, o->opts, info);
   t1 = now_seconds();
 
@@ -736,22 +736,22 @@ static int run_bal(const struct options *o)
         covariance(o, &pr, bp.p, o->mcon, &gauge))
       status = 1;
     if (o->outbal &&
-        bal_write(o->outbal, &bp, NULL, 0, err, sizeof err) != 0) {
+        sba_bal_write(o->outbal, &bp, NULL, 0, err, sizeof err) != 0) {
       fprintf(stderr, "%s: %s\n", progname, err);
       status = 1;
     }
   }
-  bal_globs_free(&g);
-  bal_free(&bp);
+  sba_bal_globs_free(&g);
+  sba_bal_free(&bp);
   return status;
 }
 
 int main(int argc, char **argv)
 {
   struct options o;
-  struct eucio_cameras cams;
-  struct eucio_points pts;
-  struct euc_globs g;
+  struct sba_eucio_cameras cams;
+  struct sba_eucio_points pts;
+  struct sba_euc_globs g;
   struct sba_problem pr;
   const struct gauge gauge = {euc_gauge, &g};
   double Kmat[9], K[5], info[SBA_INFOSZ];
@@ -769,7 +769,7 @@ int main(int argc, char **argv)
 
   /* ---- read ---- */
   if (o.nfiles == 3) {
-    if (eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0) {
+    if (sba_eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0) {
       fprintf(stderr, "%s: %s\n", progname, err);
       return 1;
     }
@@ -779,39 +779,39 @@ int main(int argc, char **argv)
     K[3] = Kmat[4] / Kmat[0];
     K[4] = Kmat[1];
   }
-  if (eucio_read_cameras(o.files[0], o.nfiles == 3 ? EUCIO_CAM_FIXED : 0,
+  if (sba_eucio_read_cameras(o.files[0], o.nfiles == 3 ? SBA_EUCIO_CAM_FIXED : 0,
                          &cams, err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     bal_hint(o.files[0]);
     return 1;
   }
   switch (cams.nparams) {
-  case EUCIO_CAM_FIXED: kind = EUC_FIXED_K; break;
-  case EUCIO_CAM_VARK: kind = EUC_VAR_K; break;
-  case EUCIO_CAM_VARKD: kind = EUC_VAR_KD; break;
+  case SBA_EUCIO_CAM_FIXED: kind = SBA_EUC_FIXED_K; break;
+  case SBA_EUCIO_CAM_VARK: kind = SBA_EUC_VAR_K; break;
+  case SBA_EUCIO_CAM_VARKD: kind = SBA_EUC_VAR_KD; break;
   default:
     fprintf(stderr, "%s: %s: %d numbers per camera\n", progname, o.files[0],
             cams.nparams);
-    eucio_free_cameras(&cams);
+    sba_eucio_free_cameras(&cams);
     return 1;
   }
-  if (kind == EUC_FIXED_K && o.nfiles != 3) {
+  if (kind == SBA_EUC_FIXED_K && o.nfiles != 3) {
     fprintf(stderr,
             "%s: %s: cameras of fixed intrinsics (7 numbers a line) need a "
             "calibration file\n",
             progname, o.files[0]);
-    eucio_free_cameras(&cams);
+    sba_eucio_free_cameras(&cams);
     return 1;
   }
-  if (eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
-    eucio_free_cameras(&cams);
+    sba_eucio_free_cameras(&cams);
     return 1;
   }
   m = cams.m;
   n = pts.n;
   nvis = pts.nvis;
-  cnp = euc_cnp(kind);
+  cnp = sba_euc_cnp(kind);
   if (nvis <= 0) {
     fprintf(stderr, "%s: %s: no image projections\n", progname, o.files[1]);
     status = 1;
@@ -825,8 +825,8 @@ int main(int argc, char **argv)
   }
 
   /* ---- the optimizer's parameters ---- */
-  if (euc_globs_init(&g, kind, m, n, o.nccalib, o.ncdist,
-                     kind == EUC_FIXED_K ? K : NULL) != 0) {
+  if (sba_euc_globs_init(&g, kind, m, n, o.nccalib, o.ncdist,
+                     kind == SBA_EUC_FIXED_K ? K : NULL) != 0) {
     fprintf(stderr, "%s: out of memory\n", progname);
     status = 1;
     goto done;
@@ -840,7 +840,7 @@ int main(int argc, char **argv)
     goto done;
   }
   for (j = 0; j < m; ++j)
-    if (euc_cam_from_file(kind, cams.params + (size_t)j * cams.nparams,
+    if (sba_euc_cam_from_file(kind, cams.params + (size_t)j * cams.nparams,
                           p + (size_t)j * cnp, g.q0 + 4 * (size_t)j) != 0) {
       fprintf(stderr, "%s: %s: camera %d has a zero quaternion\n", progname,
               o.files[0], j);
@@ -886,13 +886,13 @@ int main(int argc, char **argv)
     pr.cnp = o.mode == MODE_STR ? 0 : cnp;
     pr.pnp = o.mode == MODE_MOT ? 0 : 3;
     pr.vmask = pts.vmask, pr.x = pts.x, pr.covx = pts.covx;
-    pr.func = o.mode == MODE_MOT   ? euc_func_mot
-              : o.mode == MODE_STR ? euc_func_str
-                                   : euc_func_motstr;
+    pr.func = o.mode == MODE_MOT   ? sba_euc_func_mot
+              : o.mode == MODE_STR ? sba_euc_func_str
+                                   : sba_euc_func_motstr;
     pr.fjac = o.fd                 ? NULL
-              : o.mode == MODE_MOT ? euc_fjac_mot
-              : o.mode == MODE_STR ? euc_fjac_str
-                                   : euc_fjac_motstr;
+              : o.mode == MODE_MOT ? sba_euc_fjac_mot
+              : o.mode == MODE_STR ? sba_euc_fjac_str
+                                   : sba_euc_fjac_motstr;
     pr.adata = &g;
     ret = adjust_ext(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
                      o.mode == MODE_STR ? 0 : o.mcon, info, &status);
@@ -901,36 +901,36 @@ int main(int argc, char **argv)
   case MODE_MOT:
     if (o.simple)
       ret = sba_mot_levmar(n, m, o.mcon, pts.vmask, p, cnp, pts.x, pts.covx,
-                           2, euc_proj_mot, o.fd ? NULL : euc_projac_mot, &g,
+                           2, sba_euc_proj_mot, o.fd ? NULL : sba_euc_projac_mot, &g,
                            o.itmax, o.verbose, o.opts, info);
     else
       ret = sba_mot_levmar_x(n, m, o.mcon, pts.vmask, p, cnp, pts.x,
-                             pts.covx, 2, euc_func_mot,
-                             o.fd ? NULL : euc_fjac_mot, &g, o.itmax,
+                             pts.covx, 2, sba_euc_func_mot,
+                             o.fd ? NULL : sba_euc_fjac_mot, &g, o.itmax,
                              o.verbose, o.opts, info);
     break;
   case MODE_STR:
     if (o.simple)
       ret = sba_str_levmar(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3, pts.x,
-                           pts.covx, 2, euc_proj_str,
-                           o.fd ? NULL : euc_projac_str, &g, o.itmax,
+                           pts.covx, 2, sba_euc_proj_str,
+                           o.fd ? NULL : sba_euc_projac_str, &g, o.itmax,
                            o.verbose, o.opts, info);
     else
       ret = sba_str_levmar_x(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3,
-                             pts.x, pts.covx, 2, euc_func_str,
-                             o.fd ? NULL : euc_fjac_str, &g, o.itmax,
+                             pts.x, pts.covx, 2, sba_euc_func_str,
+                             o.fd ? NULL : sba_euc_fjac_str, &g, o.itmax,
                              o.verbose, o.opts, info);
     break;
   default:
     if (o.simple)
       ret = sba_motstr_levmar(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
-                              pts.covx, 2, euc_proj_motstr,
-                              o.fd ? NULL : euc_projac_motstr, &g, o.itmax,
+                              pts.covx, 2, sba_euc_proj_motstr,
+                              o.fd ? NULL : sba_euc_projac_motstr, &g, o.itmax,
                               o.verbose, o.opts, info);
     else
       ret = sba_motstr_levmar_x(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
-                                pts.covx, 2, euc_func_motstr,
-                                o.fd ? NULL : euc_fjac_motstr, &g, o.itmax,
+                                pts.covx, 2, sba_euc_func_motstr,
+                                o.fd ? NULL : sba_euc_fjac_motstr, &g, o.itmax,
                                 o.verbose, o.opts, info);
     break;
   }
@@ -962,15 +962,15 @@ int main(int argc, char **argv)
   /* ---- write ---- */
   if (o.outcams) {
     for (j = 0; j < m; ++j)
-      euc_cam_to_file(kind, p + (size_t)j * cnp, g.q0 + 4 * (size_t)j,
+      sba_euc_cam_to_file(kind, p + (size_t)j * cnp, g.q0 + 4 * (size_t)j,
                       filecams + (size_t)j * cams.nparams);
-    if (eucio_write_cameras(o.outcams, filecams, m, cams.nparams, 0, err,
+    if (sba_eucio_write_cameras(o.outcams, filecams, m, cams.nparams, 0, err,
                             sizeof err) != 0) {
       fprintf(stderr, "%s: %s\n", progname, err);
       status = 1;
     }
   }
-  if (o.outpts && eucio_write_points(o.outpts, n, m, p + (size_t)m * cnp,
+  if (o.outpts && sba_eucio_write_points(o.outpts, n, m, p + (size_t)m * cnp,
                                      pts.vmask, pts.x, pts.covx, 0, err,
                                      sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
@@ -981,8 +981,8 @@ done:
   free(p);
   free(cam0);
   free(filecams);
-  euc_globs_free(&g);
-  eucio_free_cameras(&cams);
-  eucio_free_points(&pts);
+  sba_euc_globs_free(&g);
+  sba_eucio_free_cameras(&cams);
+  sba_eucio_free_points(&pts);
   return status;
 }

@@ -70,7 +70,7 @@ static char *slurp(const char *path)
 {
   char *buf = NULL, err[512];
   size_t len = 0;
-  if (textfile_read(path, 16384, &buf, &len, err, sizeof err)) {
+  if (sbai_textfile_read(path, 16384, &buf, &len, err, sizeof err)) {
     fprintf(stderr, "vgg2sba: %s\n", err);
     return NULL;
   }
@@ -339,7 +339,7 @@ static void project(const double cam[12], const double X[3], double uv[2],
   double R[9], Xc[3], xp, yp;
   int r;
 
-  euc_quat_to_rotmat(cam + 5, R);
+  sba_euc_quat_to_rotmat(cam + 5, R);
   for (r = 0; r < 3; ++r)
     Xc[r] = R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] +
             cam[9 + r];
@@ -521,7 +521,7 @@ int main(int argc, char **argv)
     c[2] = K[5];
     c[3] = K[4] / K[0];
     c[4] = K[1];
-    euc_rotmat_to_quat(R, c + 5);
+    sba_euc_rotmat_to_quat(R, c + 5);
     c[9] = t[0];
     c[10] = t[1];
     c[11] = t[2];
@@ -593,19 +593,19 @@ int main(int argc, char **argv)
           behind ? "; some points are behind their camera!" : "");
 
   snprintf(path, sizeof path, "%s-camsvarK.txt", prefix);
-  if (write_or_report(eucio_write_cameras(path, camsK, m, EUCIO_CAM_VARK, 0,
+  if (write_or_report(sba_eucio_write_cameras(path, camsK, m, SBA_EUCIO_CAM_VARK, 0,
                                           err, sizeof err), err) != 0)
     goto done;
   snprintf(path, sizeof path, "%s-cams.txt", prefix);
-  if (write_or_report(eucio_write_cameras(path, cams7, m, EUCIO_CAM_FIXED, 0,
+  if (write_or_report(sba_eucio_write_cameras(path, cams7, m, SBA_EUCIO_CAM_FIXED, 0,
                                           err, sizeof err), err) != 0)
     goto done;
   snprintf(path, sizeof path, "%s-calib.txt", prefix);
-  if (write_or_report(eucio_write_calib(path, Kmean, 0, err, sizeof err),
+  if (write_or_report(sba_eucio_write_calib(path, Kmean, 0, err, sizeof err),
                       err) != 0)
     goto done;
   snprintf(path, sizeof path, "%s-pts.txt", prefix);
-  if (write_or_report(eucio_write_points(path, n, m, X, vmask, x, NULL, 0,
+  if (write_or_report(sba_eucio_write_points(path, n, m, X, vmask, x, NULL, 0,
                                          err, sizeof err), err) != 0)
     goto done;
   rc = 0;

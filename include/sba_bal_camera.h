@@ -1,5 +1,5 @@
 /*
- * bal_camera.h: the camera model of the "Bundle Adjustment in the Large"
+ * sba_bal_camera.h: the camera model of the "Bundle Adjustment in the Large"
  * problems and its callbacks for the sba drivers.
  *
  * Camera j has cnp = 9 parameters a = (w0 w1 w2  t0 t1 t2  f  k1 k2): an
@@ -14,14 +14,14 @@
  * infinities.
  *
  * The parameter vector of the motion-and-structure drivers is
- * p = (a_0 .. a_{m-1}, X_0 .. X_{n-1}), as bal_read() returns it.
+ * p = (a_0 .. a_{m-1}, X_0 .. X_{n-1}), as sba_bal_read() returns it.
  * The Jacobian blocks are A_ij = d pixel / d a_j (2x9 row-major) and
  * B_ij = d pixel / d X_i (2x3 row-major), analytic.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
-#ifndef BAL_CAMERA_H
-#define BAL_CAMERA_H
+#ifndef SBA_BAL_CAMERA_H
+#define SBA_BAL_CAMERA_H
 
 #include "sba.h"
 
@@ -29,53 +29,53 @@
 extern "C" {
 #endif
 
-#define BAL_CNP 9
-#define BAL_PNP 3
-#define BAL_MNP 2
+#define SBA_BAL_CNP 9
+#define SBA_BAL_PNP 3
+#define SBA_BAL_MNP 2
 
 /* The adata of the callbacks.  The expert callbacks take the number of
  * cameras from idxij->nc; with work they first compute every camera's
  * rotation once (m records), else they compute it per measurement.  adata
  * may also be NULL for every callback (per-measurement rotations).  One
- * struct bal_globs must not be used by two adjustments at the same time. */
-struct bal_globs {
+ * struct sba_bal_globs must not be used by two adjustments at the same time. */
+struct sba_bal_globs {
   int m;        /* cameras: the size of work */
-  double *work; /* BAL_CAMREC * m doubles of scratch, or NULL */
+  double *work; /* SBA_BAL_CAMREC * m doubles of scratch, or NULL */
 };
 
-#define BAL_CAMREC 16 /* doubles of scratch per camera */
+#define SBA_BAL_CAMREC 16 /* doubles of scratch per camera */
 
 /* Sets up g for m cameras (allocates the scratch).  Returns 0, or -1 on
  * bad arguments or out of memory (then g->work is NULL). */
-int bal_globs_init(struct bal_globs *g, int m);
-void bal_globs_free(struct bal_globs *g);
+int sba_bal_globs_init(struct sba_bal_globs *g, int m);
+void sba_bal_globs_free(struct sba_bal_globs *g);
 
 /* ---- the model ---- */
 /* RX = R(w) X (Rodrigues; series expansions for |w| < 1e-2). */
-void bal_rotate(const double w[3], const double X[3], double RX[3]);
+void sba_bal_rotate(const double w[3], const double X[3], double RX[3]);
 /* The rotation matrix R(w), row-major. */
-void bal_rotmat(const double w[3], double R[9]);
+void sba_bal_rotmat(const double w[3], double R[9]);
 /* The pixel of point X in camera a; with A and B non-NULL also the
  * Jacobians d pixel / d a (2x9) and d pixel / d X (2x3), row-major. */
-void bal_project(const double a[BAL_CNP], const double X[BAL_PNP],
-                 double pix[BAL_MNP], double *A, double *B);
+void sba_bal_project(const double a[SBA_BAL_CNP], const double X[SBA_BAL_PNP],
+                 double pix[SBA_BAL_MNP], double *A, double *B);
 
 /* ---- callbacks of the simple driver sba_motstr_levmar ---- */
-void bal_proj(int j, int i, double *aj, double *bi, double *xij,
+void sba_bal_proj(int j, int i, double *aj, double *bi, double *xij,
               void *adata);
-void bal_projac(int j, int i, double *aj, double *bi, double *Aij,
+void sba_bal_projac(int j, int i, double *aj, double *bi, double *Aij,
                 double *Bij, void *adata);
 
 /* ---- callbacks of the expert driver sba_motstr_levmar_x ---- */
 /* hx gets the 2 numbers and jac the A_ij, B_ij blocks (18 + 6 numbers) of
  * each measurement at its index idxij->val[k]. */
-void bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+void sba_bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *hx, void *adata);
-void bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+void sba_bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *jac, void *adata);
 
 #ifdef __cplusplus
 }
 #endif
 
-#endif /* BAL_CAMERA_H */
+#endif /* SBA_BAL_CAMERA_H */

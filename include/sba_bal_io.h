@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * bal_io.h - reader and writer of "Bundle Adjustment in the Large" problems
+ * sba_bal_io.h - reader and writer of "Bundle Adjustment in the Large" problems
  * (Agarwal, Snavely, Seitz, Szeliski 2010).
  *
  * The format, all numbers separated by white space:
@@ -29,11 +29,11 @@
  * "FILE:LINE: expected ..., found ..." (or "FILE: ..." when no line applies)
  * is written to err (if err is not NULL and errsz > 0; always
  * NUL-terminated, truncated to fit) and the output structure is left empty
- * (pointers NULL, counts 0), so bal_free() on it is always safe.  Nothing
+ * (pointers NULL, counts 0), so sba_bal_free() on it is always safe.  Nothing
  * here prints, exits or keeps global state.
  */
-#ifndef BAL_IO_H
-#define BAL_IO_H
+#ifndef SBA_BAL_IO_H
+#define SBA_BAL_IO_H
 
 #include <stddef.h>
 
@@ -41,15 +41,15 @@
 extern "C" {
 #endif
 
-#define BAL_CAM_PARAMS 9 /* w0 w1 w2 t0 t1 t2 f k1 k2 */
-#define BAL_PT_PARAMS 3  /* X Y Z */
+#define SBA_BAL_CAM_PARAMS 9 /* w0 w1 w2 t0 t1 t2 f k1 k2 */
+#define SBA_BAL_PT_PARAMS 3  /* X Y Z */
 
-/* Flags of bal_read(). */
-#define BAL_NO_VMASK 1 /* do not build the n*m mask (vmask left NULL): for
+/* Flags of sba_bal_read(). */
+#define SBA_BAL_NO_VMASK 1 /* do not build the n*m mask (vmask left NULL): for
                           problems whose mask would not fit in memory, with
                           a solver that takes the compressed rows */
 
-struct bal_problem {
+struct sba_bal_problem {
   int m;          /* cameras */
   int n;          /* points */
   int nvis;       /* observations */
@@ -60,7 +60,7 @@ struct bal_problem {
   double *x;      /* 2*nvis: the observed pixels in sba's order (point-major,
                      cameras increasing within a point) */
   char *vmask;    /* n*m, point-major: vmask[i*m+j] = 1 iff camera j sees
-                     point i; NULL with BAL_NO_VMASK */
+                     point i; NULL with SBA_BAL_NO_VMASK */
   int *rowptr;    /* n+1: the observations of point i are x[2k], x[2k+1]
                      for k = rowptr[i] .. rowptr[i+1]-1 */
   int *colidx;    /* nvis: the camera of each observation, increasing
@@ -69,12 +69,12 @@ struct bal_problem {
                      line of the file */
 };
 
-/* Reads a BAL file into bp.  flags: 0 or BAL_NO_VMASK. */
-int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
+/* Reads a BAL file into bp.  flags: 0 or SBA_BAL_NO_VMASK. */
+int sba_bal_read(const char *path, int flags, struct sba_bal_problem *bp, char *err,
              size_t errsz);
 
-/* Releases what bal_read() allocated and zeroes bp; NULL is fine. */
-void bal_free(struct bal_problem *bp);
+/* Releases what sba_bal_read() allocated and zeroes bp; NULL is fine. */
+void sba_bal_free(struct sba_bal_problem *bp);
 
 /* Writes the problem bp in BAL format, with the observations in the order
  * they were read (those of bp->x, as measured) and the cameras and points of
@@ -83,11 +83,11 @@ void bal_free(struct bal_problem *bp);
  * less writes each number with as few digits (15 to 17) as read back
  * bit-exactly.  Non-finite parameters are refused before the file is
  * opened (the reader would reject them). */
-int bal_write(const char *path, const struct bal_problem *bp, const double *p,
+int sba_bal_write(const char *path, const struct sba_bal_problem *bp, const double *p,
               int prec, char *err, size_t errsz);
 
 #ifdef __cplusplus
 }
 #endif
 
-#endif /* BAL_IO_H */
+#endif /* SBA_BAL_IO_H */

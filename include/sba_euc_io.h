@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * euc_io.h - readers and writers for the Euclidean demo's text files.
+ * sba_euc_io.h - readers and writers for the Euclidean demo's text files.
  *
  * The formats are described in docs/demo-spec.md (calibration file, camera
  * file, points file).  In short:
@@ -25,8 +25,8 @@
  * so calling the matching free function on it is always safe.  Nothing here
  * prints, exits or keeps global state.
  */
-#ifndef EUC_IO_H
-#define EUC_IO_H
+#ifndef SBA_EUC_IO_H
+#define SBA_EUC_IO_H
 
 #include <stddef.h>
 
@@ -35,12 +35,12 @@ extern "C" {
 #endif
 
 /* Numbers per camera line for each camera model. */
-#define EUCIO_CAM_FIXED   7   /* quaternion (4) + translation (3)           */
-#define EUCIO_CAM_VARK   12   /* fu u0 v0 ar s + quaternion + translation    */
-#define EUCIO_CAM_VARKD  17   /* fu u0 v0 ar s + kc0..kc4 + quat + transl.   */
+#define SBA_EUCIO_CAM_FIXED   7   /* quaternion (4) + translation (3)           */
+#define SBA_EUCIO_CAM_VARK   12   /* fu u0 v0 ar s + quaternion + translation    */
+#define SBA_EUCIO_CAM_VARKD  17   /* fu u0 v0 ar s + kc0..kc4 + quat + transl.   */
 
 /* Cameras as read from a camera file. */
-struct eucio_cameras {
+struct sba_eucio_cameras {
   int m;           /* number of cameras (lines), >= 1 after a successful read */
   int nparams;     /* numbers per camera: 7, 12 or 17 */
   double *params;  /* m*nparams numbers, camera-major, in file order; the
@@ -51,7 +51,7 @@ struct eucio_cameras {
 
 /* Points and their image measurements as read from a points file, laid out
  * as sba_motstr_levmar() and friends want them. */
-struct eucio_points {
+struct sba_eucio_points {
   int n;           /* number of 3D points (lines) */
   int m;           /* number of cameras (the ncams given, or inferred) */
   int nvis;        /* number of measurements (image projections) */
@@ -70,23 +70,23 @@ struct eucio_points {
 /* Reads a 3x3 calibration matrix into K (row-major).  K must be upper
  * triangular with K[0][0] and K[1][1] nonzero and K[2][2] nonzero; if
  * K[2][2] is not 1, K is divided by it. */
-int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz);
+int sba_eucio_read_calib(const char *path, double K[9], char *err, size_t errsz);
 
 /* Reads a camera file.  expect_nparams is 7, 12 or 17 to require that many
  * numbers on every line (e.g. 7 when a calibration file is given), or 0 to
  * tell the kind from the first line (7, 12 or 17; all lines must agree). */
-int eucio_read_cameras(const char *path, int expect_nparams,
-                       struct eucio_cameras *cams, char *err, size_t errsz);
+int sba_eucio_read_cameras(const char *path, int expect_nparams,
+                       struct sba_eucio_cameras *cams, char *err, size_t errsz);
 
 /* Reads a points file.  ncams is the number of cameras (camera indices must
  * be in 0..ncams-1), or 0 to take max index + 1.  A point with NFRAMES 0 and
  * a camera appearing twice in one point are errors. */
-int eucio_read_points(const char *path, int ncams,
-                      struct eucio_points *pts, char *err, size_t errsz);
+int sba_eucio_read_points(const char *path, int ncams,
+                      struct sba_eucio_points *pts, char *err, size_t errsz);
 
 /* Release what a reader allocated and zero the structure; NULL is fine. */
-void eucio_free_cameras(struct eucio_cameras *cams);
-void eucio_free_points(struct eucio_points *pts);
+void sba_eucio_free_cameras(struct sba_eucio_cameras *cams);
+void sba_eucio_free_points(struct sba_eucio_points *pts);
 
 /* Writers.  prec is the number of significant digits written (%.*g); 0 or
  * less means as many as needed (15 to 17) for every number to read back
@@ -96,13 +96,13 @@ void eucio_free_points(struct eucio_points *pts);
  * file may be left behind on a write error. */
 
 /* Writes K (row-major 3x3) as three lines of three numbers. */
-int eucio_write_calib(const char *path, const double K[9], int prec,
+int sba_eucio_write_calib(const char *path, const double K[9], int prec,
                       char *err, size_t errsz);
 
 /* Writes m cameras of nparams (7, 12 or 17) numbers each, one per line, in
  * the same layout the reader takes (full quaternions, written as given).
  * A '#' comment line naming the fields comes first. */
-int eucio_write_cameras(const char *path, const double *params, int m,
+int sba_eucio_write_cameras(const char *path, const double *params, int m,
                         int nparams, int prec, char *err, size_t errsz);
 
 /* Writes n points: X (3*n, contiguous), their visibility vmask (n*m,
@@ -110,7 +110,7 @@ int eucio_write_cameras(const char *path, const double *params, int m,
  * optionally covx (4 per measurement, row-major, or NULL), as lines
  * "X Y Z NFRAMES  j x y [c00 c01 c10 c11]  ...".  Fails on a point seen by
  * no camera (the reader would reject the file). */
-int eucio_write_points(const char *path, int n, int m, const double *X,
+int sba_eucio_write_points(const char *path, int n, int m, const double *X,
                        const char *vmask, const double *x, const double *covx,
                        int prec, char *err, size_t errsz);
 
@@ -118,4 +118,4 @@ int eucio_write_points(const char *path, int n, int m, const double *X,
 }
 #endif
 
-#endif /* EUC_IO_H */
+#endif /* SBA_EUC_IO_H */

@@ -1,6 +1,6 @@
 /*
  * bal_camera.c: projection and analytic Jacobians of the BAL camera model
- * (see bal_camera.h for the model and the layouts).
+ * (see sba_bal_camera.h for the model and the layouts).
  *
  * Derivation (by hand; tests/test_bal.c checks every formula against
  * central finite differences).
@@ -54,13 +54,13 @@
 #include <stdlib.h>
 
 /* A camera's rotation: R (row-major) and the coefficients of section 1.
- * Record layout (BAL_CAMREC doubles): R[9], s, c, sig, gam. */
+ * Record layout (SBA_BAL_CAMREC doubles): R[9], s, c, sig, gam. */
 #define REC_S 9
 #define REC_C 10
 #define REC_SIG 11
 #define REC_GAM 12
 
-int bal_globs_init(struct bal_globs *g, int m)
+int sba_bal_globs_init(struct sba_bal_globs *g, int m)
 {
   if (g == NULL)
     return -1;
@@ -68,14 +68,14 @@ int bal_globs_init(struct bal_globs *g, int m)
   g->work = NULL;
   if (m <= 0)
     return -1;
-  g->work = malloc(sizeof(double) * BAL_CAMREC * (size_t)m);
+  g->work = malloc(sizeof(double) * SBA_BAL_CAMREC * (size_t)m);
   if (g->work == NULL)
     return -1;
   g->m = m;
   return 0;
 }
 
-void bal_globs_free(struct bal_globs *g)
+void sba_bal_globs_free(struct sba_bal_globs *g)
 {
   if (g == NULL)
     return;
@@ -119,18 +119,18 @@ static void rot_record(const double *w, double *rec)
   rec[REC_GAM] = gam;
 }
 
-void bal_rotmat(const double w[3], double R[9])
+void sba_bal_rotmat(const double w[3], double R[9])
 {
-  double rec[BAL_CAMREC];
+  double rec[SBA_BAL_CAMREC];
   int k;
   rot_record(w, rec);
   for (k = 0; k < 9; ++k)
     R[k] = rec[k];
 }
 
-void bal_rotate(const double w[3], const double X[3], double RX[3])
+void sba_bal_rotate(const double w[3], const double X[3], double RX[3])
 {
-  double R[BAL_CAMREC];
+  double R[SBA_BAL_CAMREC];
   rot_record(w, R);
   RX[0] = R[0] * X[0] + R[1] * X[1] + R[2] * X[2];
   RX[1] = R[3] * X[0] + R[4] * X[1] + R[5] * X[2];
@@ -235,10 +235,10 @@ static void projac_rec(const double *a, const double *X, const double *R,
   B[5] = M[3] * R[2] + M[4] * R[5] + M[5] * R[8];
 }
 
-void bal_project(const double a[BAL_CNP], const double X[BAL_PNP],
-                 double pix[BAL_MNP], double *A, double *B)
+void sba_bal_project(const double a[SBA_BAL_CNP], const double X[SBA_BAL_PNP],
+                 double pix[SBA_BAL_MNP], double *A, double *B)
 {
-  double rec[BAL_CAMREC];
+  double rec[SBA_BAL_CAMREC];
   rot_record(a, rec);
   if (A != NULL && B != NULL)
     projac_rec(a, X, rec, pix, A, B);
@@ -249,9 +249,9 @@ void bal_project(const double a[BAL_CNP], const double X[BAL_PNP],
 /* ------------------------------------------------------------------------ */
 /* Simple driver callbacks */
 
-void bal_proj(int j, int i, double *aj, double *bi, double *xij, void *adata)
+void sba_bal_proj(int j, int i, double *aj, double *bi, double *xij, void *adata)
 {
-  double rec[BAL_CAMREC];
+  double rec[SBA_BAL_CAMREC];
   (void)j;
   (void)i;
   (void)adata;
@@ -259,10 +259,10 @@ void bal_proj(int j, int i, double *aj, double *bi, double *xij, void *adata)
   proj_rec(aj, bi, rec, xij);
 }
 
-void bal_projac(int j, int i, double *aj, double *bi, double *Aij,
+void sba_bal_projac(int j, int i, double *aj, double *bi, double *Aij,
                 double *Bij, void *adata)
 {
-  double rec[BAL_CAMREC];
+  double rec[SBA_BAL_CAMREC];
   (void)j;
   (void)i;
   (void)adata;
@@ -277,64 +277,64 @@ void bal_projac(int j, int i, double *aj, double *bi, double *Aij,
  * is no (large enough) scratch. */
 static const double *camera_records(const double *p, int m, void *adata)
 {
-  struct bal_globs *g = adata;
+  struct sba_bal_globs *g = adata;
   int j;
 
   if (g == NULL || g->work == NULL || g->m < m)
     return NULL;
   for (j = 0; j < m; ++j)
-    rot_record(p + (size_t)j * BAL_CNP, g->work + (size_t)j * BAL_CAMREC);
+    rot_record(p + (size_t)j * SBA_BAL_CNP, g->work + (size_t)j * SBA_BAL_CAMREC);
   return g->work;
 }
 
-void bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+void sba_bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *hx, void *adata)
 {
   const int n = idxij->nr, m = idxij->nc;
   const int *rowptr = idxij->rowptr, *colidx = idxij->colidx;
   const int *val = idxij->val;
   const double *recs = camera_records(p, m, adata);
-  const double *X = p + (size_t)m * BAL_CNP;
-  double rec[BAL_CAMREC];
+  const double *X = p + (size_t)m * SBA_BAL_CNP;
+  double rec[SBA_BAL_CAMREC];
   int i, k;
 
   (void)rcidxs;
   (void)rcsubs;
-  for (i = 0; i < n; ++i, X += BAL_PNP) {
+  for (i = 0; i < n; ++i, X += SBA_BAL_PNP) {
     for (k = rowptr[i]; k < rowptr[i + 1]; ++k) {
       const int j = colidx[k];
-      const double *a = p + (size_t)j * BAL_CNP;
-      const double *R = recs ? recs + (size_t)j * BAL_CAMREC : rec;
+      const double *a = p + (size_t)j * SBA_BAL_CNP;
+      const double *R = recs ? recs + (size_t)j * SBA_BAL_CAMREC : rec;
       if (!recs)
         rot_record(a, rec);
-      proj_rec(a, X, R, hx + (size_t)val[k] * BAL_MNP);
+      proj_rec(a, X, R, hx + (size_t)val[k] * SBA_BAL_MNP);
     }
   }
 }
 
-void bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
+void sba_bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *jac, void *adata)
 {
   const int n = idxij->nr, m = idxij->nc;
   const int *rowptr = idxij->rowptr, *colidx = idxij->colidx;
   const int *val = idxij->val;
   const double *recs = camera_records(p, m, adata);
-  const double *X = p + (size_t)m * BAL_CNP;
-  const size_t blk = BAL_MNP * (BAL_CNP + BAL_PNP);
-  double rec[BAL_CAMREC];
+  const double *X = p + (size_t)m * SBA_BAL_CNP;
+  const size_t blk = SBA_BAL_MNP * (SBA_BAL_CNP + SBA_BAL_PNP);
+  double rec[SBA_BAL_CAMREC];
   int i, k;
 
   (void)rcidxs;
   (void)rcsubs;
-  for (i = 0; i < n; ++i, X += BAL_PNP) {
+  for (i = 0; i < n; ++i, X += SBA_BAL_PNP) {
     for (k = rowptr[i]; k < rowptr[i + 1]; ++k) {
       const int j = colidx[k];
-      const double *a = p + (size_t)j * BAL_CNP;
-      const double *R = recs ? recs + (size_t)j * BAL_CAMREC : rec;
+      const double *a = p + (size_t)j * SBA_BAL_CNP;
+      const double *R = recs ? recs + (size_t)j * SBA_BAL_CAMREC : rec;
       double *A = jac + (size_t)val[k] * blk;
       if (!recs)
         rot_record(a, rec);
-      projac_rec(a, X, R, NULL, A, A + BAL_MNP * BAL_CNP);
+      projac_rec(a, X, R, NULL, A, A + SBA_BAL_MNP * SBA_BAL_CNP);
     }
   }
 }

@@ -1,10 +1,10 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bal_io.c - reader and writer of "Bundle Adjustment in the Large" problems
- * (format and conventions in bal_io.h).
+ * (format and conventions in sba_bal_io.h).
  *
  * The file is read whole into memory and scanned once: integers by hand,
- * real numbers with textfile_strtod (strtod's results) in place, white space skipped while counting the
+ * real numbers with sbai_textfile_strtod (strtod's results) in place, white space skipped while counting the
  * newlines (for the messages).  The observations are then put in sba's order
  * by two stable counting sorts (by camera, then by point), which also brings
  * a repeated (camera, point) pair next to its first occurrence.  No array
@@ -66,7 +66,7 @@ static int read_whole(struct scan *sc, const char *path, char *err,
   sc->line = 1;
   sc->err = err;
   sc->errsz = errsz;
-  if (textfile_read(path, (size_t)1 << 21, &buf, &len, err, errsz))
+  if (sbai_textfile_read(path, (size_t)1 << 21, &buf, &len, err, errsz))
     return -1;
   sc->buf = sc->s = buf;
   sc->end = buf + len;
@@ -160,7 +160,7 @@ static int scan_long(struct scan *sc, long *v)
 static int scan_double(struct scan *sc, double *v)
 {
   char *e;
-  double d = textfile_strtod(sc->s, &e);
+  double d = sbai_textfile_strtod(sc->s, &e);
 
   if (e == sc->s || (*e != '\0' && !is_space(*e)))
     return -1;
@@ -174,7 +174,7 @@ static int scan_double(struct scan *sc, double *v)
 /* ------------------------------------------------------------------------ */
 /* Reading */
 
-void bal_free(struct bal_problem *bp)
+void sba_bal_free(struct sba_bal_problem *bp)
 {
   if (bp == NULL)
     return;
@@ -202,41 +202,41 @@ static int read_header(struct scan *sc, long cnt[3])
     if (q > 0) {
       skip_hspace(sc);
       if (at_line_end(sc))
-        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+        return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected the header 'ncams npoints nobs' on one line, "
                     "found %s after %d number%s",
                     found(sc, tb, sizeof tb), q, q > 1 ? "s" : "");
     }
     if (*sc->s == '\0')
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the header 'ncams npoints nobs', found the end "
                   "of the file");
     tok = sc->s;
     if (scan_long(sc, &cnt[q]) != 0)
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected %s (an integer >= 1) in the header, found %s",
                   what[q], found(sc, tb, sizeof tb));
     if (cnt[q] <= 0) {
       sc->s = tok;
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected %s >= 1 in the header, found %s", what[q],
                   found(sc, tb, sizeof tb));
     }
   }
   skip_hspace(sc);
   if (!at_line_end(sc))
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected the end of the header line 'ncams npoints nobs', "
                 "found %s", found(sc, tb, sizeof tb));
   if (cnt[1] > INT_MAX / 3 || cnt[0] > (INT_MAX - 3 * cnt[1]) / 9)
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected 9*ncams + 3*npoints below 2^31 parameters, found "
                 "%ld cameras and %ld points", cnt[0], cnt[1]);
   if (cnt[2] > INT_MAX / 2)
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected fewer than 2^30 observations, found %ld", cnt[2]);
   if ((double)cnt[2] > (double)cnt[0] * (double)cnt[1])
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected at most ncams*npoints = %.0f observations (a "
                 "camera sees a point once), found %ld",
                 (double)cnt[0] * (double)cnt[1], cnt[2]);
@@ -257,8 +257,8 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
     long idx[2];
     double v[2];
     skip_space(sc);
-    if ((size_t)k >= cap && *sc->s != '\0') /* cannot be: see bal_read() */
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    if ((size_t)k >= cap && *sc->s != '\0') /* cannot be: see sba_bal_read() */
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of the file, found more data than it "
                   "can hold");
     line[k] = sc->line;
@@ -267,7 +267,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
       if (q > 0) {
         skip_hspace(sc);
         if (at_line_end(sc))
-          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+          return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected observation %d of %d as 'camera point x y' "
                       "on one line, found %s after %d number%s%s",
                       k + 1, nobs, found(sc, tb, sizeof tb), q,
@@ -275,7 +275,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
                       q == 1 ? " (fewer observation lines than the "
                                "header's count?)" : "");
       } else if (*sc->s == '\0') {
-        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+        return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected observation %d of %d ('camera point x y'), "
                     "found the end of the file", k + 1, nobs);
       }
@@ -287,7 +287,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
           char *s0 = sc->s;
           int isnum = scan_double(sc, &dummy) == 0;
           sc->s = s0;
-          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+          return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected %s of observation %d of %d (an integer "
                       "0..%ld), found %s%s", what[q], k + 1, nobs, lim - 1,
                       found(sc, tb, sizeof tb),
@@ -296,7 +296,7 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
         }
         if (idx[q] < 0 || idx[q] >= lim) {
           sc->s = tok;
-          return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+          return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                       "expected %s of observation %d in 0..%ld, found %s "
                       "(out of range)", what[q], k + 1, lim - 1,
                       found(sc, tb, sizeof tb));
@@ -305,14 +305,14 @@ static int read_observations(struct scan *sc, int m, int n, int nobs,
       }
       rc = scan_double(sc, &v[q - 2]);
       if (rc != 0)
-        return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+        return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                     "expected %s%s of observation %d, found %s",
                     rc == -2 ? "a finite number for " : "", what[q], k + 1,
                     found(sc, tb, sizeof tb));
     }
     skip_hspace(sc);
     if (!at_line_end(sc))
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of observation line %d ('camera point "
                   "x y'), found %s", k + 1, found(sc, tb, sizeof tb));
     cam[k] = (int)idx[0];
@@ -335,8 +335,8 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
   for (k = 0; k < total; ++k) {
     int rc;
     skip_space(sc);
-    if (k >= cap && *sc->s != '\0') /* cannot be: see bal_read() */
-      return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    if (k >= cap && *sc->s != '\0') /* cannot be: see sba_bal_read() */
+      return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                   "expected the end of the file, found more data than it "
                   "can hold");
     rc = scan_double(sc, &p[k]);
@@ -350,7 +350,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
       snprintf(what, sizeof what, "coordinate %s of point %d (points 0..%d)",
                pname[(k - 9 * (size_t)m) % 3],
                (int)((k - 9 * (size_t)m) / 3), n - 1);
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected %s%s, found %s%s",
                 rc == -2 ? "a finite number for " : "", what,
                 found(sc, tb, sizeof tb),
@@ -358,7 +358,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
   }
   skip_space(sc);
   if (*sc->s != '\0')
-    return textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, sc->line,
                 "expected the end of the file after the last point (%d), "
                 "found %s (more data than the header's counts?)",
                 n - 1, found(sc, tb, sizeof tb));
@@ -367,7 +367,7 @@ static int read_params(struct scan *sc, int m, int n, double *p, size_t cap)
 
 /* sba's order: stable counting sort by camera, then by point.  Fills
  * rowptr, colidx, x, fileidx of bp; fails on a repeated pair. */
-static int reorder(struct scan *sc, struct bal_problem *bp, const int *cam,
+static int reorder(struct scan *sc, struct sba_bal_problem *bp, const int *cam,
                    const int *pt, const double *xy, const int *line)
 {
   int m = bp->m, n = bp->n, nvis = bp->nvis, f, k, i;
@@ -380,7 +380,7 @@ static int reorder(struct scan *sc, struct bal_problem *bp, const int *cam,
     free(next);
     free(bycam);
     free(perm);
-    return textfile_fail(sc->err, sc->errsz, sc->path, 0, "out of memory");
+    return sbai_textfile_fail(sc->err, sc->errsz, sc->path, 0, "out of memory");
   }
   /* by camera: next[j] = where the next observation of camera j goes */
   memset(next, 0, sizeof(int) * ((size_t)m + 1));
@@ -411,7 +411,7 @@ static int reorder(struct scan *sc, struct bal_problem *bp, const int *cam,
         int f0 = perm[k - 1]; /* earlier in the file: the sorts are stable */
         int ln = line[f], ln0 = line[f0];
         free(perm);
-        return textfile_fail(sc->err, sc->errsz, sc->path, ln,
+        return sbai_textfile_fail(sc->err, sc->errsz, sc->path, ln,
                     "expected each (camera, point) pair once, found camera "
                     "%d point %d again (observation %d; first as observation "
                     "%d on line %d)", cam[f], i, f + 1, f0 + 1, ln0);
@@ -431,7 +431,7 @@ static size_t min_size(size_t a, size_t b)
   return a < b ? a : b;
 }
 
-int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
+int sba_bal_read(const char *path, int flags, struct sba_bal_problem *bp, char *err,
              size_t errsz)
 {
   struct scan sc;
@@ -442,7 +442,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   size_t cap, rem, total;
 
   if (bp == NULL)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0,
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "no problem structure given");
   memset(bp, 0, sizeof *bp);
   if (read_whole(&sc, path, err, errsz) != 0)
@@ -465,7 +465,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   line = malloc(sizeof(int) * cap);
   xy = malloc(2 * sizeof(double) * cap);
   if (!cam || !pt || !line || !xy) {
-    textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
+    sbai_textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
     goto done;
   }
   if (read_observations(&sc, m, n, nobs, cap, cam, pt, xy, line) != 0)
@@ -477,7 +477,7 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   cap = min_size(total, (rem + 1) / 2 + 1);
   bp->p = malloc(sizeof(double) * cap);
   if (bp->p == NULL) {
-    textfile_fail(err, errsz, path, 0, "out of memory for %lu parameters",
+    sbai_textfile_fail(err, errsz, path, 0, "out of memory for %lu parameters",
          (unsigned long)total);
     goto done;
   }
@@ -494,23 +494,23 @@ int bal_read(const char *path, int flags, struct bal_problem *bp, char *err,
   bp->fileidx = malloc(sizeof(int) * (size_t)nobs);
   bp->x = malloc(2 * sizeof(double) * (size_t)nobs);
   if (!bp->rowptr || !bp->colidx || !bp->fileidx || !bp->x) {
-    textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
+    sbai_textfile_fail(err, errsz, path, 0, "out of memory for %d observations", nobs);
     goto done;
   }
   if (reorder(&sc, bp, cam, pt, xy, line) != 0)
     goto done;
 
-  if (!(flags & BAL_NO_VMASK)) {
+  if (!(flags & SBA_BAL_NO_VMASK)) {
     int i, k;
     if ((size_t)n > SIZE_MAX / (size_t)m) {
-      textfile_fail(err, errsz, path, 0, "the %d x %d visibility mask is too large "
-           "(read with BAL_NO_VMASK)", n, m);
+      sbai_textfile_fail(err, errsz, path, 0, "the %d x %d visibility mask is too large "
+           "(read with SBA_BAL_NO_VMASK)", n, m);
       goto done;
     }
     bp->vmask = calloc((size_t)n * (size_t)m, 1);
     if (bp->vmask == NULL) {
-      textfile_fail(err, errsz, path, 0, "out of memory for the %d x %d visibility "
-           "mask (read with BAL_NO_VMASK)", n, m);
+      sbai_textfile_fail(err, errsz, path, 0, "out of memory for the %d x %d visibility "
+           "mask (read with SBA_BAL_NO_VMASK)", n, m);
       goto done;
     }
     for (i = 0; i < n; ++i)
@@ -526,7 +526,7 @@ done:
   free(xy);
   free(sc.buf);
   if (rc != 0)
-    bal_free(bp);
+    sba_bal_free(bp);
   return rc;
 }
 
@@ -551,7 +551,7 @@ static void format_num(char *buf, size_t sz, double v, int prec)
   snprintf(buf, sz, "%.17g", v);
 }
 
-int bal_write(const char *path, const struct bal_problem *bp, const double *p,
+int sba_bal_write(const char *path, const struct sba_bal_problem *bp, const double *p,
               int prec, char *err, size_t errsz)
 {
   FILE *f;
@@ -561,29 +561,29 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   char b1[40], b2[40];
 
   if (path == NULL)
-    return textfile_fail(err, errsz, "(null)", 0, "no file name given");
+    return sbai_textfile_fail(err, errsz, "(null)", 0, "no file name given");
   if (bp == NULL || bp->m <= 0 || bp->n <= 0 || bp->nvis <= 0 ||
       bp->x == NULL || bp->rowptr == NULL || bp->colidx == NULL ||
       bp->fileidx == NULL || (p == NULL && bp->p == NULL))
-    return textfile_fail(err, errsz, path, 0, "nothing to write (empty problem)");
+    return sbai_textfile_fail(err, errsz, path, 0, "nothing to write (empty problem)");
   if (p == NULL)
     p = bp->p;
   total = 9 * (size_t)bp->m + 3 * (size_t)bp->n;
   for (k = 0; k < total; ++k)
     if (!isfinite(p[k]))
-      return textfile_fail(err, errsz, path, 0,
+      return sbai_textfile_fail(err, errsz, path, 0,
                   "refusing to write the non-finite parameter %lu (%s %d)",
                   (unsigned long)k, k < 9 * (size_t)bp->m ? "camera" : "point",
                   k < 9 * (size_t)bp->m ? (int)(k / 9)
                                         : (int)((k - 9 * (size_t)bp->m) / 3));
   for (k = 0; k < 2 * (size_t)bp->nvis; ++k)
     if (!isfinite(bp->x[k]))
-      return textfile_fail(err, errsz, path, 0,
+      return sbai_textfile_fail(err, errsz, path, 0,
                   "refusing to write the non-finite observation %lu",
                   (unsigned long)(k / 2));
   ptof = malloc(sizeof(int) * (size_t)bp->nvis);
   if (ptof == NULL)
-    return textfile_fail(err, errsz, path, 0, "out of memory");
+    return sbai_textfile_fail(err, errsz, path, 0, "out of memory");
   for (i = 0; i < bp->n; ++i)
     for (q = bp->rowptr[i]; q < bp->rowptr[i + 1]; ++q)
       ptof[q] = i;
@@ -591,7 +591,7 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   f = fopen(path, "w");
   if (f == NULL) {
     free(ptof);
-    return textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
+    return sbai_textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
                 strerror(errno));
   }
   if (fprintf(f, "%d %d %d\n", bp->m, bp->n, bp->nvis) < 0)
@@ -614,6 +614,6 @@ int bal_write(const char *path, const struct bal_problem *bp, const double *p,
   if (fclose(f) != 0)
     bad = 1;
   if (bad)
-    return textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
+    return sbai_textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
   return 0;
 }

@@ -1,6 +1,6 @@
 /*
  * euc_camera.c: projections and analytic Jacobians of the Euclidean camera
- * models of eucsbademo (see euc_camera.h for the model and the layouts).
+ * models of eucsbademo (see sba_euc_camera.h for the model and the layouts).
  *
  * Derivation (all by hand; the test tests/test_euc_jacobians.c checks every
  * formula against finite differences).
@@ -63,26 +63,26 @@ struct euc_camrec {
   double kc[5];
 };
 
-int euc_cnp(int kind)
+int sba_euc_cnp(int kind)
 {
   switch (kind) {
-  case EUC_FIXED_K: return 6;
-  case EUC_VAR_K: return 11;
-  case EUC_VAR_KD: return 16;
+  case SBA_EUC_FIXED_K: return 6;
+  case SBA_EUC_VAR_K: return 11;
+  case SBA_EUC_VAR_KD: return 16;
   default: return -1;
   }
 }
 
-int euc_file_cnp(int kind)
+int sba_euc_file_cnp(int kind)
 {
-  int c = euc_cnp(kind);
+  int c = sba_euc_cnp(kind);
   return c < 0 ? -1 : c + 1;
 }
 
 /* column of qx in a camera's parameter vector */
 static int rot_offset(int kind)
 {
-  return kind == EUC_FIXED_K ? 0 : (kind == EUC_VAR_K ? 5 : 10);
+  return kind == SBA_EUC_FIXED_K ? 0 : (kind == SBA_EUC_VAR_K ? 5 : 10);
 }
 
 static int clamp05(int v)
@@ -90,7 +90,7 @@ static int clamp05(int v)
   return v < 0 ? 0 : (v > 5 ? 5 : v);
 }
 
-int euc_globs_init(struct euc_globs *g, int kind, int m, int n, int nccalib,
+int sba_euc_globs_init(struct sba_euc_globs *g, int kind, int m, int n, int nccalib,
                    int ncdist, const double *K)
 {
   int j;
@@ -98,18 +98,18 @@ int euc_globs_init(struct euc_globs *g, int kind, int m, int n, int nccalib,
   if (!g)
     return -1;
   memset(g, 0, sizeof *g);
-  if (euc_cnp(kind) < 0 || m <= 0 || n < 0)
+  if (sba_euc_cnp(kind) < 0 || m <= 0 || n < 0)
     return -1;
-  if (kind == EUC_FIXED_K && !K)
+  if (kind == SBA_EUC_FIXED_K && !K)
     return -1;
   g->kind = kind;
-  g->cnp = euc_cnp(kind);
-  g->pnp = EUC_PNP;
-  g->mnp = EUC_MNP;
+  g->cnp = sba_euc_cnp(kind);
+  g->pnp = SBA_EUC_PNP;
+  g->mnp = SBA_EUC_MNP;
   g->m = m;
   g->n = n;
-  g->nccalib = kind == EUC_FIXED_K ? 0 : clamp05(nccalib);
-  g->ncdist = kind == EUC_VAR_KD ? clamp05(ncdist) : 0;
+  g->nccalib = kind == SBA_EUC_FIXED_K ? 0 : clamp05(nccalib);
+  g->ncdist = kind == SBA_EUC_VAR_KD ? clamp05(ncdist) : 0;
   if (K)
     memcpy(g->K, K, 5 * sizeof(double));
   g->q0 = malloc((size_t)m * 4 * sizeof(double));
@@ -127,7 +127,7 @@ int euc_globs_init(struct euc_globs *g, int kind, int m, int n, int nccalib,
   return 0;
 }
 
-void euc_globs_free(struct euc_globs *g)
+void sba_euc_globs_free(struct sba_euc_globs *g)
 {
   if (!g)
     return;
@@ -140,7 +140,7 @@ void euc_globs_free(struct euc_globs *g)
 /* ---------------------------------------------------------------------- */
 /* quaternions */
 
-void euc_quat_mult(const double a[4], const double b[4], double ab[4])
+void sba_euc_quat_mult(const double a[4], const double b[4], double ab[4])
 {
   /* (a0, va)(b0, vb) = (a0 b0 - va.vb, a0 vb + b0 va + va x vb) */
   ab[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
@@ -149,7 +149,7 @@ void euc_quat_mult(const double a[4], const double b[4], double ab[4])
   ab[3] = a[0] * b[3] + b[0] * a[3] + a[1] * b[2] - a[2] * b[1];
 }
 
-void euc_rotmat_to_quat(const double R[9], double q[4])
+void sba_euc_rotmat_to_quat(const double R[9], double q[4])
 {
   double tr = R[0] + R[4] + R[8], s, nrm;
   int i;
@@ -187,7 +187,7 @@ void euc_rotmat_to_quat(const double R[9], double q[4])
     q[i] /= nrm;
 }
 
-void euc_quat_to_rotmat(const double q[4], double R[9])
+void sba_euc_quat_to_rotmat(const double q[4], double R[9])
 {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   const double s = 2.0 / (w * w + x * x + y * y + z * z);
@@ -209,7 +209,7 @@ static double local_scalar(const double v[3])
   return a > 0.0 ? sqrt(a) : 0.0;
 }
 
-void euc_local_to_quat(const double qv[3], const double q0[4], double q[4])
+void sba_euc_local_to_quat(const double qv[3], const double q0[4], double q[4])
 {
   double qs[4], nrm;
   int k;
@@ -218,7 +218,7 @@ void euc_local_to_quat(const double qv[3], const double q0[4], double q[4])
   qs[1] = qv[0];
   qs[2] = qv[1];
   qs[3] = qv[2];
-  euc_quat_mult(qs, q0, q);
+  sba_euc_quat_mult(qs, q0, q);
   nrm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (nrm > 0.0) {
     if (q[0] < 0.0)
@@ -228,10 +228,10 @@ void euc_local_to_quat(const double qv[3], const double q0[4], double q[4])
   }
 }
 
-int euc_cam_from_file(int kind, const double *filecam, double *a,
+int sba_euc_cam_from_file(int kind, const double *filecam, double *a,
                       double q0[4])
 {
-  const int cnp = euc_cnp(kind);
+  const int cnp = sba_euc_cnp(kind);
   int ro, k;
   const double *q;
   double nrm;
@@ -255,7 +255,7 @@ int euc_cam_from_file(int kind, const double *filecam, double *a,
   return 0;
 }
 
-void euc_cam_to_file(int kind, const double *a, const double q0[4],
+void sba_euc_cam_to_file(int kind, const double *a, const double q0[4],
                      double *filecam)
 {
   const int ro = rot_offset(kind);
@@ -263,7 +263,7 @@ void euc_cam_to_file(int kind, const double *a, const double q0[4],
 
   for (k = 0; k < ro; ++k)
     filecam[k] = a[k];
-  euc_local_to_quat(a + ro, q0, filecam + ro);
+  sba_euc_local_to_quat(a + ro, q0, filecam + ro);
   for (k = 0; k < 3; ++k)
     filecam[ro + 4 + k] = a[ro + 3 + k];
 }
@@ -290,7 +290,7 @@ static void local_rotation(const double v[3], const double q0[4], double *R,
   double R0[9], Rs[9], dRs[27];
   int k, l;
 
-  euc_quat_to_rotmat(q0, R0);
+  sba_euc_quat_to_rotmat(q0, R0);
   if (nv < 1.0) {
     const double w = sqrt(1.0 - nv);
     Rs[0] = 1.0 - 2.0 * (y * y + z * z);
@@ -348,7 +348,7 @@ static void local_rotation(const double v[3], const double q0[4], double *R,
 
 /* Fills the record of camera j from its parameters aj; the rotation
  * derivatives only if deriv. */
-static void camrec_set(const struct euc_globs *g, int j, const double *aj,
+static void camrec_set(const struct sba_euc_globs *g, int j, const double *aj,
                        int deriv, struct euc_camrec *c)
 {
   const int kind = g->kind;
@@ -356,14 +356,14 @@ static void camrec_set(const struct euc_globs *g, int j, const double *aj,
   const double *a0 = g->cam0 ? g->cam0 + (size_t)j * g->cnp : aj;
   int k;
 
-  if (kind == EUC_FIXED_K) {
+  if (kind == SBA_EUC_FIXED_K) {
     memcpy(c->cal, g->K, sizeof c->cal);
   } else {
     const int nfree = 5 - g->nccalib;
     for (k = 0; k < 5; ++k)
       c->cal[k] = k < nfree ? aj[k] : a0[k];
   }
-  if (kind == EUC_VAR_KD) {
+  if (kind == SBA_EUC_VAR_KD) {
     const int nfree = 5 - g->ncdist;
     for (k = 0; k < 5; ++k)
       c->kc[k] = k < nfree ? aj[5 + k] : a0[5 + k];
@@ -384,7 +384,7 @@ static void camrec_set(const struct euc_globs *g, int j, const double *aj,
  * writes d x / d a_j (2 x cnp, row-major) and if B != NULL d x / d X
  * (2 x 3).  kind is passed separately so that the callers' loops, which
  * call this with a constant, get a specialised copy. */
-static inline void project(const int kind, const struct euc_globs *g,
+static inline void project(const int kind, const struct sba_euc_globs *g,
                            const struct euc_camrec *c, const double *X,
                            double *x, double *A, double *B)
 {
@@ -402,7 +402,7 @@ static inline void project(const int kind, const struct euc_globs *g,
   double D00 = 1.0, D01 = 0.0, D11 = 1.0; /* d(xd,yd)/d(x',y'), symmetric */
   double G00, G01, G10, G11, H0[3], H1[3];
 
-  if (kind == EUC_VAR_KD) {
+  if (kind == SBA_EUC_VAR_KD) {
     const double *kc = c->kc;
     const double xy = xp * yp;
     double rad, dr;
@@ -440,13 +440,13 @@ static inline void project(const int kind, const struct euc_globs *g,
   H1[2] = -(H1[0] * xp + H1[1] * yp);
 
   if (A) {
-    const int cnp = kind == EUC_FIXED_K ? 6 : (kind == EUC_VAR_K ? 11 : 16);
-    const int ro = kind == EUC_FIXED_K ? 0 : (kind == EUC_VAR_K ? 5 : 10);
+    const int cnp = kind == SBA_EUC_FIXED_K ? 6 : (kind == SBA_EUC_VAR_K ? 11 : 16);
+    const int ro = kind == SBA_EUC_FIXED_K ? 0 : (kind == SBA_EUC_VAR_K ? 5 : 10);
     double *A1 = A + cnp;
     const double *M = c->M;
     int k;
 
-    if (kind != EUC_FIXED_K) {
+    if (kind != SBA_EUC_FIXED_K) {
       A[0] = xd;
       A[1] = 1.0;
       A[2] = 0.0;
@@ -460,7 +460,7 @@ static inline void project(const int kind, const struct euc_globs *g,
       for (k = 5 - g->nccalib; k < 5; ++k)
         A[k] = A1[k] = 0.0;
     }
-    if (kind == EUC_VAR_KD) {
+    if (kind == SBA_EUC_VAR_KD) {
       const double xy2 = 2.0 * xp * yp;
       const double dxd[5] = {r2 * xp, r4 * xp, xy2, r2 + 2.0 * xp * xp,
                              r6 * xp};
@@ -499,33 +499,33 @@ static inline void project(const int kind, const struct euc_globs *g,
 }
 
 /* project() with the kind taken from g (for the per-measurement paths) */
-static void project_any(const struct euc_globs *g, const struct euc_camrec *c,
+static void project_any(const struct sba_euc_globs *g, const struct euc_camrec *c,
                         const double *X, double *x, double *A, double *B)
 {
   switch (g->kind) {
-  case EUC_FIXED_K: project(EUC_FIXED_K, g, c, X, x, A, B); break;
-  case EUC_VAR_K: project(EUC_VAR_K, g, c, X, x, A, B); break;
-  default: project(EUC_VAR_KD, g, c, X, x, A, B); break;
+  case SBA_EUC_FIXED_K: project(SBA_EUC_FIXED_K, g, c, X, x, A, B); break;
+  case SBA_EUC_VAR_K: project(SBA_EUC_VAR_K, g, c, X, x, A, B); break;
+  default: project(SBA_EUC_VAR_KD, g, c, X, x, A, B); break;
   }
 }
 
 /* ---------------------------------------------------------------------- */
 /* simple-driver callbacks */
 
-void euc_proj_motstr(int j, int i, double *aj, double *bi, double *xij,
+void sba_euc_proj_motstr(int j, int i, double *aj, double *bi, double *xij,
                      void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   struct euc_camrec c;
   (void)i;
   camrec_set(g, j, aj, 0, &c);
   project_any(g, &c, bi, xij, NULL, NULL);
 }
 
-void euc_projac_motstr(int j, int i, double *aj, double *bi, double *Aij,
+void sba_euc_projac_motstr(int j, int i, double *aj, double *bi, double *Aij,
                        double *Bij, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   struct euc_camrec c;
   double x[2];
   (void)i;
@@ -533,18 +533,18 @@ void euc_projac_motstr(int j, int i, double *aj, double *bi, double *Aij,
   project_any(g, &c, bi, x, Aij, Bij);
 }
 
-void euc_proj_mot(int j, int i, double *aj, double *xij, void *adata)
+void sba_euc_proj_mot(int j, int i, double *aj, double *xij, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   const double *bi = g->p + (size_t)g->m * g->cnp + (size_t)i * g->pnp;
   struct euc_camrec c;
   camrec_set(g, j, aj, 0, &c);
   project_any(g, &c, bi, xij, NULL, NULL);
 }
 
-void euc_projac_mot(int j, int i, double *aj, double *Aij, void *adata)
+void sba_euc_projac_mot(int j, int i, double *aj, double *Aij, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   const double *bi = g->p + (size_t)g->m * g->cnp + (size_t)i * g->pnp;
   struct euc_camrec c;
   double x[2];
@@ -552,18 +552,18 @@ void euc_projac_mot(int j, int i, double *aj, double *Aij, void *adata)
   project_any(g, &c, bi, x, Aij, NULL);
 }
 
-void euc_proj_str(int j, int i, double *bi, double *xij, void *adata)
+void sba_euc_proj_str(int j, int i, double *bi, double *xij, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   struct euc_camrec c;
   (void)i;
   camrec_set(g, j, g->p + (size_t)j * g->cnp, 0, &c);
   project_any(g, &c, bi, xij, NULL, NULL);
 }
 
-void euc_projac_str(int j, int i, double *bi, double *Bij, void *adata)
+void sba_euc_projac_str(int j, int i, double *bi, double *Bij, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   struct euc_camrec c;
   double x[2];
   (void)i;
@@ -577,7 +577,7 @@ void euc_projac_str(int j, int i, double *bi, double *Bij, void *adata)
 /* The loop over all measurements: cameras from cams (cnp each), points from
  * pts (3 each).  hx != NULL: predictions; jac != NULL: Jacobian blocks, A
  * if wantA, B if wantB, in that order, per measurement. */
-static inline void expert_loop(const int kind, const struct euc_globs *g,
+static inline void expert_loop(const int kind, const struct sba_euc_globs *g,
                                const double *cams, const double *pts,
                                const struct sba_crsm *idx, double *hx,
                                double *jac, int wantA, int wantB)
@@ -621,72 +621,72 @@ static inline void expert_loop(const int kind, const struct euc_globs *g,
   }
 }
 
-static void expert(const struct euc_globs *g, const double *cams,
+static void expert(const struct sba_euc_globs *g, const double *cams,
                    const double *pts, const struct sba_crsm *idx, double *hx,
                    double *jac, int wantA, int wantB)
 {
   switch (g->kind) {
-  case EUC_FIXED_K:
-    expert_loop(EUC_FIXED_K, g, cams, pts, idx, hx, jac, wantA, wantB);
+  case SBA_EUC_FIXED_K:
+    expert_loop(SBA_EUC_FIXED_K, g, cams, pts, idx, hx, jac, wantA, wantB);
     break;
-  case EUC_VAR_K:
-    expert_loop(EUC_VAR_K, g, cams, pts, idx, hx, jac, wantA, wantB);
+  case SBA_EUC_VAR_K:
+    expert_loop(SBA_EUC_VAR_K, g, cams, pts, idx, hx, jac, wantA, wantB);
     break;
   default:
-    expert_loop(EUC_VAR_KD, g, cams, pts, idx, hx, jac, wantA, wantB);
+    expert_loop(SBA_EUC_VAR_KD, g, cams, pts, idx, hx, jac, wantA, wantB);
     break;
   }
 }
 
-void euc_func_motstr(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_func_motstr(double *p, struct sba_crsm *idxij, int *rcidxs,
                      int *rcsubs, double *hx, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, p, p + (size_t)idxij->nc * g->cnp, idxij, hx, NULL, 1, 1);
 }
 
-void euc_fjac_motstr(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_fjac_motstr(double *p, struct sba_crsm *idxij, int *rcidxs,
                      int *rcsubs, double *jac, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, p, p + (size_t)idxij->nc * g->cnp, idxij, NULL, jac, 1, 1);
 }
 
-void euc_func_mot(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_func_mot(double *p, struct sba_crsm *idxij, int *rcidxs,
                   int *rcsubs, double *hx, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, p, g->p + (size_t)g->m * g->cnp, idxij, hx, NULL, 1, 0);
 }
 
-void euc_fjac_mot(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_fjac_mot(double *p, struct sba_crsm *idxij, int *rcidxs,
                   int *rcsubs, double *jac, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, p, g->p + (size_t)g->m * g->cnp, idxij, NULL, jac, 1, 0);
 }
 
-void euc_func_str(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_func_str(double *p, struct sba_crsm *idxij, int *rcidxs,
                   int *rcsubs, double *hx, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, g->p, p, idxij, hx, NULL, 0, 1);
 }
 
-void euc_fjac_str(double *p, struct sba_crsm *idxij, int *rcidxs,
+void sba_euc_fjac_str(double *p, struct sba_crsm *idxij, int *rcidxs,
                   int *rcsubs, double *jac, void *adata)
 {
-  const struct euc_globs *g = adata;
+  const struct sba_euc_globs *g = adata;
   (void)rcidxs;
   (void)rcsubs;
   expert(g, g->p, p, idxij, NULL, jac, 0, 1);

@@ -4,9 +4,9 @@
  *
  * A file is read whole into memory, then walked once, line by line: each
  * line is cut at its newline and at its first '#', and its numbers are
- * converted in place with textfile_strtod (strtod's results, faster on
+ * converted in place with sbai_textfile_strtod (strtod's results, faster on
  * plain decimals) and strtol.  Results go into growable arrays,
- * so no line length or count limits apply.  See euc_io.h for the formats
+ * so no line length or count limits apply.  See sba_euc_io.h for the formats
  * and the error conventions.
  */
 #include "sba_euc_io.h"
@@ -83,7 +83,7 @@ static int reader_open(struct reader *r, const char *path, char *err,
   r->err = err;
   r->errsz = errsz;
 
-  if (textfile_read(path, 65536, &buf, &len, err, errsz))
+  if (sbai_textfile_read(path, 65536, &buf, &len, err, errsz))
     return -1;
   r->buf = r->p = buf;
   r->end = buf + len;
@@ -149,7 +149,7 @@ static int scan_double(char **s, double *v)
   *s = p;
   if (*p == '\0')
     return SCAN_END;
-  *v = textfile_strtod(p, &e);
+  *v = sbai_textfile_strtod(p, &e);
   if (e == p || (*e != '\0' && !is_sp(*e)))
     return SCAN_BAD;
   if (!isfinite(*v))
@@ -188,17 +188,17 @@ static int scan_fail(struct reader *r, int code, const char *tok, int isint,
   vsnprintf(desc, sizeof desc, fmt, ap);
   va_end(ap);
   if (code == SCAN_END)
-    return textfile_fail(r->err, r->errsz, r->path, r->line,
+    return sbai_textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected %s (%s), found the end of the line", kind, desc);
   token_text(tok, t, sizeof t);
   if (code == SCAN_NONFINITE)
-    return textfile_fail(r->err, r->errsz, r->path, r->line,
+    return sbai_textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected a finite number (%s), found '%s'", desc, t);
   if (code == SCAN_RANGE)
-    return textfile_fail(r->err, r->errsz, r->path, r->line,
+    return sbai_textfile_fail(r->err, r->errsz, r->path, r->line,
                 "expected %s (%s), found '%s', which is out of range", kind,
                 desc, t);
-  return textfile_fail(r->err, r->errsz, r->path, r->line,
+  return sbai_textfile_fail(r->err, r->errsz, r->path, r->line,
               "expected %s (%s), found '%s'", kind, desc, t);
 }
 
@@ -248,7 +248,7 @@ static void *gvec_take(struct gvec *v)
 /* ------------------------------------------------------------------------ */
 /* Calibration */
 
-int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
+int sba_eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
 {
   struct reader r;
   char *s;
@@ -261,13 +261,13 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
   };
 
   if (K == NULL)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output matrix");
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0, "no output matrix");
   if (reader_open(&r, path, err, errsz) != 0)
     return -1;
   for (i = 0; i < 3; ++i) {
     s = next_line(&r);
     if (s == NULL) {
-      textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
+      sbai_textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
            "expected row %d of the 3x3 calibration matrix, found the end "
            "of the file%s", i + 1, i == 0 ? " (empty file)" : "");
       reader_close(&r);
@@ -276,7 +276,7 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
     lastline = r.line;
     nt = count_tokens(s);
     if (nt != 3) {
-      textfile_fail(err, errsz, path, r.line,
+      sbai_textfile_fail(err, errsz, path, r.line,
            "expected 3 numbers (row %d of the 3x3 calibration matrix), "
            "found %ld", i + 1, nt);
       reader_close(&r);
@@ -292,7 +292,7 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
     }
   }
   if (next_line(&r) != NULL) {
-    textfile_fail(err, errsz, path, r.line,
+    sbai_textfile_fail(err, errsz, path, r.line,
          "expected the end of the file after the 3x3 calibration matrix, "
          "found more data");
     reader_close(&r);
@@ -300,11 +300,11 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
   }
   reader_close(&r);
   if (k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0)
-    return textfile_fail(err, errsz, path, lastline,
+    return sbai_textfile_fail(err, errsz, path, lastline,
                 "expected an upper triangular calibration matrix, found "
                 "K[1][0]=%g K[2][0]=%g K[2][1]=%g", k[3], k[6], k[7]);
   if (k[8] == 0.0 || k[0] == 0.0 || k[4] == 0.0)
-    return textfile_fail(err, errsz, path, lastline,
+    return sbai_textfile_fail(err, errsz, path, lastline,
                 "expected nonzero K[0][0], K[1][1] and K[2][2], found "
                 "%g, %g and %g", k[0], k[4], k[8]);
   if (k[8] != 1.0)
@@ -317,7 +317,7 @@ int eucio_read_calib(const char *path, double K[9], char *err, size_t errsz)
 /* ------------------------------------------------------------------------ */
 /* Cameras */
 
-void eucio_free_cameras(struct eucio_cameras *cams)
+void sba_eucio_free_cameras(struct sba_eucio_cameras *cams)
 {
   if (cams == NULL)
     return;
@@ -333,9 +333,9 @@ static const char *cam_field(int nparams, int i)
     "fu", "u0", "v0", "ar", "s", "kc0", "kc1", "kc2", "kc3", "kc4",
     "qw", "qx", "qy", "qz", "tx", "ty", "tz"
   };
-  if (nparams == EUCIO_CAM_FIXED)
+  if (nparams == SBA_EUCIO_CAM_FIXED)
     return f17[i + 10];
-  if (nparams == EUCIO_CAM_VARK)
+  if (nparams == SBA_EUCIO_CAM_VARK)
     return i < 5 ? f17[i] : f17[i + 5];
   return f17[i];
 }
@@ -343,15 +343,15 @@ static const char *cam_field(int nparams, int i)
 static const char *cam_kind(long n)
 {
   switch (n) {
-  case EUCIO_CAM_FIXED: return "fixed intrinsics";
-  case EUCIO_CAM_VARK: return "varying intrinsics";
-  case EUCIO_CAM_VARKD: return "varying intrinsics and distortion";
+  case SBA_EUCIO_CAM_FIXED: return "fixed intrinsics";
+  case SBA_EUCIO_CAM_VARK: return "varying intrinsics";
+  case SBA_EUCIO_CAM_VARKD: return "varying intrinsics and distortion";
   default: return "no camera model";
   }
 }
 
-int eucio_read_cameras(const char *path, int expect_nparams,
-                       struct eucio_cameras *cams, char *err, size_t errsz)
+int sba_eucio_read_cameras(const char *path, int expect_nparams,
+                       struct sba_eucio_cameras *cams, char *err, size_t errsz)
 {
   struct reader r;
   struct gvec v = { NULL, 0, 0, sizeof(double) };
@@ -360,13 +360,13 @@ int eucio_read_cameras(const char *path, int expect_nparams,
   long nt;
 
   if (cams == NULL)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
   cams->m = 0;
   cams->nparams = 0;
   cams->params = NULL;
-  if (np != 0 && np != EUCIO_CAM_FIXED && np != EUCIO_CAM_VARK &&
-      np != EUCIO_CAM_VARKD)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0,
+  if (np != 0 && np != SBA_EUCIO_CAM_FIXED && np != SBA_EUCIO_CAM_VARK &&
+      np != SBA_EUCIO_CAM_VARKD)
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "expected 0, 7, 12 or 17 numbers per camera to be asked "
                 "for, found %d", np);
   if (reader_open(&r, path, err, errsz) != 0)
@@ -377,9 +377,9 @@ int eucio_read_cameras(const char *path, int expect_nparams,
 
     nt = count_tokens(s);
     if (np == 0) {
-      if (nt != EUCIO_CAM_FIXED && nt != EUCIO_CAM_VARK &&
-          nt != EUCIO_CAM_VARKD) {
-        textfile_fail(err, errsz, path, r.line,
+      if (nt != SBA_EUCIO_CAM_FIXED && nt != SBA_EUCIO_CAM_VARK &&
+          nt != SBA_EUCIO_CAM_VARKD) {
+        sbai_textfile_fail(err, errsz, path, r.line,
              "expected 7, 12 or 17 numbers for a camera (fixed intrinsics, "
              "varying intrinsics, varying intrinsics and distortion), "
              "found %ld", nt);
@@ -389,11 +389,11 @@ int eucio_read_cameras(const char *path, int expect_nparams,
       firstline = r.line;
     } else if (nt != np) {
       if (firstline > 0)
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "expected %d numbers for camera %d, like line %d (%s), "
              "found %ld", np, m, firstline, cam_kind(np), nt);
       else
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "expected %d numbers for camera %d (%s), found %ld",
              np, m, cam_kind(np), nt);
       goto bad;
@@ -401,11 +401,11 @@ int eucio_read_cameras(const char *path, int expect_nparams,
       firstline = r.line;
     }
     if (m == INT_MAX) {
-      textfile_fail(err, errsz, path, r.line, "too many cameras");
+      sbai_textfile_fail(err, errsz, path, r.line, "too many cameras");
       goto bad;
     }
     if (gvec_reserve(&v, (size_t)np) != 0) {
-      textfile_fail(err, errsz, path, r.line, "out of memory");
+      sbai_textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     c = (double *)v.a + v.n;
@@ -419,7 +419,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     c += np - 7; /* the quaternion */
     qn = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
     if (!(fabs(qn - 1.0) <= QUAT_TOL)) {
-      textfile_fail(err, errsz, path, r.line,
+      sbai_textfile_fail(err, errsz, path, r.line,
            "expected a unit quaternion for camera %d, found one of "
            "length %.6g", m, qn);
       goto bad;
@@ -431,7 +431,7 @@ int eucio_read_cameras(const char *path, int expect_nparams,
     ++m;
   }
   if (m == 0) {
-    textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
+    sbai_textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
          "expected camera lines, found none (empty file: no cameras)");
     goto bad;
   }
@@ -450,7 +450,7 @@ bad:
 /* ------------------------------------------------------------------------ */
 /* Points */
 
-void eucio_free_points(struct eucio_points *pts)
+void sba_eucio_free_points(struct sba_eucio_points *pts)
 {
   if (pts == NULL)
     return;
@@ -481,7 +481,7 @@ static const char *cov_name(int form)
                    : "4-number covariances (row-major 2x2)";
 }
 
-int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
+int sba_eucio_read_points(const char *path, int ncams, struct sba_eucio_points *pts,
                       char *err, size_t errsz)
 {
   struct reader r;
@@ -498,10 +498,10 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
   char *vmask = NULL;
 
   if (pts == NULL)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0, "no output structure");
   memset(pts, 0, sizeof *pts);
   if (ncams < 0)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0,
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0,
                 "expected a number of cameras >= 0, found %d", ncams);
   if (reader_open(&r, path, err, errsz) != 0)
     return -1;
@@ -512,11 +512,11 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     int form, sorted = 1;
 
     if (n == INT_MAX) {
-      textfile_fail(err, errsz, path, r.line, "too many points");
+      sbai_textfile_fail(err, errsz, path, r.line, "too many points");
       goto bad;
     }
     if (gvec_reserve(&X, 3) != 0 || gvec_reserve(&cnt, 1) != 0) {
-      textfile_fail(err, errsz, path, r.line, "out of memory");
+      sbai_textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     P = (double *)X.a + X.n;
@@ -530,7 +530,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       goto bad;
     }
     if (nf <= 0) {
-      textfile_fail(err, errsz, path, r.line,
+      sbai_textfile_fail(err, errsz, path, r.line,
            "expected NFRAMES >= 1 for point %d, found %ld (a point seen "
            "by no camera)", n, nf);
       goto bad;
@@ -546,12 +546,12 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     }
     if (covform < 0 && form < 0) {
       if (rest % 3 == 0)
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld measurements (%ld numbers "
              "after NFRAMES; expected %lld, or 6 or 7 per measurement with "
              "covariances)", nf, rest / 3, rest, 3LL * nf);
       else
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld numbers after it, "
              "expected %lld (3 per measurement), or 6 or 7 per measurement "
              "with covariances (truncated line?)", nf, rest, 3LL * nf);
@@ -559,21 +559,21 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     }
     if (covform >= 0 && form != covform) {
       if (form >= 0 && covform == 0)
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "expected %s like line %d, found %s (or NFRAMES is %ld but the "
              "line has %ld measurements): all lines must use one "
              "covariance form", cov_name(covform), covline, cov_name(form),
              nf, rest / 3);
       else if (form >= 0)
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "expected %s like line %d, found %s: all lines must use one "
              "covariance form", cov_name(covform), covline, cov_name(form));
       else if (covform == 0 && rest % 3 == 0)
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld measurements",
              nf, rest / 3);
       else
-        textfile_fail(err, errsz, path, r.line,
+        sbai_textfile_fail(err, errsz, path, r.line,
              "NFRAMES is %ld but the line has %ld numbers after it, "
              "expected %lld (%d per measurement, with %s like line %d; "
              "truncated line?)", nf, rest, (long long)nf * (3 + covform),
@@ -588,7 +588,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     /* Parse this point's measurements into tmp, then sort and append. */
     tmp.n = 0;
     if (gvec_reserve(&tmp, (size_t)nf) != 0) {
-      textfile_fail(err, errsz, path, r.line, "out of memory");
+      sbai_textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     ms = tmp.a;
@@ -605,11 +605,11 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
          that an int */
       if (j < 0 || (ncams > 0 && j >= ncams) || j >= INT_MAX) {
         if (ncams > 0)
-          textfile_fail(err, errsz, path, r.line,
+          sbai_textfile_fail(err, errsz, path, r.line,
                "camera index %ld out of range 0..%d (measurement %d of "
                "point %d)", j, ncams - 1, k, n);
         else
-          textfile_fail(err, errsz, path, r.line,
+          sbai_textfile_fail(err, errsz, path, r.line,
                "camera index %ld out of range: expected 0..%d (measurement "
                "%d of point %d)", j, INT_MAX - 1, k, n);
         goto bad;
@@ -642,7 +642,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
         }
         if (!(me->c[0] > 0.0 && me->c[3] > 0.0 &&
               me->c[0] * me->c[3] - me->c[1] * me->c[2] > 0.0)) {
-          textfile_fail(err, errsz, path, r.line,
+          sbai_textfile_fail(err, errsz, path, r.line,
                "expected a positive definite covariance for measurement "
                "%d of point %d, found [%g %g; %g %g]", k, n,
                me->c[0], me->c[1], me->c[2], me->c[3]);
@@ -654,7 +654,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
       qsort(ms, (size_t)nf, sizeof *ms, meas_cmp);
       for (k = 1; k < nf; ++k)
         if (ms[k].j == ms[k - 1].j) {
-          textfile_fail(err, errsz, path, r.line,
+          sbai_textfile_fail(err, errsz, path, r.line,
                "camera %d appears twice in point %d: expected each camera "
                "at most once per point", ms[k].j, n);
           goto bad;
@@ -663,7 +663,7 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
     if (gvec_reserve(&x, 2 * (size_t)nf) != 0 ||
         gvec_reserve(&fr, (size_t)nf) != 0 ||
         (form > 0 && gvec_reserve(&cv, 4 * (size_t)nf) != 0)) {
-      textfile_fail(err, errsz, path, r.line, "out of memory");
+      sbai_textfile_fail(err, errsz, path, r.line, "out of memory");
       goto bad;
     }
     for (k = 0; k < nf; ++k) {
@@ -683,23 +683,23 @@ int eucio_read_points(const char *path, int ncams, struct eucio_points *pts,
   }
 
   if (n == 0) {
-    textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
+    sbai_textfile_fail(err, errsz, path, r.line > 0 ? r.line : 1,
          "expected point lines, found none (empty file: no points)");
     goto bad;
   }
   if (fr.n > (size_t)INT_MAX) {
-    textfile_fail(err, errsz, path, r.line, "too many measurements");
+    sbai_textfile_fail(err, errsz, path, r.line, "too many measurements");
     goto bad;
   }
   m = ncams > 0 ? ncams : maxj + 1;
   if ((size_t)n > SIZE_MAX / (size_t)m) {
-    textfile_fail(err, errsz, path, r.line, "too many points and cameras");
+    sbai_textfile_fail(err, errsz, path, r.line, "too many points and cameras");
     goto bad;
   }
   nm = (size_t)n * (size_t)m;
   vmask = calloc(nm, 1);
   if (vmask == NULL) {
-    textfile_fail(err, errsz, path, r.line, "out of memory");
+    sbai_textfile_fail(err, errsz, path, r.line, "out of memory");
     goto bad;
   }
   q = 0;
@@ -766,12 +766,12 @@ static FILE *open_out(const char *path, char *err, size_t errsz)
   FILE *f;
 
   if (path == NULL) {
-    textfile_fail(err, errsz, "(null)", 0, "no file name given");
+    sbai_textfile_fail(err, errsz, "(null)", 0, "no file name given");
     return NULL;
   }
   f = fopen(path, "w");
   if (f == NULL)
-    textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
+    sbai_textfile_fail(err, errsz, path, 0, "cannot open for writing: %s",
          strerror(errno));
   return f;
 }
@@ -782,25 +782,25 @@ static int close_out(FILE *f, const char *path, int failed, char *err,
   int e = ferror(f);
 
   if (fclose(f) != 0 && !failed && !e)
-    return textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
+    return sbai_textfile_fail(err, errsz, path, 0, "write error: %s", strerror(errno));
   if (failed)
     return -1;
   if (e)
-    return textfile_fail(err, errsz, path, 0, "write error");
+    return sbai_textfile_fail(err, errsz, path, 0, "write error");
   return 0;
 }
 
-int eucio_write_calib(const char *path, const double K[9], int prec,
+int sba_eucio_write_calib(const char *path, const double K[9], int prec,
                       char *err, size_t errsz)
 {
   FILE *f;
   int i;
 
   if (K == NULL)
-    return textfile_fail(err, errsz, path ? path : "(null)", 0, "no matrix given");
+    return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0, "no matrix given");
   for (i = 0; i < 9; ++i)
     if (!isfinite(K[i]))
-      return textfile_fail(err, errsz, path ? path : "(null)", 0,
+      return sbai_textfile_fail(err, errsz, path ? path : "(null)", 0,
                   "K[%d][%d] is not a finite number", i / 3, i % 3);
   f = open_out(path, err, errsz);
   if (f == NULL)
@@ -813,23 +813,23 @@ int eucio_write_calib(const char *path, const double K[9], int prec,
   return close_out(f, path, 0, err, errsz);
 }
 
-int eucio_write_cameras(const char *path, const double *params, int m,
+int sba_eucio_write_cameras(const char *path, const double *params, int m,
                         int nparams, int prec, char *err, size_t errsz)
 {
   FILE *f;
   int i, j;
   const char *p = path ? path : "(null)";
 
-  if (nparams != EUCIO_CAM_FIXED && nparams != EUCIO_CAM_VARK &&
-      nparams != EUCIO_CAM_VARKD)
-    return textfile_fail(err, errsz, p, 0,
+  if (nparams != SBA_EUCIO_CAM_FIXED && nparams != SBA_EUCIO_CAM_VARK &&
+      nparams != SBA_EUCIO_CAM_VARKD)
+    return sbai_textfile_fail(err, errsz, p, 0,
                 "expected 7, 12 or 17 numbers per camera, found %d", nparams);
   if (m <= 0 || params == NULL)
-    return textfile_fail(err, errsz, p, 0, "no cameras to write");
+    return sbai_textfile_fail(err, errsz, p, 0, "no cameras to write");
   for (i = 0; i < m; ++i)
     for (j = 0; j < nparams; ++j)
       if (!isfinite(params[(size_t)i * nparams + j]))
-        return textfile_fail(err, errsz, p, 0, "%s of camera %d is not a finite "
+        return sbai_textfile_fail(err, errsz, p, 0, "%s of camera %d is not a finite "
                     "number", cam_field(nparams, j), i);
   f = open_out(path, err, errsz);
   if (f == NULL)
@@ -847,7 +847,7 @@ int eucio_write_cameras(const char *path, const double *params, int m,
   return close_out(f, path, 0, err, errsz);
 }
 
-int eucio_write_points(const char *path, int n, int m, const double *X,
+int sba_eucio_write_points(const char *path, int n, int m, const double *X,
                        const char *vmask, const double *x, const double *covx,
                        int prec, char *err, size_t errsz)
 {
@@ -857,30 +857,30 @@ int eucio_write_points(const char *path, int n, int m, const double *X,
   const char *p = path ? path : "(null)";
 
   if (n <= 0 || m <= 0 || X == NULL || vmask == NULL || x == NULL)
-    return textfile_fail(err, errsz, p, 0, "no points to write");
+    return sbai_textfile_fail(err, errsz, p, 0, "no points to write");
   /* Check first, so that a bad input leaves no half-written file. */
   q = 0;
   for (i = 0; i < n; ++i) {
     const char *vm = vmask + (size_t)i * m;
     for (k = 0; k < 3; ++k)
       if (!isfinite(X[3 * (size_t)i + k]))
-        return textfile_fail(err, errsz, p, 0, "coordinate %d of point %d is not a "
+        return sbai_textfile_fail(err, errsz, p, 0, "coordinate %d of point %d is not a "
                     "finite number", k, i);
     for (j = nf = 0; j < m; ++j)
       if (vm[j]) {
         if (!isfinite(x[2 * q]) || !isfinite(x[2 * q + 1]))
-          return textfile_fail(err, errsz, p, 0, "measurement of point %d in "
+          return sbai_textfile_fail(err, errsz, p, 0, "measurement of point %d in "
                       "camera %d is not a finite number", i, j);
         if (covx != NULL)
           for (k = 0; k < 4; ++k)
             if (!isfinite(covx[4 * q + k]))
-              return textfile_fail(err, errsz, p, 0, "covariance of point %d in "
+              return sbai_textfile_fail(err, errsz, p, 0, "covariance of point %d in "
                           "camera %d is not finite", i, j);
         ++q;
         ++nf;
       }
     if (nf == 0)
-      return textfile_fail(err, errsz, p, 0, "point %d is seen by no camera", i);
+      return sbai_textfile_fail(err, errsz, p, 0, "point %d is seen by no camera", i);
   }
 
   f = open_out(path, err, errsz);

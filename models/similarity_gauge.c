@@ -1,6 +1,6 @@
 /*
  * similarity_gauge.c: the 7 generators of a similarity of the scene in
- * the demo's camera parameters (similarity_gauge.h).
+ * the demo's camera parameters (sba_similarity_gauge.h).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -40,17 +40,17 @@ static void points(const double *X, int n, int g, double *N)
   for (i = 0; i < n; ++i) point_motion(X + 3 * i, g, N + 3 * i);
 }
 
-void bal_similarity_gauge(const double *p, int m, int n, double *N)
+void sba_bal_similarity_gauge(const double *p, int m, int n, double *N)
 {
-  const size_t len = (size_t)m * BAL_CNP + (size_t)n * BAL_PNP;
+  const size_t len = (size_t)m * SBA_BAL_CNP + (size_t)n * SBA_BAL_PNP;
   int g, j, r, c;
-  memset(N, 0, SIMILARITY_DOF * len * sizeof(double));
+  memset(N, 0, SBA_SIMILARITY_DOF * len * sizeof(double));
   for (j = 0; j < m; ++j) {
-    const double *a = p + (size_t)j * BAL_CNP, *w = a;
+    const double *a = p + (size_t)j * SBA_BAL_CNP, *w = a;
     const double th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
     const double th = sqrt(th2);
     double R[9], K[9], K2[9], Jinv[9], coef;
-    bal_rotmat(w, R);
+    sba_bal_rotmat(w, R);
     /* J_r^-1(w) = I + [w]/2 + (1/th^2 - (1 + cos th)/(2 th sin th)) [w]^2 */
     coef = th < 1e-4 ? 1.0 / 12.0 + th2 / 720.0
                      : 1.0 / th2 - (1.0 + cos(th)) / (2.0 * th * sin(th));
@@ -64,33 +64,33 @@ void bal_similarity_gauge(const double *p, int m, int n, double *N)
                         K[r * 3 + 2] * K[2 * 3 + c];
     for (r = 0; r < 9; ++r)
       Jinv[r] = (r % 4 == 0 ? 1.0 : 0.0) + 0.5 * K[r] + coef * K2[r];
-    for (g = 0; g < SIMILARITY_DOF; ++g) {
-      double *v = N + g * len + (size_t)j * BAL_CNP;
+    for (g = 0; g < SBA_SIMILARITY_DOF; ++g) {
+      double *v = N + g * len + (size_t)j * SBA_BAL_CNP;
       translation_motion(R, a + 3, g, v + 3);
       if (g >= 3 && g < 6) /* dw = -J_r^-1 e_(g-3) */
         for (r = 0; r < 3; ++r) v[r] = -Jinv[r * 3 + (g - 3)];
     }
   }
-  for (g = 0; g < SIMILARITY_DOF; ++g)
-    points(p + (size_t)m * BAL_CNP, n, g, N + g * len + (size_t)m * BAL_CNP);
+  for (g = 0; g < SBA_SIMILARITY_DOF; ++g)
+    points(p + (size_t)m * SBA_BAL_CNP, n, g, N + g * len + (size_t)m * SBA_BAL_CNP);
 }
 
-void euc_similarity_gauge(const struct euc_globs *g, const double *p,
+void sba_euc_similarity_gauge(const struct sba_euc_globs *g, const double *p,
                           double *N)
 {
   const int cnp = g->cnp, ni = cnp - 6;
-  const size_t len = (size_t)g->m * cnp + (size_t)g->n * EUC_PNP;
+  const size_t len = (size_t)g->m * cnp + (size_t)g->n * SBA_EUC_PNP;
   int k, j, r;
-  memset(N, 0, SIMILARITY_DOF * len * sizeof(double));
+  memset(N, 0, SBA_SIMILARITY_DOF * len * sizeof(double));
   for (j = 0; j < g->m; ++j) {
     const double *a = p + (size_t)j * cnp, *v = a + ni;
     const double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     const double w = sqrt(vv < 1.0 ? 1.0 - vv : 0.0);
     double q[4], R[9], R0[9];
-    euc_local_to_quat(v, g->q0 + 4 * (size_t)j, q);
-    euc_quat_to_rotmat(q, R);
-    euc_quat_to_rotmat(g->q0 + 4 * (size_t)j, R0);
-    for (k = 0; k < SIMILARITY_DOF; ++k) {
+    sba_euc_local_to_quat(v, g->q0 + 4 * (size_t)j, q);
+    sba_euc_quat_to_rotmat(q, R);
+    sba_euc_quat_to_rotmat(g->q0 + 4 * (size_t)j, R0);
+    for (k = 0; k < SBA_SIMILARITY_DOF; ++k) {
       double *d = N + k * len + (size_t)j * cnp;
       translation_motion(R, a + ni + 3, k, d + ni + 3);
       if (k >= 3 && k < 6) { /* u = -R0 e / 2, dv = w u + v x u */
@@ -102,7 +102,7 @@ void euc_similarity_gauge(const struct euc_globs *g, const double *p,
       }
     }
   }
-  for (k = 0; k < SIMILARITY_DOF; ++k)
+  for (k = 0; k < SBA_SIMILARITY_DOF; ++k)
     points(p + (size_t)g->m * cnp, g->n, k,
            N + k * len + (size_t)g->m * cnp);
 }

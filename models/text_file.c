@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-int textfile_fail(char *err, size_t errsz, const char *path, int line,
+int sbai_textfile_fail(char *err, size_t errsz, const char *path, int line,
                   const char *fmt, ...)
 {
   va_list ap;
@@ -35,7 +35,7 @@ int textfile_fail(char *err, size_t errsz, const char *path, int line,
   return -1;
 }
 
-int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
+int sbai_textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
                   char *err, size_t errsz)
 {
   FILE *f;
@@ -46,10 +46,10 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
   *bufp = NULL;
   *lenp = 0;
   if (path == NULL)
-    return textfile_fail(err, errsz, "(null)", 0, "no file name given");
+    return sbai_textfile_fail(err, errsz, "(null)", 0, "no file name given");
   f = fopen(path, "rb");
   if (f == NULL)
-    return textfile_fail(err, errsz, path, 0, "cannot open: %s",
+    return sbai_textfile_fail(err, errsz, path, 0, "cannot open: %s",
                          strerror(errno));
   for (;;) {
     if (cap - len < 2) {
@@ -57,13 +57,13 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
       if (ncap < cap) {
         free(buf);
         fclose(f);
-        return textfile_fail(err, errsz, path, 0, "file too large");
+        return sbai_textfile_fail(err, errsz, path, 0, "file too large");
       }
       nb = realloc(buf, ncap);
       if (nb == NULL) {
         free(buf);
         fclose(f);
-        return textfile_fail(err, errsz, path, 0,
+        return sbai_textfile_fail(err, errsz, path, 0,
                              "out of memory reading the file");
       }
       buf = nb;
@@ -80,7 +80,7 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
           line += *c == '\n';
         free(buf);
         fclose(f);
-        return textfile_fail(err, errsz, path, line,
+        return sbai_textfile_fail(err, errsz, path, line,
                              "expected a text file, found a NUL byte "
                              "(binary data?)");
       }
@@ -93,7 +93,7 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
   fclose(f);
   if (e) {
     free(buf);
-    return textfile_fail(err, errsz, path, 0, "read error");
+    return sbai_textfile_fail(err, errsz, path, 0, "read error");
   }
   buf[len] = '\0';
   *bufp = buf;
@@ -101,7 +101,7 @@ int textfile_read(const char *path, size_t initial, char **bufp, size_t *lenp,
   return 0;
 }
 
-double textfile_strtod(const char *s, char **end)
+double sbai_textfile_strtod(const char *s, char **end)
 {
   static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,
                                  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,

@@ -12,8 +12,8 @@
 
 /* Formats "path:line: message" (or "path: message" for line <= 0) into
  * err (errsz bytes, always NUL-terminated; err may be NULL).  Returns -1,
- * so that readers can write `return textfile_fail(...)`. */
-int textfile_fail(char *err, size_t errsz, const char *path, int line,
+ * so that readers can write `return sbai_textfile_fail(...)`. */
+int sbai_textfile_fail(char *err, size_t errsz, const char *path, int line,
                   const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 5, 6)))
@@ -24,7 +24,7 @@ int textfile_fail(char *err, size_t errsz, const char *path, int line,
  * before the NUL; first allocation of initial bytes, doubled as needed).
  * Refuses a file holding a NUL byte.  0, or -1 with err filled and *buf
  * NULL. */
-int textfile_read(const char *path, size_t initial, char **buf, size_t *len,
+int sbai_textfile_read(const char *path, size_t initial, char **buf, size_t *len,
                   char *err, size_t errsz);
 
 /* strtod for the readers: a plain decimal (optional sign, digits with an
@@ -34,6 +34,6 @@ int textfile_read(const char *path, size_t initial, char **buf, size_t *len,
  * quotient of two exact doubles (Clinger's fast path), which is strtod's
  * correctly rounded result; anything else is handed to strtod itself.  So
  * the value and *end are always strtod's (in the C locale). */
-double textfile_strtod(const char *s, char **end);
+double sbai_textfile_strtod(const char *s, char **end);
 
 #endif /* TEXT_FILE_H */

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_bal: the BAL camera model (demo/bal_camera.c) and, on the real
+ * test_bal: the BAL camera model (models/bal_camera.c) and, on the real
  * Ladybug problem, the whole adjustment.
  *
  *   test_bal                the model: analytic Jacobians against central
@@ -153,9 +153,9 @@ static double column_error(double *a, double *X, double *v, int ncol,
     double pp[2], pm[2];
     volatile double vp = v0 + h, vm = v0 - h; /* exact steps */
     v[c] = vp;
-    bal_project(a, X, pp, NULL, NULL);
+    sba_bal_project(a, X, pp, NULL, NULL);
     v[c] = vm;
-    bal_project(a, X, pm, NULL, NULL);
+    sba_bal_project(a, X, pm, NULL, NULL);
     v[c] = v0;
     for (r = 0; r < 2; ++r)
       fd[r * ncol + c] = (pp[r] - pm[r]) / (vp - vm);
@@ -189,8 +189,8 @@ static void test_jacobians(void)
     for (rep = 0; rep < 8; ++rep) {
       double a[9], X[3], pix[2], pix2[2], A[18], B[6], eA, eB;
       random_setup(norms[t], rep & 1, a, X);
-      bal_project(a, X, pix, A, B);
-      bal_project(a, X, pix2, NULL, NULL);
+      sba_bal_project(a, X, pix, A, B);
+      sba_bal_project(a, X, pix2, NULL, NULL);
       CHECK(pix[0] == pix2[0] && pix[1] == pix2[1],
             "pixel with and without Jacobians differ at |w| = %g", norms[t]);
       eA = column_error(a, X, a, 9, A);
@@ -225,7 +225,7 @@ static void test_rotation_and_pinhole(void)
     for (rep = 0; rep < 6; ++rep) {
       double a[9], X[3], R[9], Q[9], RX[3];
       random_setup(norms[t], 0, a, X);
-      bal_rotmat(a, R);
+      sba_bal_rotmat(a, R);
       quat_rotmat(a, Q);
       for (k = 0; k < 9; ++k)
         if (fabs(R[k] - Q[k]) > worst)
@@ -237,7 +237,7 @@ static void test_rotation_and_pinhole(void)
           if (fabs(d) > worst_orth)
             worst_orth = fabs(d);
         }
-      bal_rotate(a, X, RX);
+      sba_bal_rotate(a, X, RX);
       for (k = 0; k < 3; ++k) {
         double ref = Q[3 * k] * X[0] + Q[3 * k + 1] * X[1] + Q[3 * k + 2] * X[2];
         CHECK(fabs(RX[k] - ref) <= 1e-13 * (1.0 + fabs(X[0]) + fabs(X[1]) +
@@ -252,7 +252,7 @@ static void test_rotation_and_pinhole(void)
   /* A quarter turn about z takes x to y. */
   {
     double w[3] = {0.0, 0.0, PI / 2}, X[3] = {1.0, 0.0, 0.0}, RX[3];
-    bal_rotate(w, X, RX);
+    sba_bal_rotate(w, X, RX);
     CHECK(fabs(RX[0]) < 1e-15 && fabs(RX[1] - 1.0) < 1e-15 &&
           fabs(RX[2]) < 1e-15,
           "quarter turn about z: (%g %g %g)", RX[0], RX[1], RX[2]);
@@ -262,7 +262,7 @@ static void test_rotation_and_pinhole(void)
   for (rep = 0; rep < 50; ++rep) {
     double a[9], X[3], pix[2], ref[2];
     random_setup(0.0, rep & 1, a, X);
-    bal_project(a, X, pix, NULL, NULL);
+    sba_bal_project(a, X, pix, NULL, NULL);
     pinhole_w0(a, X, ref);
     CHECK(fabs(pix[0] - ref[0]) <= 1e-12 * (1.0 + fabs(ref[0])) &&
               fabs(pix[1] - ref[1]) <= 1e-12 * (1.0 + fabs(ref[1])),
@@ -274,7 +274,7 @@ static void test_rotation_and_pinhole(void)
   {
     double a[9] = {0, 0, 0, 1, 1, -1, 2.0, 0.5, 0.25}, X[3] = {0, 1, -1};
     double pix[2];
-    bal_project(a, X, pix, NULL, NULL);
+    sba_bal_project(a, X, pix, NULL, NULL);
     CHECK(pix[0] == 2.015625 && pix[1] == 4.03125,
           "hand-computed pixel (2.015625 4.03125), got (%.17g %.17g)", pix[0],
           pix[1]);
@@ -301,7 +301,7 @@ static void test_behind(void)
     for (k = 0; k < 3; ++k)
       X[k] = R[k] * (P[0] - a[3]) + R[3 + k] * (P[1] - a[4]) +
              R[6 + k] * (P[2] - a[5]);
-    bal_project(a, X, pix, A, B);
+    sba_bal_project(a, X, pix, A, B);
     if (rep == 0)
       continue; /* only finite if P2 came out nonzero: not checked */
     for (k = 0; k < 2; ++k)
@@ -313,7 +313,7 @@ static void test_behind(void)
     /* the formula, with the P the camera actually sees */
     {
       double RX[3], Pz;
-      bal_rotate(a, X, RX);
+      sba_bal_rotate(a, X, RX);
       Pz = RX[2] + a[5];
       x = -(RX[0] + a[3]) / Pz;
       y = -(RX[1] + a[4]) / Pz;
@@ -340,7 +340,7 @@ static void test_expert_callbacks(void)
   int rowptr[N + 1], colidx[N * M], val[N * M], rc[N > M ? N : M];
   int rs[N > M ? N : M];
   struct sba_crsm idx;
-  struct bal_globs g;
+  struct sba_bal_globs g;
   int i, j, k, nnz = 0, pass;
 
   for (j = 0; j < M; ++j) {
@@ -366,21 +366,21 @@ static void test_expert_callbacks(void)
   idx.colidx = colidx;
   idx.rowptr = rowptr;
 
-  CHECK(bal_globs_init(&g, M) == 0, "bal_globs_init");
+  CHECK(sba_bal_globs_init(&g, M) == 0, "sba_bal_globs_init");
   for (pass = 0; pass < 3; ++pass) {
     void *ad = pass == 0 ? NULL : &g;
     if (pass == 2)
-      bal_globs_free(&g); /* work NULL: per measurement again */
+      sba_bal_globs_free(&g); /* work NULL: per measurement again */
     memset(hx1, 0, sizeof hx1);
     memset(jac1, 0, sizeof jac1);
-    bal_func(p, &idx, rc, rs, hx1, ad);
-    bal_fjac(p, &idx, rc, rs, jac1, ad);
+    sba_bal_func(p, &idx, rc, rs, hx1, ad);
+    sba_bal_fjac(p, &idx, rc, rs, jac1, ad);
     for (i = 0; i < N; ++i)
       for (k = rowptr[i]; k < rowptr[i + 1]; ++k) {
         int v = val[k], q;
         j = colidx[k];
-        bal_proj(j, i, p + 9 * j, p + 9 * M + 3 * i, hx2 + 2 * v, NULL);
-        bal_projac(j, i, p + 9 * j, p + 9 * M + 3 * i, jac2 + 24 * v,
+        sba_bal_proj(j, i, p + 9 * j, p + 9 * M + 3 * i, hx2 + 2 * v, NULL);
+        sba_bal_projac(j, i, p + 9 * j, p + 9 * M + 3 * i, jac2 + 24 * v,
                    jac2 + 24 * v + 18, NULL);
         for (q = 0; q < 2; ++q)
           CHECK(hx1[2 * v + q] == hx2[2 * v + q],
@@ -406,8 +406,8 @@ static void test_expert_callbacks(void)
 static int test_ladybug(const char *path, int ext)
 {
   static const double ceres_initial = 53.4442, ceres_final = 0.838132;
-  struct bal_problem bp;
-  struct bal_globs g;
+  struct sba_bal_problem bp;
+  struct sba_bal_globs g;
   struct sba_crsm idx;
   double opts[SBA_OPTSSZ] = {1e-3, 1e-12, 1e-12, 1e-12, 1e-6};
   double info[SBA_INFOSZ];
@@ -423,7 +423,7 @@ static int test_ladybug(const char *path, int ext)
   fclose(f);
 
   t0 = now_seconds();
-  if (bal_read(path, ext ? BAL_NO_VMASK : 0, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(path, ext ? SBA_BAL_NO_VMASK : 0, &bp, err, sizeof err) != 0) {
     fprintf(stderr, "%s\n", err);
     return 1;
   }
@@ -435,7 +435,7 @@ static int test_ladybug(const char *path, int ext)
   val = malloc(sizeof(int) * (size_t)bp.nvis);
   rc = malloc(sizeof(int) * (size_t)(bp.n > bp.m ? bp.n : bp.m));
   rs = malloc(sizeof(int) * (size_t)(bp.n > bp.m ? bp.n : bp.m));
-  if (!hx || !val || !rc || !rs || bal_globs_init(&g, bp.m) != 0) {
+  if (!hx || !val || !rc || !rs || sba_bal_globs_init(&g, bp.m) != 0) {
     fprintf(stderr, "out of memory\n");
     return 1;
   }
@@ -447,7 +447,7 @@ static int test_ladybug(const char *path, int ext)
   idx.val = val;
   idx.colidx = bp.colidx;
   idx.rowptr = bp.rowptr;
-  bal_func(bp.p, &idx, rc, rs, hx, &g);
+  sba_bal_func(bp.p, &idx, rc, rs, hx, &g);
   for (k = 0; k < 2 * bp.nvis; ++k)
     sq += (bp.x[k] - hx[k]) * (bp.x[k] - hx[k]);
   mse0 = sq / bp.nvis;
@@ -460,9 +460,9 @@ static int test_ladybug(const char *path, int ext)
 
   t2 = now_seconds();
   if (!ext) {
-    ret = sba_motstr_levmar_x(bp.n, 0, bp.m, 0, bp.vmask, bp.p, BAL_CNP,
-                              BAL_PNP, bp.x, NULL, BAL_MNP, bal_func,
-                              bal_fjac, &g, 100, 0, opts, info);
+    ret = sba_motstr_levmar_x(bp.n, 0, bp.m, 0, bp.vmask, bp.p, SBA_BAL_CNP,
+                              SBA_BAL_PNP, bp.x, NULL, SBA_BAL_MNP, sba_bal_func,
+                              sba_bal_fjac, &g, 100, 0, opts, info);
   } else {
     struct sba_problem pr;
     struct sba_options o;
@@ -470,14 +470,14 @@ static int test_ladybug(const char *path, int ext)
     memset(&pr, 0, sizeof pr);
     pr.n = bp.n;
     pr.m = bp.m;
-    pr.cnp = BAL_CNP;
-    pr.pnp = BAL_PNP;
-    pr.mnp = BAL_MNP;
+    pr.cnp = SBA_BAL_CNP;
+    pr.pnp = SBA_BAL_PNP;
+    pr.mnp = SBA_BAL_MNP;
     pr.obs_ptr = bp.rowptr;
     pr.obs_cam = bp.colidx;
     pr.x = bp.x;
-    pr.func = bal_func;
-    pr.fjac = bal_fjac;
+    pr.func = sba_bal_func;
+    pr.fjac = sba_bal_fjac;
     pr.adata = &g;
     sba_options_default(&o);
     o.tau = 1e-4; /* mu0 = 1e-4 on unit-norm columns: Ceres' initial trust
@@ -536,7 +536,7 @@ static int test_ladybug(const char *path, int ext)
           "final MSE %.7f more than 0.1%% above Ceres' %.6f", mse1,
           ceres_final);
   /* the returned parameters give the error reported */
-  bal_func(bp.p, &idx, rc, rs, hx, &g);
+  sba_bal_func(bp.p, &idx, rc, rs, hx, &g);
   sq = 0.0;
   for (k = 0; k < 2 * bp.nvis; ++k)
     sq += (bp.x[k] - hx[k]) * (bp.x[k] - hx[k]);
@@ -547,8 +547,8 @@ static int test_ladybug(const char *path, int ext)
   free(val);
   free(rc);
   free(rs);
-  bal_globs_free(&g);
-  bal_free(&bp);
+  sba_bal_globs_free(&g);
+  sba_bal_free(&bp);
   return nfail ? 1 : 0;
 }
 
@@ -559,16 +559,16 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* residual norms |x_ij - f(p)| of every observation, sorted, into r */
-static void sorted_residuals(const struct bal_problem *bp, const double *p,
-                             struct bal_globs *g, double *r)
+static void sorted_residuals(const struct sba_bal_problem *bp, const double *p,
+                             struct sba_bal_globs *g, double *r)
 {
   int i, k;
   for (i = 0; i < bp->n; ++i)
     for (k = bp->rowptr[i]; k < bp->rowptr[i + 1]; ++k) {
       double xp[2];
       const int j = bp->colidx[k];
-      bal_project(p + (size_t)j * BAL_CNP,
-                  p + (size_t)bp->m * BAL_CNP + (size_t)i * BAL_PNP, xp, NULL,
+      sba_bal_project(p + (size_t)j * SBA_BAL_CNP,
+                  p + (size_t)bp->m * SBA_BAL_CNP + (size_t)i * SBA_BAL_PNP, xp, NULL,
                   NULL);
       r[k] = hypot(xp[0] - bp->x[2 * k], xp[1] - bp->x[2 * k + 1]);
     }
@@ -586,8 +586,8 @@ static int test_ladybug_robust(const char *path)
 {
   static const char *names[3] = {"plain", "Huber 2 px", "Cauchy 2 px"};
   const int kinds[3] = {SBA_ROBUST_NONE, SBA_ROBUST_HUBER, SBA_ROBUST_CAUCHY};
-  struct bal_problem bp;
-  struct bal_globs g;
+  struct sba_bal_problem bp;
+  struct sba_bal_globs g;
   double *p0, *p, *r, med[3], p90[3], frac1[3];
   char err[512];
   int s, k, ret, behind = 0;
@@ -598,28 +598,28 @@ static int test_ladybug_robust(const char *path)
     return 77;
   }
   fclose(f);
-  if (bal_read(path, BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(path, SBA_BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
     fprintf(stderr, "%s\n", err);
     return 1;
   }
-  p0 = malloc(sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
-  p = malloc(sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  p0 = malloc(sizeof(double) * ((size_t)bp.m * SBA_BAL_CNP + (size_t)bp.n * SBA_BAL_PNP));
+  p = malloc(sizeof(double) * ((size_t)bp.m * SBA_BAL_CNP + (size_t)bp.n * SBA_BAL_PNP));
   r = malloc(sizeof(double) * (size_t)bp.nvis);
-  if (!p0 || !p || !r || bal_globs_init(&g, bp.m) != 0) {
+  if (!p0 || !p || !r || sba_bal_globs_init(&g, bp.m) != 0) {
     fprintf(stderr, "out of memory\n");
     return 1;
   }
   memcpy(p0, bp.p,
-         sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+         sizeof(double) * ((size_t)bp.m * SBA_BAL_CNP + (size_t)bp.n * SBA_BAL_PNP));
   /* observations whose point is behind its camera at the start (P.z > 0
      in BAL's convention p = -P.xy / P.z) */
   for (k = 0; k < bp.n; ++k) {
     int q;
     for (q = bp.rowptr[k]; q < bp.rowptr[k + 1]; ++q) {
-      const double *a = p0 + (size_t)bp.colidx[q] * BAL_CNP;
-      const double *X = p0 + (size_t)bp.m * BAL_CNP + (size_t)k * BAL_PNP;
+      const double *a = p0 + (size_t)bp.colidx[q] * SBA_BAL_CNP;
+      const double *X = p0 + (size_t)bp.m * SBA_BAL_CNP + (size_t)k * SBA_BAL_PNP;
       double RX[3];
-      bal_rotate(a, X, RX);
+      sba_bal_rotate(a, X, RX);
       behind += RX[2] + a[5] > 0.0;
     }
   }
@@ -629,10 +629,10 @@ static int test_ladybug_robust(const char *path)
     struct sba_result res;
     memset(&pr, 0, sizeof pr);
     pr.n = bp.n, pr.m = bp.m;
-    pr.cnp = BAL_CNP, pr.pnp = BAL_PNP, pr.mnp = BAL_MNP;
+    pr.cnp = SBA_BAL_CNP, pr.pnp = SBA_BAL_PNP, pr.mnp = SBA_BAL_MNP;
     pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
     pr.x = bp.x;
-    pr.func = bal_func, pr.fjac = bal_fjac, pr.adata = &g;
+    pr.func = sba_bal_func, pr.fjac = sba_bal_fjac, pr.adata = &g;
     sba_options_default(&o);
     o.tau = 1e-4;
     o.eps4 = 5e-7;
@@ -641,7 +641,7 @@ static int test_ladybug_robust(const char *path)
     o.robust = kinds[s];
     o.robust_scale = 2.0;
     memcpy(p, p0,
-           sizeof(double) * ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+           sizeof(double) * ((size_t)bp.m * SBA_BAL_CNP + (size_t)bp.n * SBA_BAL_PNP));
     ret = sba_ext_levmar(&pr, p, &o, &res);
     CHECK(ret > 0, "%s: the driver returned %d", names[s], ret);
     sorted_residuals(&bp, p, &g, r);
@@ -671,8 +671,8 @@ static int test_ladybug_robust(const char *path)
   free(p0);
   free(p);
   free(r);
-  bal_globs_free(&g);
-  bal_free(&bp);
+  sba_bal_globs_free(&g);
+  sba_bal_free(&bp);
   return nfail ? 1 : 0;
 }
 

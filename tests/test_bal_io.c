@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_bal_io: the reader and writer of BAL problems (demo/bal_io.c).
+ * test_bal_io: the reader and writer of BAL problems (models/bal_io.c).
  *
  *   test_bal_io             hand-made files: sba's order of the
  *                           observations (mask, compressed rows, the way
@@ -72,13 +72,13 @@ static int put(const char *path, const char *text, size_t len)
 static void test_good(void)
 {
   static const char text[] = GOOD_OBS GOOD_CAMS GOOD_PTS;
-  struct bal_problem bp;
+  struct sba_bal_problem bp;
   char err[512];
   int k;
 
   if (put("bal_good.txt", text, sizeof text - 1) != 0)
     return;
-  if (bal_read("bal_good.txt", 0, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read("bal_good.txt", 0, &bp, err, sizeof err) != 0) {
     CHECK(0, "reading the good file: %s", err);
     remove("bal_good.txt");
     return;
@@ -110,17 +110,17 @@ static void test_good(void)
             x[k]);
     CHECK(bp.vmask != NULL && memcmp(bp.vmask, vmask, 6) == 0, "vmask");
   }
-  bal_free(&bp);
-  CHECK(bp.p == NULL && bp.x == NULL && bp.m == 0, "bal_free zeroes");
-  bal_free(&bp); /* twice is fine */
-  bal_free(NULL);
+  sba_bal_free(&bp);
+  CHECK(bp.p == NULL && bp.x == NULL && bp.m == 0, "sba_bal_free zeroes");
+  sba_bal_free(&bp); /* twice is fine */
+  sba_bal_free(NULL);
 
   /* without the mask */
-  CHECK(bal_read("bal_good.txt", BAL_NO_VMASK, &bp, err, sizeof err) == 0,
-        "BAL_NO_VMASK: %s", err);
+  CHECK(sba_bal_read("bal_good.txt", SBA_BAL_NO_VMASK, &bp, err, sizeof err) == 0,
+        "SBA_BAL_NO_VMASK: %s", err);
   CHECK(bp.vmask == NULL && bp.nvis == 5 && bp.rowptr[3] == 5,
-        "BAL_NO_VMASK result");
-  bal_free(&bp);
+        "SBA_BAL_NO_VMASK result");
+  sba_bal_free(&bp);
 
   /* other white space: CRLF, tabs, blank lines between observations, no
    * final newline, the parameters several to a line */
@@ -129,12 +129,12 @@ static void test_good(void)
         "1 2 2\r\n\r\n0 1\t1.5 2.5\r\n\n 0 0 -1 -2 \r\n"
         "0 0 0 0 0 1 1 0 0\n\t1 2 3 4 5\n6";
     if (put("bal_space.txt", t2, sizeof t2 - 1) == 0) {
-      CHECK(bal_read("bal_space.txt", 0, &bp, err, sizeof err) == 0,
+      CHECK(sba_bal_read("bal_space.txt", 0, &bp, err, sizeof err) == 0,
             "white space variants: %s", err);
       CHECK(bp.nvis == 2 && bp.x[0] == -1 && bp.x[2] == 1.5 &&
                 bp.pts[5] == 6 && bp.cams[5] == 1,
             "white space variants: values");
-      bal_free(&bp);
+      sba_bal_free(&bp);
       remove("bal_space.txt");
     }
   }
@@ -249,7 +249,7 @@ static void test_bad_files(void)
 
   for (c = 0; c < nc; ++c) {
     const struct bad_case *bc = &bad_cases[c];
-    struct bal_problem bp;
+    struct sba_bal_problem bp;
     char err[512], prefix[128];
     int rc;
 
@@ -257,7 +257,7 @@ static void test_bad_files(void)
         put(bc->name, bc->text, strlen(bc->text)) != 0)
       continue;
     memset(err, 0, sizeof err);
-    rc = bal_read(bc->name, 0, &bp, err, sizeof err);
+    rc = sba_bal_read(bc->name, 0, &bp, err, sizeof err);
     CHECK(rc == -1, "%s: read succeeded", bc->name);
     CHECK(bp.p == NULL && bp.x == NULL && bp.vmask == NULL &&
               bp.rowptr == NULL && bp.m == 0 && bp.nvis == 0,
@@ -272,17 +272,17 @@ static void test_bad_files(void)
           "%s: message '%s' lacks '%s'", bc->name, err, bc->needle);
     CHECK(strstr(err, "expected") != NULL || bc->line == 0,
           "%s: message '%s' does not say what was expected", bc->name, err);
-    bal_free(&bp);
+    sba_bal_free(&bp);
     if (bc->text != NULL)
       remove(bc->name);
   }
   /* a NUL byte */
   {
     static const char t[] = "1 1 1\n0 0 1 2\n\0" CAM9 PT3;
-    struct bal_problem bp;
+    struct sba_bal_problem bp;
     char err[256];
     if (put("bal_bad_nul.txt", t, sizeof t - 1) == 0) {
-      CHECK(bal_read("bal_bad_nul.txt", 0, &bp, err, sizeof err) == -1 &&
+      CHECK(sba_bal_read("bal_bad_nul.txt", 0, &bp, err, sizeof err) == -1 &&
                 strstr(err, "bal_bad_nul.txt:3: ") == err &&
                 strstr(err, "NUL") != NULL,
             "NUL byte (named with its line, 3): '%s'", err);
@@ -291,25 +291,25 @@ static void test_bad_files(void)
   }
   /* a device that never ends: refused at its first bytes (issue 11) */
   {
-    struct bal_problem bp;
+    struct sba_bal_problem bp;
     char err[256];
     FILE *z = fopen("/dev/zero", "rb");
     if (z != NULL) {
       fclose(z);
-      CHECK(bal_read("/dev/zero", 0, &bp, err, sizeof err) == -1 &&
+      CHECK(sba_bal_read("/dev/zero", 0, &bp, err, sizeof err) == -1 &&
                 strstr(err, "/dev/zero:1: ") == err && strstr(err, "NUL"),
             "/dev/zero: '%s'", err);
     }
   }
   /* err may be NULL or tiny */
   {
-    struct bal_problem bp;
+    struct sba_bal_problem bp;
     char tiny[8];
-    CHECK(bal_read("bal_bad_nofile.txt", 0, &bp, NULL, 0) == -1, "NULL err");
-    CHECK(bal_read("bal_bad_nofile.txt", 0, &bp, tiny, sizeof tiny) == -1 &&
+    CHECK(sba_bal_read("bal_bad_nofile.txt", 0, &bp, NULL, 0) == -1, "NULL err");
+    CHECK(sba_bal_read("bal_bad_nofile.txt", 0, &bp, tiny, sizeof tiny) == -1 &&
               strlen(tiny) == sizeof tiny - 1,
           "tiny err buffer: '%s'", tiny);
-    CHECK(bal_read(NULL, 0, &bp, tiny, sizeof tiny) == -1, "NULL path");
+    CHECK(sba_bal_read(NULL, 0, &bp, tiny, sizeof tiny) == -1, "NULL path");
   }
   printf("%d malformed files rejected with FILE:LINE messages\n", nc + 1);
 }
@@ -317,8 +317,8 @@ static void test_bad_files(void)
 /* ------------------------------------------------------------------------ */
 /* Round trips */
 
-static int same_problem(const struct bal_problem *a,
-                        const struct bal_problem *b)
+static int same_problem(const struct sba_bal_problem *a,
+                        const struct sba_bal_problem *b)
 {
   size_t np = 9 * (size_t)a->m + 3 * (size_t)a->n;
   if (a->m != b->m || a->n != b->n || a->nvis != b->nvis)
@@ -352,25 +352,25 @@ static int same_obs_lines(const char *f1, const char *f2, int nobs)
 static void test_round_trip(void)
 {
   static const char text[] = GOOD_OBS GOOD_CAMS GOOD_PTS;
-  struct bal_problem bp, bq;
+  struct sba_bal_problem bp, bq;
   char err[512];
   double *p2;
   size_t np, k;
 
   if (put("bal_rt_in.txt", text, sizeof text - 1) != 0)
     return;
-  if (bal_read("bal_rt_in.txt", 0, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read("bal_rt_in.txt", 0, &bp, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     return;
   }
   /* as read: bit-exact, and the observation lines in the same order with
    * the shortest digits (-332.65 stays -332.65) */
-  CHECK(bal_write("bal_rt_out.txt", &bp, NULL, 0, err, sizeof err) == 0,
+  CHECK(sba_bal_write("bal_rt_out.txt", &bp, NULL, 0, err, sizeof err) == 0,
         "write: %s", err);
-  CHECK(bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
+  CHECK(sba_bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
         "read back: %s", err);
   CHECK(same_problem(&bp, &bq), "round trip differs");
-  bal_free(&bq);
+  sba_bal_free(&bq);
   {
     static const char expect[] =
         "2 3 5\n1 2 -332.65 262.09\n1 0 10.5 -20.25\n0 0 1 2\n0 1 3 4\n"
@@ -387,7 +387,7 @@ static void test_round_trip(void)
   p2 = malloc(sizeof(double) * np);
   if (p2 == NULL) {
     CHECK(0, "out of memory");
-    bal_free(&bp);
+    sba_bal_free(&bp);
     return;
   }
   for (k = 0; k < np; ++k)
@@ -396,9 +396,9 @@ static void test_round_trip(void)
   p2[1] = -0.0;
   p2[2] = 4.9406564584124654e-324; /* the smallest subnormal */
   p2[3] = nextafter(1.0, 2.0);
-  CHECK(bal_write("bal_rt_out.txt", &bp, p2, 0, err, sizeof err) == 0,
+  CHECK(sba_bal_write("bal_rt_out.txt", &bp, p2, 0, err, sizeof err) == 0,
         "write p2: %s", err);
-  CHECK(bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
+  CHECK(sba_bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
         "read back p2: %s", err);
   if (bq.p != NULL) {
     CHECK(memcmp(bq.p, p2, sizeof(double) * np) == 0,
@@ -409,24 +409,24 @@ static void test_round_trip(void)
                   0,
           "observations changed");
   }
-  bal_free(&bq);
+  sba_bal_free(&bq);
 
   /* fixed precision: close, not exact */
-  CHECK(bal_write("bal_rt_out.txt", &bp, p2, 6, err, sizeof err) == 0,
+  CHECK(sba_bal_write("bal_rt_out.txt", &bp, p2, 6, err, sizeof err) == 0,
         "write %%.6g: %s", err);
-  CHECK(bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
+  CHECK(sba_bal_read("bal_rt_out.txt", 0, &bq, err, sizeof err) == 0,
         "read back %%.6g: %s", err);
   if (bq.p != NULL)
     for (k = 0; k < np; ++k)
       CHECK(fabs(bq.p[k] - p2[k]) <= 5e-6 * fabs(p2[k]),
             "%%.6g: parameter %lu %.17g vs %.17g", (unsigned long)k, bq.p[k],
             p2[k]);
-  bal_free(&bq);
+  sba_bal_free(&bq);
 
   /* non-finite parameters are refused, the file is not touched */
   remove("bal_rt_out.txt");
   p2[4] = NAN;
-  CHECK(bal_write("bal_rt_out.txt", &bp, p2, 0, err, sizeof err) == -1 &&
+  CHECK(sba_bal_write("bal_rt_out.txt", &bp, p2, 0, err, sizeof err) == -1 &&
             strstr(err, "bal_rt_out.txt: ") == err &&
             strstr(err, "non-finite") != NULL,
         "NaN written: '%s'", err);
@@ -436,12 +436,12 @@ static void test_round_trip(void)
     if (f)
       fclose(f);
   }
-  CHECK(bal_write("no_such_dir/x/bal.txt", &bp, NULL, 0, err, sizeof err) ==
+  CHECK(sba_bal_write("no_such_dir/x/bal.txt", &bp, NULL, 0, err, sizeof err) ==
                 -1 && strstr(err, "no_such_dir/x/bal.txt: ") == err,
         "unwritable path: '%s'", err);
   free(p2);
-  bal_free(&bp);
-  CHECK(bal_write("bal_rt_out.txt", &bp, NULL, 0, err, sizeof err) == -1,
+  sba_bal_free(&bp);
+  CHECK(sba_bal_write("bal_rt_out.txt", &bp, NULL, 0, err, sizeof err) == -1,
         "an empty problem was written");
   remove("bal_rt_in.txt");
   remove("bal_rt_out.txt");
@@ -452,7 +452,7 @@ static void test_round_trip(void)
 
 static int test_real(const char *path)
 {
-  struct bal_problem bp, bq;
+  struct sba_bal_problem bp, bq;
   char err[512];
   double t0, t1, t2, t3;
   FILE *f = fopen(path, "rb");
@@ -463,15 +463,15 @@ static int test_real(const char *path)
   }
   fclose(f);
   t0 = now_seconds();
-  if (bal_read(path, 0, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(path, 0, &bp, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     return 1;
   }
   t1 = now_seconds();
-  CHECK(bal_write("bal_real_rt.txt", &bp, NULL, 0, err, sizeof err) == 0,
+  CHECK(sba_bal_write("bal_real_rt.txt", &bp, NULL, 0, err, sizeof err) == 0,
         "write: %s", err);
   t2 = now_seconds();
-  CHECK(bal_read("bal_real_rt.txt", 0, &bq, err, sizeof err) == 0,
+  CHECK(sba_bal_read("bal_real_rt.txt", 0, &bq, err, sizeof err) == 0,
         "read back: %s", err);
   t3 = now_seconds();
   CHECK(same_problem(&bp, &bq), "round trip of %s differs", path);
@@ -479,8 +479,8 @@ static int test_real(const char *path)
          "%.1f ms, read back %.1f ms, bit-exact\n",
          path, bp.m, bp.n, bp.nvis, 1e3 * (t1 - t0), 1e3 * (t2 - t1),
          1e3 * (t3 - t2));
-  bal_free(&bp);
-  bal_free(&bq);
+  sba_bal_free(&bp);
+  sba_bal_free(&bq);
   remove("bal_real_rt.txt");
   return 0;
 }

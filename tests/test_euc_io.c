@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_euc_io: the demo's file readers and writers (demo/euc_io.c).
+ * test_euc_io: the demo's file readers and writers (models/euc_io.c).
  *
  *   test_euc_io            small hand-made files: parsing details, a table
  *                          of malformed inputs (each must fail with the file
@@ -151,20 +151,20 @@ static void test_bad_inputs(void)
       continue;
     strcpy(err, "(untouched)");
     if (c->kind == PTS) {
-      struct eucio_points p;
-      rc = eucio_read_points(c->name, c->arg, &p, err, sizeof err);
+      struct sba_eucio_points p;
+      rc = sba_eucio_read_points(c->name, c->arg, &p, err, sizeof err);
       CHECK(p.X == NULL && p.x == NULL && p.vmask == NULL && p.n == 0,
             "%s: output not left empty", c->name);
-      eucio_free_points(&p);
+      sba_eucio_free_points(&p);
     } else if (c->kind == CAMS) {
-      struct eucio_cameras cm;
-      rc = eucio_read_cameras(c->name, c->arg, &cm, err, sizeof err);
+      struct sba_eucio_cameras cm;
+      rc = sba_eucio_read_cameras(c->name, c->arg, &cm, err, sizeof err);
       CHECK(cm.params == NULL && cm.m == 0, "%s: output not left empty",
             c->name);
-      eucio_free_cameras(&cm);
+      sba_eucio_free_cameras(&cm);
     } else {
       double K[9];
-      rc = eucio_read_calib(c->name, K, err, sizeof err);
+      rc = sba_eucio_read_calib(c->name, K, err, sizeof err);
     }
     snprintf(lineref, sizeof lineref, "%s:%d: ", c->name, c->line);
     CHECK(rc == -1, "%s: expected failure, got %d", c->name, rc);
@@ -184,30 +184,30 @@ static void test_bad_inputs(void)
 static void test_missing_file(void)
 {
   char err[512];
-  struct eucio_points p;
-  struct eucio_cameras c;
+  struct sba_eucio_points p;
+  struct sba_eucio_cameras c;
   double K[9];
 
-  CHECK(eucio_read_points("no_such_file.txt", 3, &p, err, sizeof err) == -1,
+  CHECK(sba_eucio_read_points("no_such_file.txt", 3, &p, err, sizeof err) == -1,
         "missing points file accepted");
   CHECK(strstr(err, "no_such_file.txt") != NULL, "%s", err);
-  CHECK(eucio_read_cameras("no_such_file.txt", 0, &c, err, sizeof err) == -1,
+  CHECK(sba_eucio_read_cameras("no_such_file.txt", 0, &c, err, sizeof err) == -1,
         "missing camera file accepted");
-  CHECK(eucio_read_calib("no_such_file.txt", K, err, sizeof err) == -1,
+  CHECK(sba_eucio_read_calib("no_such_file.txt", K, err, sizeof err) == -1,
         "missing calib file accepted");
   /* a tiny message buffer is truncated, not overrun */
-  CHECK(eucio_read_calib("no_such_file.txt", K, err, 5) == -1, "tiny err");
+  CHECK(sba_eucio_read_calib("no_such_file.txt", K, err, 5) == -1, "tiny err");
   CHECK(strlen(err) == 4, "err not truncated to its size: '%s'", err);
-  CHECK(eucio_read_calib("no_such_file.txt", K, NULL, 0) == -1, "NULL err");
-  eucio_free_points(NULL);
-  eucio_free_cameras(NULL);
+  CHECK(sba_eucio_read_calib("no_such_file.txt", K, NULL, 0) == -1, "NULL err");
+  sba_eucio_free_points(NULL);
+  sba_eucio_free_cameras(NULL);
 }
 
 static void test_points_details(void)
 {
   const char *f = "pts_details.txt";
   char err[512];
-  struct eucio_points p;
+  struct sba_eucio_points p;
 
   /* Unsorted cameras, trailing comments, CRLF, tabs, no final newline. */
   if (put(f, "# comment line\r\n"
@@ -215,7 +215,7 @@ static void test_points_details(void)
              "\r\n"
              "  -4 5e-1 +6  1  1 7 8") != 0)
     return;
-  if (eucio_read_points(f, 3, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(f, 3, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     remove(f);
     return;
@@ -232,18 +232,18 @@ static void test_points_details(void)
         "measurements not reordered with their cameras");
   CHECK(memcmp(p.vmask, "\1\1\1\0\1\0", 6) == 0, "vmask");
   CHECK(p.covx == NULL && p.covform == 0, "covariances");
-  eucio_free_points(&p);
+  sba_eucio_free_points(&p);
 
   /* ncams = 0: the number of cameras is inferred. */
-  if (eucio_read_points(f, 0, &p, err, sizeof err) != 0)
+  if (sba_eucio_read_points(f, 0, &p, err, sizeof err) != 0)
     CHECK(0, "%s", err);
   else
     CHECK(p.m == 3, "inferred m %d", p.m);
-  eucio_free_points(&p);
+  sba_eucio_free_points(&p);
 
   /* 3-number covariances are expanded, 4-number ones kept. */
   put(f, "0 0 1  2  1 5 6 2 0.5 4  0 1 2 3 1 2\n");
-  if (eucio_read_points(f, 2, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(f, 2, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
   } else {
     static const double want[8] = { 3, 1, 1, 2, 2, 0.5, 0.5, 4 };
@@ -254,15 +254,15 @@ static void test_points_details(void)
           p.covx ? p.covx[3] : 0);
     CHECK(p.x[0] == 1 && p.x[1] == 2 && p.x[2] == 5 && p.x[3] == 6, "x");
   }
-  eucio_free_points(&p);
+  sba_eucio_free_points(&p);
   put(f, "0 0 1  1  0 1 2 4 0.5 0.25 3\n");
-  if (eucio_read_points(f, 1, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(f, 1, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
   } else {
     CHECK(p.covform == 4 && p.covx[0] == 4 && p.covx[1] == 0.5 &&
           p.covx[2] == 0.25 && p.covx[3] == 3, "4-form covariances");
   }
-  eucio_free_points(&p);
+  sba_eucio_free_points(&p);
   remove(f);
 }
 
@@ -272,7 +272,7 @@ static void test_long_line(void)
   const int m = 5000;
   const char *f = "pts_long.txt";
   char *text = malloc((size_t)m * 40 + 100), *s, err[512];
-  struct eucio_points p;
+  struct sba_eucio_points p;
   int j, ok = 1;
 
   if (text == NULL) {
@@ -288,7 +288,7 @@ static void test_long_line(void)
     return;
   }
   free(text);
-  if (eucio_read_points(f, m, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(f, m, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     remove(f);
     return;
@@ -298,7 +298,7 @@ static void test_long_line(void)
     ok = p.frame[j] == j && p.x[2 * j] == j + 0.25 &&
          p.x[2 * j + 1] == 2 * j + 0.75 && p.vmask[j] == 1;
   CHECK(ok, "long line misread at camera %d", j - 1);
-  eucio_free_points(&p);
+  sba_eucio_free_points(&p);
   remove(f);
 }
 
@@ -306,14 +306,14 @@ static void test_cameras_details(void)
 {
   const char *f = "cams_details.txt";
   char err[512];
-  struct eucio_cameras c;
+  struct sba_eucio_cameras c;
   double qn;
 
   /* a quaternion 0.5% off unit length is scaled to unit length */
   put(f, "# fu u0 v0 ar s q t\n"
          "800 320 240 1 0  1.005 0 0 0  1 2 3 # cam 0\n"
          "801 321 241 1.01 0.5  0 0.6 0.8 0  -1 -2 -3\n");
-  if (eucio_read_cameras(f, 0, &c, err, sizeof err) != 0) {
+  if (sba_eucio_read_cameras(f, 0, &c, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
   } else {
     CHECK(c.m == 2 && c.nparams == 12, "m %d nparams %d", c.m, c.nparams);
@@ -325,10 +325,10 @@ static void test_cameras_details(void)
     CHECK(c.params[12] == 801 && near(qn, 1.0, 1e-15) &&
           c.params[23] == -3, "camera 1");
   }
-  eucio_free_cameras(&c);
-  CHECK(eucio_read_cameras(f, 17, &c, err, sizeof err) == -1,
+  sba_eucio_free_cameras(&c);
+  CHECK(sba_eucio_read_cameras(f, 17, &c, err, sizeof err) == -1,
         "12 numbers accepted where 17 expected");
-  CHECK(eucio_read_cameras(f, 5, &c, err, sizeof err) == -1,
+  CHECK(sba_eucio_read_cameras(f, 5, &c, err, sizeof err) == -1,
         "nonsense expect_nparams accepted");
   remove(f);
 }
@@ -340,7 +340,7 @@ static void test_calib_details(void)
   double K[9];
 
   put(f, "# K\n1600 2 640\n\n0 1602 480 # row 2\n0 0 2\n");
-  if (eucio_read_calib(f, K, err, sizeof err) != 0)
+  if (sba_eucio_read_calib(f, K, err, sizeof err) != 0)
     CHECK(0, "%s", err);
   else
     CHECK(K[0] == 800 && K[1] == 1 && K[2] == 320 && K[4] == 801 &&
@@ -365,8 +365,8 @@ static void test_round_trip(void)
   char vmask[40 * 5], err[512];
   unsigned long st = 12345;
   int i, j, k, nv = 0, kinds[3] = { 7, 12, 17 };
-  struct eucio_cameras c;
-  struct eucio_points p;
+  struct sba_eucio_cameras c;
+  struct sba_eucio_points p;
 
   for (j = 0; j < m; ++j) {
     double *q = cams + j * np + 10, nq = 0;
@@ -404,11 +404,11 @@ static void test_round_trip(void)
     int kp = kinds[k];
     for (j = 0; j < m; ++j)
       memcpy(sub + j * kp, cams + j * np + (np - kp), kp * sizeof(double));
-    if (eucio_write_cameras(fc, sub, m, kp, 0, err, sizeof err) != 0) {
+    if (sba_eucio_write_cameras(fc, sub, m, kp, 0, err, sizeof err) != 0) {
       CHECK(0, "%s", err);
       continue;
     }
-    if (eucio_read_cameras(fc, 0, &c, err, sizeof err) != 0) {
+    if (sba_eucio_read_cameras(fc, 0, &c, err, sizeof err) != 0) {
       CHECK(0, "%s", err);
       continue;
     }
@@ -416,17 +416,17 @@ static void test_round_trip(void)
     CHECK(c.m == m && c.nparams == kp &&
           memcmp(c.params, sub, (size_t)(m * kp) * sizeof(double)) == 0,
           "cameras (%d numbers) not read back bit-exactly", kp);
-    eucio_free_cameras(&c);
+    sba_eucio_free_cameras(&c);
   }
 
   /* points with and without covariances */
   for (k = 0; k < 2; ++k) {
     const double *cv = k ? cov : NULL;
-    if (eucio_write_points(fp, n, m, X, vmask, x, cv, 0, err, sizeof err)) {
+    if (sba_eucio_write_points(fp, n, m, X, vmask, x, cv, 0, err, sizeof err)) {
       CHECK(0, "%s", err);
       continue;
     }
-    if (eucio_read_points(fp, m, &p, err, sizeof err) != 0) {
+    if (sba_eucio_read_points(fp, m, &p, err, sizeof err) != 0) {
       CHECK(0, "%s", err);
       continue;
     }
@@ -444,44 +444,44 @@ static void test_round_trip(void)
       else
         CHECK(p.covx == NULL, "covariances appeared");
     }
-    eucio_free_points(&p);
+    sba_eucio_free_points(&p);
   }
 
   /* fewer digits: read back to that precision */
-  if (eucio_write_points(fp, n, m, X, vmask, x, NULL, 6, err, sizeof err) ||
-      eucio_read_points(fp, m, &p, err, sizeof err)) {
+  if (sba_eucio_write_points(fp, n, m, X, vmask, x, NULL, 6, err, sizeof err) ||
+      sba_eucio_read_points(fp, m, &p, err, sizeof err)) {
     CHECK(0, "%s", err);
   } else {
     CHECK(near(p.X[0], X[0], 1e-5) && p.X[0] != X[0], "6 digits: %.17g %.17g",
           p.X[0], X[0]);
-    eucio_free_points(&p);
+    sba_eucio_free_points(&p);
   }
 
   /* calibration */
   K[0] = 851.57945; K[1] = 0.1; K[2] = 330.24755;
   K[3] = 0; K[4] = 853.01905; K[5] = 262.195;
   K[6] = 0; K[7] = 0; K[8] = 1;
-  if (eucio_write_calib(fk, K, 0, err, sizeof err) ||
-      eucio_read_calib(fk, K2, err, sizeof err))
+  if (sba_eucio_write_calib(fk, K, 0, err, sizeof err) ||
+      sba_eucio_read_calib(fk, K2, err, sizeof err))
     CHECK(0, "%s", err);
   else
     CHECK(memcmp(K, K2, sizeof K) == 0, "calibration not bit-exact");
 
   /* the writers refuse what the readers would reject */
   X[4] = NAN;
-  CHECK(eucio_write_points(fp, n, m, X, vmask, x, NULL, 0, err, sizeof err)
+  CHECK(sba_eucio_write_points(fp, n, m, X, vmask, x, NULL, 0, err, sizeof err)
         == -1, "NaN point written");
   X[4] = 0;
   memset(vmask, 0, (size_t)m);
-  CHECK(eucio_write_points(fp, n, m, X, vmask, x, NULL, 0, err, sizeof err)
+  CHECK(sba_eucio_write_points(fp, n, m, X, vmask, x, NULL, 0, err, sizeof err)
         == -1 && strstr(err, "no camera") != NULL,
         "point seen by no camera written: %s", err);
   cams[3] = INFINITY;
-  CHECK(eucio_write_cameras(fc, cams, m, 17, 0, err, sizeof err) == -1,
+  CHECK(sba_eucio_write_cameras(fc, cams, m, 17, 0, err, sizeof err) == -1,
         "Inf camera written");
-  CHECK(eucio_write_cameras(fc, cams, m, 8, 0, err, sizeof err) == -1,
+  CHECK(sba_eucio_write_cameras(fc, cams, m, 8, 0, err, sizeof err) == -1,
         "8 numbers per camera written");
-  CHECK(eucio_write_cameras("no_such_dir/x.txt", cams + 17, 1, 7, 0, err,
+  CHECK(sba_eucio_write_cameras("no_such_dir/x.txt", cams + 17, 1, 7, 0, err,
                             sizeof err) == -1 &&
         strstr(err, "no_such_dir/x.txt") != NULL, "unwritable path: %s", err);
   remove(fc);
@@ -495,8 +495,8 @@ static void test_round_trip(void)
 static int test_real(const char *dir)
 {
   char cp[1024], pp[1024], kp[1024], err[512];
-  struct eucio_cameras c;
-  struct eucio_points p;
+  struct sba_eucio_cameras c;
+  struct sba_eucio_points p;
   double K[9];
   FILE *f;
   clock_t t0;
@@ -513,13 +513,13 @@ static int test_real(const char *dir)
   }
   fclose(f);
 
-  if (eucio_read_calib(kp, K, err, sizeof err) != 0) {
+  if (sba_eucio_read_calib(kp, K, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
   } else {
     CHECK(K[0] == 851.57945 && K[1] == 0 && K[2] == 330.24755 &&
           K[4] == 853.01905 && K[5] == 262.195 && K[8] == 1, "calib.txt");
   }
-  if (eucio_read_cameras(cp, 7, &c, err, sizeof err) != 0) {
+  if (sba_eucio_read_cameras(cp, 7, &c, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     return 1;
   }
@@ -535,9 +535,9 @@ static int test_real(const char *dir)
   CHECK(c.params[46] == 0.011102 && c.params[47] == -0.000145 &&
         c.params[48] == 0.000869, "7cams camera 6");
 
-  if (eucio_read_points(pp, c.m, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(pp, c.m, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
-    eucio_free_cameras(&c);
+    sba_eucio_free_cameras(&c);
     return 1;
   }
   CHECK(p.n == 465 && p.m == 7 && p.nvis == 1916,
@@ -557,18 +557,18 @@ static int test_real(const char *dir)
     nv += p.vmask[i];
   CHECK(nv == p.nvis, "vmask has %d, nvis %d", nv, p.nvis);
   CHECK(p.covx == NULL, "7pts: covariances");
-  eucio_free_points(&p);
-  eucio_free_cameras(&c);
+  sba_eucio_free_points(&p);
+  sba_eucio_free_cameras(&c);
 
   snprintf(cp, sizeof cp, "%s/sba-demo/7camsvarK.txt", dir);
-  if (eucio_read_cameras(cp, 0, &c, err, sizeof err) != 0) {
+  if (sba_eucio_read_cameras(cp, 0, &c, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
   } else {
     CHECK(c.m == 7 && c.nparams == 12 && c.params[0] == 851.57945 &&
           c.params[3] == 1.00169, "7camsvarK");
-    eucio_free_cameras(&c);
+    sba_eucio_free_cameras(&c);
   }
-  CHECK(eucio_read_cameras(cp, 7, &c, err, sizeof err) == -1 &&
+  CHECK(sba_eucio_read_cameras(cp, 7, &c, err, sizeof err) == -1 &&
         strstr(err, "7camsvarK.txt:2:") != NULL,
         "7camsvarK accepted as fixed intrinsics: %s", err);
 
@@ -576,13 +576,13 @@ static int test_real(const char *dir)
   snprintf(cp, sizeof cp, "%s/sba-demo/54camsvarKD.txt", dir);
   snprintf(pp, sizeof pp, "%s/sba-demo/54pts.txt", dir);
   t0 = clock();
-  if (eucio_read_cameras(cp, 0, &c, err, sizeof err) != 0) {
+  if (sba_eucio_read_cameras(cp, 0, &c, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
     return 1;
   }
-  if (eucio_read_points(pp, c.m, &p, err, sizeof err) != 0) {
+  if (sba_eucio_read_points(pp, c.m, &p, err, sizeof err) != 0) {
     CHECK(0, "%s", err);
-    eucio_free_cameras(&c);
+    sba_eucio_free_cameras(&c);
     return 1;
   }
   printf("54camsvarKD + 54pts read in %.3f s\n",
@@ -591,12 +591,12 @@ static int test_real(const char *dir)
         c.nparams);
   CHECK(p.n == 5207 && p.nvis == 24609, "54pts: %d points, %d projections",
         p.n, p.nvis);
-  eucio_free_points(&p);
-  eucio_free_cameras(&c);
+  sba_eucio_free_points(&p);
+  sba_eucio_free_cameras(&c);
   return nfail ? 1 : 0;
 }
 
-/* textfile_strtod gives strtod's value (bit for bit) and end, on the
+/* sbai_textfile_strtod gives strtod's value (bit for bit) and end, on the
    plain decimals of its fast path and on everything it hands over */
 static void test_strtod(void)
 {
@@ -632,16 +632,16 @@ static void test_strtod(void)
         n += sprintf(buf + n, "e%d", (int)((r >> 33) % 61) - 30);
       buf[n] = '\0';
     }
-    v1 = textfile_strtod(t, &e1);
+    v1 = sbai_textfile_strtod(t, &e1);
     v2 = strtod(t, &e2);
     if (memcmp(&v1, &v2, sizeof v1) != 0 || e1 != e2) {
       if (++bad <= 5)
-        fprintf(stderr, "textfile_strtod(\"%s\") = %.17g (end +%d), strtod "
+        fprintf(stderr, "sbai_textfile_strtod(\"%s\") = %.17g (end +%d), strtod "
                 "%.17g (end +%d)\n", t, v1, (int)(e1 - t), v2,
                 (int)(e2 - t));
     }
   }
-  CHECK(bad == 0, "textfile_strtod differs from strtod on %d strings", bad);
+  CHECK(bad == 0, "sbai_textfile_strtod differs from strtod on %d strings", bad);
 }
 
 int main(int argc, char **argv)

@@ -1,6 +1,6 @@
 /*
  * test_euc_jacobians.c: checks the camera models of the Euclidean demo
- * (demo/euc_camera.c).
+ * (models/euc_camera.c).
  *
  * - every analytic Jacobian (three camera kinds; simple, motion-only and
  *   structure-only callbacks; expert motstr/mot/str callbacks) against
@@ -114,7 +114,7 @@ static void ref_pixel(const double Xc[3], const double *cal, const double *kc,
 /* ---- a random scene ---- */
 struct scene {
   int kind, cnp, m, n, nvis;
-  struct euc_globs g;
+  struct sba_euc_globs g;
   double *p;     /* m*cnp + n*3 */
   double *cam0;  /* copy of the camera part */
   char *vmask;
@@ -156,7 +156,7 @@ static void random_qv(double v[3], double vmax)
 
 static int rot_off(int kind)
 {
-  return kind == EUC_FIXED_K ? 0 : (kind == EUC_VAR_K ? 5 : 10);
+  return kind == SBA_EUC_FIXED_K ? 0 : (kind == SBA_EUC_VAR_K ? 5 : 10);
 }
 
 static void random_intrinsics(double *cal)
@@ -186,12 +186,12 @@ static void scene_make(struct scene *s, int kind, int m, int n, int nccalib,
 
   memset(s, 0, sizeof *s);
   s->kind = kind;
-  s->cnp = euc_cnp(kind);
+  s->cnp = sba_euc_cnp(kind);
   s->m = m;
   s->n = n;
   random_intrinsics(K);
-  if (euc_globs_init(&s->g, kind, m, n, nccalib, ncdist, K) != 0) {
-    printf("euc_globs_init failed\n");
+  if (sba_euc_globs_init(&s->g, kind, m, n, nccalib, ncdist, K) != 0) {
+    printf("sba_euc_globs_init failed\n");
     exit(1);
   }
   s->p = malloc(sizeof(double) * (size_t)(m * s->cnp + n * 3));
@@ -200,9 +200,9 @@ static void scene_make(struct scene *s, int kind, int m, int n, int nccalib,
   ro = rot_off(kind);
   for (j = 0; j < m; ++j) {
     double *a = s->p + j * s->cnp;
-    if (kind != EUC_FIXED_K)
+    if (kind != SBA_EUC_FIXED_K)
       random_intrinsics(a);
-    if (kind == EUC_VAR_KD)
+    if (kind == SBA_EUC_VAR_KD)
       random_distortion(a + 5);
     random_unit_quat(s->g.q0 + 4 * j, 3.0);
     random_qv(a + ro, qvmax);
@@ -267,7 +267,7 @@ static void scene_make(struct scene *s, int kind, int m, int n, int nccalib,
 
 static void scene_free(struct scene *s)
 {
-  euc_globs_free(&s->g);
+  sba_euc_globs_free(&s->g);
   free(s->p);
   free(s->cam0);
   free(s->vmask);
@@ -346,7 +346,7 @@ static double compare(const char *what, const double *a, const double *f,
 
 /* ---- simple callbacks ---- */
 struct simple_ctx {
-  struct euc_globs *g;
+  struct sba_euc_globs *g;
   int i, j, mode; /* 0 motstr (params = aj, bi), 1 mot (aj), 2 str (bi) */
 };
 
@@ -354,11 +354,11 @@ static void eval_simple(void *vctx, double *params, double *out)
 {
   struct simple_ctx *c = vctx;
   if (c->mode == 0)
-    euc_proj_motstr(c->j, c->i, params, params + c->g->cnp, out, c->g);
+    sba_euc_proj_motstr(c->j, c->i, params, params + c->g->cnp, out, c->g);
   else if (c->mode == 1)
-    euc_proj_mot(c->j, c->i, params, out, c->g);
+    sba_euc_proj_mot(c->j, c->i, params, out, c->g);
   else
-    euc_proj_str(c->j, c->i, params, out, c->g);
+    sba_euc_proj_str(c->j, c->i, params, out, c->g);
 }
 
 static void check_simple(struct scene *s, const char *name)
@@ -370,9 +370,9 @@ static void check_simple(struct scene *s, const char *name)
   for (i = 0; i < s->n; ++i)
     for (j = 0; j < s->m; ++j) {
       double *aj = s->p + j * cnp, *bi = s->p + s->m * cnp + 3 * i;
-      double params[EUC_MAXCNP + 3], J[2 * (EUC_MAXCNP + 3)];
-      double Aij[2 * EUC_MAXCNP], Bij[6], AB[2 * (EUC_MAXCNP + 3)];
-      double x1[2], x2[2], x3[2], Jm[2 * EUC_MAXCNP], Js[6];
+      double params[SBA_EUC_MAXCNP + 3], J[2 * (SBA_EUC_MAXCNP + 3)];
+      double Aij[2 * SBA_EUC_MAXCNP], Bij[6], AB[2 * (SBA_EUC_MAXCNP + 3)];
+      double x1[2], x2[2], x3[2], Jm[2 * SBA_EUC_MAXCNP], Js[6];
       struct simple_ctx ctx;
       int r, c;
 
@@ -386,7 +386,7 @@ static void check_simple(struct scene *s, const char *name)
 
       /* motstr */
       ctx.mode = 0;
-      euc_projac_motstr(j, i, aj, bi, Aij, Bij, &s->g);
+      sba_euc_projac_motstr(j, i, aj, bi, Aij, Bij, &s->g);
       for (r = 0; r < 2; ++r) {
         for (c = 0; c < cnp; ++c)
           AB[r * (cnp + 3) + c] = Aij[r * cnp + c];
@@ -399,7 +399,7 @@ static void check_simple(struct scene *s, const char *name)
 
       /* mot */
       ctx.mode = 1;
-      euc_projac_mot(j, i, aj, Jm, &s->g);
+      sba_euc_projac_mot(j, i, aj, Jm, &s->g);
       fd_jacobian(eval_simple, &ctx, aj, cnp, 2, J);
       sprintf(what, "%s projac_mot (i=%d, j=%d)", name, i, j);
       compare(what, Jm, J, 2, cnp, TOL, 1);
@@ -409,15 +409,15 @@ static void check_simple(struct scene *s, const char *name)
 
       /* str */
       ctx.mode = 2;
-      euc_projac_str(j, i, bi, Js, &s->g);
+      sba_euc_projac_str(j, i, bi, Js, &s->g);
       fd_jacobian(eval_simple, &ctx, bi, 3, 2, J);
       sprintf(what, "%s projac_str (i=%d, j=%d)", name, i, j);
       compare(what, Js, J, 2, 3, TOL, 1);
 
       /* the three projections agree */
-      euc_proj_motstr(j, i, aj, bi, x1, &s->g);
-      euc_proj_mot(j, i, aj, x2, &s->g);
-      euc_proj_str(j, i, bi, x3, &s->g);
+      sba_euc_proj_motstr(j, i, aj, bi, x1, &s->g);
+      sba_euc_proj_mot(j, i, aj, x2, &s->g);
+      sba_euc_proj_str(j, i, bi, x3, &s->g);
       CHECK(x1[0] == x2[0] && x1[1] == x2[1] && x1[0] == x3[0] &&
                 x1[1] == x3[1],
             "%s: proj_motstr/mot/str disagree", name);
@@ -435,11 +435,11 @@ static void eval_expert(void *vctx, double *params, double *out)
   struct expert_ctx *c = vctx;
   struct scene *s = c->s;
   if (c->mode == 0)
-    euc_func_motstr(params, &s->idx, NULL, NULL, out, &s->g);
+    sba_euc_func_motstr(params, &s->idx, NULL, NULL, out, &s->g);
   else if (c->mode == 1)
-    euc_func_mot(params, &s->idx, NULL, NULL, out, &s->g);
+    sba_euc_func_mot(params, &s->idx, NULL, NULL, out, &s->g);
   else
-    euc_func_str(params, &s->idx, NULL, NULL, out, &s->g);
+    sba_euc_func_str(params, &s->idx, NULL, NULL, out, &s->g);
 }
 
 static void check_expert(struct scene *s, const char *name, int mode)
@@ -466,17 +466,17 @@ static void check_expert(struct scene *s, const char *name, int mode)
     jac[k] = NAN;
   eval_expert(&ctx, params, hx);
   if (mode == 0)
-    euc_fjac_motstr(params, &s->idx, NULL, NULL, jac, &s->g);
+    sba_euc_fjac_motstr(params, &s->idx, NULL, NULL, jac, &s->g);
   else if (mode == 1)
-    euc_fjac_mot(params, &s->idx, NULL, NULL, jac, &s->g);
+    sba_euc_fjac_mot(params, &s->idx, NULL, NULL, jac, &s->g);
   else
-    euc_fjac_str(params, &s->idx, NULL, NULL, jac, &s->g);
+    sba_euc_fjac_str(params, &s->idx, NULL, NULL, jac, &s->g);
 
   for (e = 0; e < nvis; ++e) {
     const int i = s->meas_i[e], j = s->meas_j[e];
     double xr[2];
     const double *blk = jac + (size_t)e * bsz;
-    euc_proj_motstr(j, i, s->p + j * cnp, s->p + m * cnp + 3 * i, xr, &s->g);
+    sba_euc_proj_motstr(j, i, s->p + j * cnp, s->p + m * cnp + 3 * i, xr, &s->g);
     CHECK(fabs(hx[2 * e] - xr[0]) <= 1e-12 * fabs(xr[0]) &&
               fabs(hx[2 * e + 1] - xr[1]) <= 1e-12 * fabs(xr[1]),
           "%s expert func (mode %d) measurement %d: %g %g, simple %g %g",
@@ -520,10 +520,10 @@ static void check_fixed_columns(struct scene *s, const char *name)
   for (i = 0; i < s->n; ++i)
     for (j = 0; j < m; ++j) {
       double *aj = s->p + j * cnp, *bi = s->p + m * cnp + 3 * i;
-      double A[2 * EUC_MAXCNP], B[6], a2[EUC_MAXCNP], x1[2], x2[2];
+      double A[2 * SBA_EUC_MAXCNP], B[6], a2[SBA_EUC_MAXCNP], x1[2], x2[2];
       if (!s->vmask[i * m + j])
         continue;
-      euc_projac_motstr(j, i, aj, bi, A, B, &s->g);
+      sba_euc_projac_motstr(j, i, aj, bi, A, B, &s->g);
       for (c = 5 - nfc; c < 5; ++c)
         for (r = 0; r < 2; ++r)
           CHECK(A[r * cnp + c] == 0.0,
@@ -534,7 +534,7 @@ static void check_fixed_columns(struct scene *s, const char *name)
       for (c = 0; c < 5 - nfc; ++c)
         CHECK(A[c] != 0.0 || A[cnp + c] != 0.0,
               "%s: free intrinsic column %d is zero", name, c);
-      if (s->kind == EUC_VAR_KD) {
+      if (s->kind == SBA_EUC_VAR_KD) {
         for (c = 10 - nfd; c < 10; ++c)
           for (r = 0; r < 2; ++r)
             CHECK(A[r * cnp + c] == 0.0,
@@ -549,17 +549,17 @@ static void check_fixed_columns(struct scene *s, const char *name)
       memcpy(a2, aj, sizeof(double) * (size_t)cnp);
       for (c = 5 - nfc; c < 5; ++c)
         a2[c] *= 1.5;
-      if (s->kind == EUC_VAR_KD)
+      if (s->kind == SBA_EUC_VAR_KD)
         for (c = 10 - nfd; c < 10; ++c)
           a2[c] += 0.05;
-      euc_proj_motstr(j, i, aj, bi, x1, &s->g);
-      euc_proj_motstr(j, i, a2, bi, x2, &s->g);
+      sba_euc_proj_motstr(j, i, aj, bi, x1, &s->g);
+      sba_euc_proj_motstr(j, i, a2, bi, x2, &s->g);
       CHECK(x1[0] == x2[0] && x1[1] == x2[1],
             "%s: fixed parameters of aj changed the projection", name);
       if (nfc + nfd > 0) {
         /* without cam0 they come from aj */
         s->g.cam0 = NULL;
-        euc_proj_motstr(j, i, a2, bi, x2, &s->g);
+        sba_euc_proj_motstr(j, i, a2, bi, x2, &s->g);
         CHECK(x1[0] != x2[0] || x1[1] != x2[1],
               "%s: without cam0 the fixed parameters of aj are ignored", name);
         s->g.cam0 = s->cam0;
@@ -576,8 +576,8 @@ static void check_projection(struct scene *s, const char *name, int qvzero)
   for (j = 0; j < m; ++j) {
     double *aj = s->p + j * cnp;
     const double *q0 = s->g.q0 + 4 * j;
-    const double *cal = s->kind == EUC_FIXED_K ? s->g.K : aj;
-    const double *kc = s->kind == EUC_VAR_KD ? aj + 5 : NULL;
+    const double *cal = s->kind == SBA_EUC_FIXED_K ? s->g.K : aj;
+    const double *kc = s->kind == SBA_EUC_VAR_KD ? aj + 5 : NULL;
     double qv[3], qs[4], q[4], R[9], qf[4], Rf[9];
     int k;
 
@@ -595,18 +595,18 @@ static void check_projection(struct scene *s, const char *name, int qvzero)
     ref_rotmat_unit(q0, R);
 
     /* the helper for the final rotation */
-    euc_local_to_quat(qv, q0, qf);
+    sba_euc_local_to_quat(qv, q0, qf);
     {
       const double nq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] +
                              q[3] * q[3]);
       const double sg = q[0] < 0.0 ? -1.0 : 1.0;
-      CHECK(qf[0] >= 0.0, "%s: euc_local_to_quat scalar part %g < 0", name,
+      CHECK(qf[0] >= 0.0, "%s: sba_euc_local_to_quat scalar part %g < 0", name,
             qf[0]);
       for (k = 0; k < 4; ++k)
         CHECK(fabs(qf[k] - sg * q[k] / nq) <= 1e-14,
-              "%s: euc_local_to_quat[%d] = %.17g, expected %.17g", name, k,
+              "%s: sba_euc_local_to_quat[%d] = %.17g, expected %.17g", name, k,
               qf[k], sg * q[k] / nq);
-      euc_quat_to_rotmat(qf, Rf);
+      sba_euc_quat_to_rotmat(qf, Rf);
     }
 
     for (i = 0; i < s->n; ++i) {
@@ -624,19 +624,19 @@ static void check_projection(struct scene *s, const char *name, int qvzero)
           Xc[k] += aj[ro + 3 + k];
       }
       ref_pixel(Xc, cal, kc, uv);
-      euc_proj_motstr(j, i, aj, s->p + m * cnp + 3 * i, x, &s->g);
+      sba_euc_proj_motstr(j, i, aj, s->p + m * cnp + 3 * i, x, &s->g);
       CHECK(fabs(x[0] - uv[0]) <= 1e-10 * fabs(uv[0]) &&
                 fabs(x[1] - uv[1]) <= 1e-10 * fabs(uv[1]),
             "%s: projection (%d,%d) %.15g %.15g, reference %.15g %.15g "
             "(qv %s)", name, i, j, x[0], x[1], uv[0], uv[1],
             qvzero ? "zero" : "nonzero");
-      /* the full quaternion of euc_local_to_quat rotates alike */
+      /* the full quaternion of sba_euc_local_to_quat rotates alike */
       for (k = 0; k < 3; ++k)
         Y[k] = Rf[3 * k] * X[0] + Rf[3 * k + 1] * X[1] + Rf[3 * k + 2] * X[2] +
                aj[ro + 3 + k];
       CHECK(fabs(Y[0] - Xc[0]) + fabs(Y[1] - Xc[1]) + fabs(Y[2] - Xc[2]) <=
                 1e-12 * (fabs(Xc[0]) + fabs(Xc[1]) + fabs(Xc[2])),
-            "%s: rotation of euc_local_to_quat differs", name);
+            "%s: rotation of sba_euc_local_to_quat differs", name);
     }
   }
 }
@@ -649,23 +649,23 @@ static void check_helpers(void)
     double a[4], b[4], c1[4], c2[4], R1[9], R2[9], sc = urand(0.5, 2.0);
     random_unit_quat(a, 3.0);
     random_unit_quat(b, 3.0);
-    euc_quat_mult(a, b, c1);
+    sba_euc_quat_mult(a, b, c1);
     ref_qmul(a, b, c2);
     for (k = 0; k < 4; ++k)
-      CHECK(fabs(c1[k] - c2[k]) <= 1e-15, "euc_quat_mult[%d]", k);
+      CHECK(fabs(c1[k] - c2[k]) <= 1e-15, "sba_euc_quat_mult[%d]", k);
     /* rotmat of a scaled quaternion is that of the unit one */
     for (k = 0; k < 4; ++k)
       c2[k] = sc * a[k];
-    euc_quat_to_rotmat(c2, R1);
+    sba_euc_quat_to_rotmat(c2, R1);
     ref_rotmat_unit(a, R2);
     for (k = 0; k < 9; ++k)
-      CHECK(fabs(R1[k] - R2[k]) <= 1e-14, "euc_quat_to_rotmat[%d]", k);
+      CHECK(fabs(R1[k] - R2[k]) <= 1e-14, "sba_euc_quat_to_rotmat[%d]", k);
   }
   for (kind = 0; kind < 3; ++kind) {
-    const int fc = euc_file_cnp(kind), cnp = euc_cnp(kind), ro = rot_off(kind);
-    double file[17], a[EUC_MAXCNP], q0[4], back[17];
+    const int fc = sba_euc_file_cnp(kind), cnp = sba_euc_cnp(kind), ro = rot_off(kind);
+    double file[17], a[SBA_EUC_MAXCNP], q0[4], back[17];
     CHECK(fc == cnp + 1 && fc == (kind == 0 ? 7 : kind == 1 ? 12 : 17),
-          "euc_file_cnp(%d) = %d", kind, fc);
+          "sba_euc_file_cnp(%d) = %d", kind, fc);
     for (k = 0; k < fc; ++k)
       file[k] = urand(-2, 2);
     random_unit_quat(file + ro, 3.0);
@@ -675,13 +675,13 @@ static void check_helpers(void)
       for (k = 0; k < 4; ++k)
         file[ro + k] *= flip;
     }
-    CHECK(euc_cam_from_file(kind, file, a, q0) == 0, "euc_cam_from_file");
+    CHECK(sba_euc_cam_from_file(kind, file, a, q0) == 0, "sba_euc_cam_from_file");
     CHECK(q0[0] >= 0.0 && fabs(q0[0] * q0[0] + q0[1] * q0[1] + q0[2] * q0[2] +
                                    q0[3] * q0[3] - 1.0) < 1e-15,
-          "euc_cam_from_file: q0 not unit with w >= 0");
+          "sba_euc_cam_from_file: q0 not unit with w >= 0");
     CHECK(a[ro] == 0.0 && a[ro + 1] == 0.0 && a[ro + 2] == 0.0,
-          "euc_cam_from_file: local rotation not zero");
-    euc_cam_to_file(kind, a, q0, back);
+          "sba_euc_cam_from_file: local rotation not zero");
+    sba_euc_cam_to_file(kind, a, q0, back);
     for (k = 0; k < fc; ++k) {
       const double want =
           (k >= ro && k < ro + 4) ? -file[k] / 1.001 : file[k];
@@ -689,22 +689,22 @@ static void check_helpers(void)
                                             "%.17g vs %.17g", k, back[k], want);
     }
     file[ro] = file[ro + 1] = file[ro + 2] = file[ro + 3] = 0.0;
-    CHECK(euc_cam_from_file(kind, file, a, q0) == -1,
-          "euc_cam_from_file accepted a zero quaternion");
+    CHECK(sba_euc_cam_from_file(kind, file, a, q0) == -1,
+          "sba_euc_cam_from_file accepted a zero quaternion");
   }
-  CHECK(euc_cnp(7) == -1 && euc_file_cnp(-1) == -1, "unknown kind");
+  CHECK(sba_euc_cnp(7) == -1 && sba_euc_file_cnp(-1) == -1, "unknown kind");
 }
 
 /* ---- the comparison catches errors ---- */
 static void check_comparison_can_fail(void)
 {
   struct scene s;
-  double A[2 * EUC_MAXCNP + 6], J[2 * (EUC_MAXCNP + 3)], AB[2 * (EUC_MAXCNP + 3)];
-  double params[EUC_MAXCNP + 3];
+  double A[2 * SBA_EUC_MAXCNP + 6], J[2 * (SBA_EUC_MAXCNP + 3)], AB[2 * (SBA_EUC_MAXCNP + 3)];
+  double params[SBA_EUC_MAXCNP + 3];
   struct simple_ctx ctx;
   int i = 0, j, r, c, cnp;
 
-  scene_make(&s, EUC_VAR_KD, 2, 2, 1, 1, 0.2);
+  scene_make(&s, SBA_EUC_VAR_KD, 2, 2, 1, 1, 0.2);
   cnp = s.cnp;
   for (j = 0; j < s.m && !s.vmask[i * s.m + j]; ++j)
     ;
@@ -714,7 +714,7 @@ static void check_comparison_can_fail(void)
   ctx.mode = 0;
   memcpy(params, s.p + j * cnp, sizeof(double) * (size_t)cnp);
   memcpy(params + cnp, s.p + s.m * cnp + 3 * i, sizeof(double) * 3);
-  euc_projac_motstr(j, i, params, params + cnp, A, A + 2 * cnp, &s.g);
+  sba_euc_projac_motstr(j, i, params, params + cnp, A, A + 2 * cnp, &s.g);
   for (r = 0; r < 2; ++r) {
     for (c = 0; c < cnp; ++c)
       AB[r * (cnp + 3) + c] = A[r * cnp + c];

@@ -31,18 +31,18 @@
 #include "check.h"
 
 struct scene {
-  struct eucio_cameras cams;
-  struct eucio_points pts;
-  struct euc_globs g;
+  struct sba_eucio_cameras cams;
+  struct sba_eucio_points pts;
+  struct sba_euc_globs g;
   double *p, *cam0;
   int kind, cnp;
 };
 
 static void scene_free(struct scene *s)
 {
-  eucio_free_cameras(&s->cams);
-  eucio_free_points(&s->pts);
-  euc_globs_free(&s->g);
+  sba_eucio_free_cameras(&s->cams);
+  sba_eucio_free_points(&s->pts);
+  sba_euc_globs_free(&s->g);
   free(s->p);
   free(s->cam0);
   memset(s, 0, sizeof *s);
@@ -63,19 +63,19 @@ static int scene_read(struct scene *s, const char *cams, const char *pts,
   }
   fclose(f);
   if (calib) {
-    if (eucio_read_calib(calib, Kmat, err, sizeof err)) goto bad;
+    if (sba_eucio_read_calib(calib, Kmat, err, sizeof err)) goto bad;
     K[0] = Kmat[0], K[1] = Kmat[2], K[2] = Kmat[5];
     K[3] = Kmat[4] / Kmat[0], K[4] = Kmat[1];
   }
-  if (eucio_read_cameras(cams, calib ? EUCIO_CAM_FIXED : 0, &s->cams, err,
+  if (sba_eucio_read_cameras(cams, calib ? SBA_EUCIO_CAM_FIXED : 0, &s->cams, err,
                          sizeof err) ||
-      eucio_read_points(pts, s->cams.m, &s->pts, err, sizeof err))
+      sba_eucio_read_points(pts, s->cams.m, &s->pts, err, sizeof err))
     goto bad;
-  s->kind = s->cams.nparams == EUCIO_CAM_FIXED  ? EUC_FIXED_K
-            : s->cams.nparams == EUCIO_CAM_VARK ? EUC_VAR_K
-                                                : EUC_VAR_KD;
-  s->cnp = euc_cnp(s->kind);
-  if (euc_globs_init(&s->g, s->kind, s->cams.m, s->pts.n, 2, 3,
+  s->kind = s->cams.nparams == SBA_EUCIO_CAM_FIXED  ? SBA_EUC_FIXED_K
+            : s->cams.nparams == SBA_EUCIO_CAM_VARK ? SBA_EUC_VAR_K
+                                                : SBA_EUC_VAR_KD;
+  s->cnp = sba_euc_cnp(s->kind);
+  if (sba_euc_globs_init(&s->g, s->kind, s->cams.m, s->pts.n, 2, 3,
                      calib ? K : NULL))
     goto nomem;
   s->p = malloc(sizeof(double) *
@@ -83,7 +83,7 @@ static int scene_read(struct scene *s, const char *cams, const char *pts,
   s->cam0 = malloc(sizeof(double) * (size_t)s->cams.m * s->cnp);
   if (!s->p || !s->cam0) goto nomem;
   for (j = 0; j < s->cams.m; ++j)
-    euc_cam_from_file(s->kind, s->cams.params + (size_t)j * s->cams.nparams,
+    sba_euc_cam_from_file(s->kind, s->cams.params + (size_t)j * s->cams.nparams,
                       s->p + (size_t)j * s->cnp, s->g.q0 + 4 * j);
   memcpy(s->p + (size_t)s->cams.m * s->cnp, s->pts.X,
          sizeof(double) * 3 * (size_t)s->pts.n);
@@ -108,7 +108,7 @@ static int adjust(struct scene *s, double info[SBA_INFOSZ])
   const double opts[SBA_OPTSSZ] = {1e-3, 1e-12, 1e-12, 1e-12, 0.0};
   return sba_motstr_levmar_x(s->pts.n, 0, s->cams.m, 0, s->pts.vmask, s->p,
                              s->cnp, 3, s->pts.x, s->pts.covx, 2,
-                             euc_func_motstr, euc_fjac_motstr, &s->g, 150, 0,
+                             sba_euc_func_motstr, sba_euc_fjac_motstr, &s->g, 150, 0,
                              opts, info);
 }
 

@@ -6,7 +6,7 @@
 //                                            Large" problem
 //
 // It uses only Ceres' public API.  Demo files are read with the project's
-// own readers (demo/euc_io.h), so both programs see the same numbers.
+// own readers (include/sba_euc_io.h), so both programs see the same numbers.
 //
 // Demo model (../shared/docs/demo-spec.md): Xc = R X + t, x' = Xc.x/Xc.z,
 // y' = Xc.y/Xc.z, u = fu x' + s y' + u0, v = fu ar y' + v0, K fixed.  By
@@ -24,9 +24,9 @@
 // ITERATIVE_SCHUR with the SCHUR_JACOBI preconditioner instead (Ceres'
 // default inexact-Newton forcing: eta 0.1, its default CG iteration
 // limits), for the city-scale problems of issue 7 (tests/bench/city.sh);
-// --analytic gives Ceres the project's analytic Jacobians: bal_project() of
-// demo/bal_camera.h through a SizedCostFunction<2, 9, 3>, or the demo's
-// euc_projac_motstr() (demo/euc_camera.h) through a <2, 6, 3>.
+// --analytic gives Ceres the project's analytic Jacobians: sba_bal_project() of
+// include/sba_bal_camera.h through a SizedCostFunction<2, 9, 3>, or the demo's
+// sba_euc_projac_motstr() (include/sba_euc_camera.h) through a <2, 6, 3>.
 // After the summary line come the time per iteration (iterations counting
 // the unsuccessful steps too) and the peak memory (getrusage's ru_maxrss).  The summary line has the
 // shape of eucsbademo's, with the same error measure: the sum of squared
@@ -124,12 +124,12 @@ struct DemoQuatResidual {
   double u_, v_;
 };
 
-// The same residual with the analytic Jacobians of demo/euc_camera.c
-// (euc_projac_motstr: 2x6 and 2x3 row-major, as Ceres wants them), on the
+// The same residual with the analytic Jacobians of models/euc_camera.c
+// (sba_euc_projac_motstr: 2x6 and 2x3 row-major, as Ceres wants them), on the
 // demo's own camera records (q0 of each camera in *g).
 class DemoAnalyticCost : public ceres::SizedCostFunction<2, 6, 3> {
  public:
-  DemoAnalyticCost(struct euc_globs *g, int j, int i, double u, double v)
+  DemoAnalyticCost(struct sba_euc_globs *g, int j, int i, double u, double v)
       : g_(g), j_(j), i_(i), u_(u), v_(v) {}
 
   bool Evaluate(double const *const *parameters, double *residuals,
@@ -137,19 +137,19 @@ class DemoAnalyticCost : public ceres::SizedCostFunction<2, 6, 3> {
     double *a = const_cast<double *>(parameters[0]);
     double *b = const_cast<double *>(parameters[1]);
     double pix[2];
-    euc_proj_motstr(j_, i_, a, b, pix, g_);
+    sba_euc_proj_motstr(j_, i_, a, b, pix, g_);
     residuals[0] = pix[0] - u_;
     residuals[1] = pix[1] - v_;
     if (jacobians && (jacobians[0] || jacobians[1])) {
       double A[12], B[6];
-      euc_projac_motstr(j_, i_, a, b, jacobians[0] ? jacobians[0] : A,
+      sba_euc_projac_motstr(j_, i_, a, b, jacobians[0] ? jacobians[0] : A,
                         jacobians[1] ? jacobians[1] : B, g_);
     }
     return std::isfinite(residuals[0]) && std::isfinite(residuals[1]);
   }
 
  private:
-  struct euc_globs *g_;
+  struct sba_euc_globs *g_;
   int j_, i_;
   double u_, v_;
 };
@@ -177,8 +177,8 @@ struct BalResidual {
   double u_, v_;
 };
 
-// The same residual with the analytic Jacobians of demo/bal_camera.c:
-// bal_project() returns the pixel and d pixel / d a (2x9), d pixel / d X
+// The same residual with the analytic Jacobians of models/bal_camera.c:
+// sba_bal_project() returns the pixel and d pixel / d a (2x9), d pixel / d X
 // (2x3), both row-major as Ceres wants them.
 class BalAnalyticCost : public ceres::SizedCostFunction<2, 9, 3> {
  public:
@@ -194,7 +194,7 @@ class BalAnalyticCost : public ceres::SizedCostFunction<2, 9, 3> {
       if (jacobians[0]) Aout = jacobians[0];
       if (jacobians[1]) Bout = jacobians[1];
     }
-    bal_project(parameters[0], parameters[1], pix, jac ? Aout : nullptr,
+    sba_bal_project(parameters[0], parameters[1], pix, jac ? Aout : nullptr,
                 jac ? Bout : nullptr);
     residuals[0] = pix[0] - u_;
     residuals[1] = pix[1] - v_;
@@ -284,8 +284,8 @@ void usage(FILE *f) {
       "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
       "      --iterative      ITERATIVE_SCHUR with SCHUR_JACOBI instead of\n"
       "                       DENSE_SCHUR\n"
-      "      --analytic       analytic Jacobians (bal_project(), or the demo's\n"
-      "                       euc_projac_motstr()) instead\n"
+      "      --analytic       analytic Jacobians (sba_bal_project(), or the demo's\n"
+      "                       sba_euc_projac_motstr()) instead\n"
       "                       of automatic differentiation\n"
       "  -v, --verbose        print Ceres' progress and full report\n"
       "  -h, --help           print this help and exit\n",
@@ -367,7 +367,7 @@ void parse_args(int argc, char **argv, Options *o) {
 
 // The demo's camera records for --analytic (q0 and K of each camera), kept
 // for the life of the program.
-struct euc_globs g_demo;
+struct sba_euc_globs g_demo;
 
 // Builds the demo problem into *problem; the parameter storage lives in
 // *params and must outlive the problem.  Returns the number of
@@ -377,23 +377,23 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
                int *m_out, int *n_out, int *cnp_out) {
   char err[512];
   double Kmat[9], K[5];
-  eucio_cameras cams;
-  eucio_points pts;
+  sba_eucio_cameras cams;
+  sba_eucio_points pts;
   std::memset(&cams, 0, sizeof cams);
   std::memset(&pts, 0, sizeof pts);
-  if (eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0 ||
-      eucio_read_cameras(o.files[0], EUCIO_CAM_FIXED, &cams, err,
+  if (sba_eucio_read_calib(o.files[2], Kmat, err, sizeof err) != 0 ||
+      sba_eucio_read_cameras(o.files[0], SBA_EUCIO_CAM_FIXED, &cams, err,
                          sizeof err) != 0 ||
-      eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
+      sba_eucio_read_points(o.files[1], cams.m, &pts, err, sizeof err) != 0) {
     std::fprintf(stderr, "%s: %s\n", progname, err);
-    eucio_free_cameras(&cams);
+    sba_eucio_free_cameras(&cams);
     return -1;
   }
   if (pts.covx) {
     std::fprintf(stderr, "%s: %s: measurement covariances are not supported\n",
                  progname, o.files[1]);
-    eucio_free_cameras(&cams);
-    eucio_free_points(&pts);
+    sba_eucio_free_cameras(&cams);
+    sba_eucio_free_points(&pts);
     return -1;
   }
   K[0] = Kmat[0];
@@ -405,12 +405,12 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
   params->assign(static_cast<size_t>(m) * cnp + 3 * static_cast<size_t>(n),
                  0.0);
   double *camp = params->data(), *ptp = camp + static_cast<size_t>(m) * cnp;
-  struct euc_globs *globs = nullptr;
+  struct sba_euc_globs *globs = nullptr;
   if (o.analytic) {
-    if (euc_globs_init(&g_demo, EUC_FIXED_K, m, n, 0, 0, K) != 0) {
+    if (sba_euc_globs_init(&g_demo, SBA_EUC_FIXED_K, m, n, 0, 0, K) != 0) {
       std::fprintf(stderr, "%s: out of memory\n", progname);
-      eucio_free_cameras(&cams);
-      eucio_free_points(&pts);
+      sba_eucio_free_cameras(&cams);
+      sba_eucio_free_points(&pts);
       return -1;
     }
     globs = &g_demo;
@@ -419,10 +419,10 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
     const double *c = cams.params + 7 * static_cast<size_t>(j);
     double *a = camp + static_cast<size_t>(j) * cnp;
     if (o.analytic) {  // the demo's own start: local rotation 0, q0 unit
-      if (euc_cam_from_file(EUC_FIXED_K, c, a, g_demo.q0 + 4 * j) != 0) {
+      if (sba_euc_cam_from_file(SBA_EUC_FIXED_K, c, a, g_demo.q0 + 4 * j) != 0) {
         std::fprintf(stderr, "%s: camera %d: zero quaternion\n", progname, j);
-        eucio_free_cameras(&cams);
-        eucio_free_points(&pts);
+        sba_eucio_free_cameras(&cams);
+        sba_eucio_free_points(&pts);
         return -1;
       }
     } else if (o.manifold) {
@@ -465,8 +465,8 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
   *n_out = n;
   *cnp_out = cnp;
   const int nvis = pts.nvis;
-  eucio_free_cameras(&cams);
-  eucio_free_points(&pts);
+  sba_eucio_free_cameras(&cams);
+  sba_eucio_free_points(&pts);
   return static_cast<int>(k) == nvis ? nvis : -1;
 }
 

@@ -82,9 +82,9 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "%s: --bal FILE needed\n", progname);
     return 1;
   }
-  struct bal_problem bp;
+  struct sba_bal_problem bp;
   char err[512];
-  if (bal_read(bal, BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(bal, SBA_BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
     std::fprintf(stderr, "%s: %s\n", progname, err);
     return 1;
   }
@@ -148,6 +148,6 @@ int main(int argc, char **argv) {
   std::printf("ceres covariance: %zu blocks, Compute %.3f s, blocks %.3f s, "
               "total %.3f s, peak memory %ld kB\n",
               pairs.size(), t1 - t0, t2 - t1, t2 - t0, ru.ru_maxrss);
-  bal_free(&bp);
+  sba_bal_free(&bp);
   return 0;
 }

@@ -41,8 +41,8 @@ static double now(void)
 
 int main(int argc, char **argv)
 {
-  struct bal_problem bp;
-  struct bal_globs g;
+  struct sba_bal_problem bp;
+  struct sba_bal_globs g;
   struct sba_problem pr;
   struct sba_options o;
   struct sba_cov_options co;
@@ -67,24 +67,24 @@ int main(int argc, char **argv)
   }
   t0 = now();
   c0 = cpu();
-  if (bal_read(argv[1], BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
+  if (sba_bal_read(argv[1], SBA_BAL_NO_VMASK, &bp, err, sizeof err) != 0) {
     fprintf(stderr, "covariance_city: %s\n", err);
     return 1;
   }
-  if (bal_globs_init(&g, bp.m) != 0) return 1;
+  if (sba_bal_globs_init(&g, bp.m) != 0) return 1;
   t1 = now();
   cread = cpu() - c0;
   printf("read %d cameras, %d points, %d observations in %.2f s (CPU "
          "%.2f s)\n", bp.m, bp.n, bp.nvis, t1 - t0, cread);
-  N = malloc(SIMILARITY_DOF * sizeof(double) *
-             ((size_t)bp.m * BAL_CNP + (size_t)bp.n * BAL_PNP));
+  N = malloc(SBA_SIMILARITY_DOF * sizeof(double) *
+             ((size_t)bp.m * SBA_BAL_CNP + (size_t)bp.n * SBA_BAL_PNP));
   if (!N) return 1;
-  bal_similarity_gauge(bp.p, bp.m, bp.n, N);
+  sba_bal_similarity_gauge(bp.p, bp.m, bp.n, N);
   memset(&pr, 0, sizeof pr);
-  pr.n = bp.n, pr.m = bp.m, pr.cnp = BAL_CNP, pr.pnp = BAL_PNP;
-  pr.mnp = BAL_MNP;
+  pr.n = bp.n, pr.m = bp.m, pr.cnp = SBA_BAL_CNP, pr.pnp = SBA_BAL_PNP;
+  pr.mnp = SBA_BAL_MNP;
   pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx, pr.x = bp.x;
-  pr.func = bal_func, pr.fjac = bal_fjac, pr.adata = &g;
+  pr.func = sba_bal_func, pr.fjac = sba_bal_fjac, pr.adata = &g;
   sba_options_default(&o);
   o.verbose = getenv("SBA_COV_VERBOSE") ? 2 : 0; /* the phases' times */
   sba_cov_options_default(&co);
@@ -92,7 +92,7 @@ int main(int argc, char **argv)
   co.outlier_level = 0.0;
   co.gauge = SBA_GAUGE_NULLSPACE;
   co.nullspace = N;
-  co.nullity = SIMILARITY_DOF;
+  co.nullity = SBA_SIMILARITY_DOF;
   co.method = method;
   t0 = now();
   c0 = cpu();
@@ -110,7 +110,7 @@ int main(int argc, char **argv)
          cov.inflation);
   sba_covariance_free(&cov);
   free(N);
-  bal_globs_free(&g);
-  bal_free(&bp);
+  sba_bal_globs_free(&g);
+  sba_bal_free(&bp);
   return 0;
 }

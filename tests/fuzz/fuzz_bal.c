@@ -1,13 +1,13 @@
 /*
- * fuzz_bal.c: libFuzzer harness of the BAL reader (demo/bal_io.h).
+ * fuzz_bal.c: libFuzzer harness of the BAL reader (include/sba_bal_io.h).
  *
  * The input is the file's content; an odd-sized input is read with
- * BAL_NO_VMASK.  Besides not crashing, leaking or tripping the sanitizers,
- * the reader must keep the promises of bal_io.h, or the harness aborts:
+ * SBA_BAL_NO_VMASK.  Besides not crashing, leaking or tripping the sanitizers,
+ * the reader must keep the promises of sba_bal_io.h, or the harness aborts:
  * on failure -1, a NUL-terminated message that fits err and an empty
  * problem; on success consistent counts, finite numbers, observations in
  * sba's order (point-major, cameras strictly increasing, as vmask says),
- * fileidx a permutation, and a round trip through bal_write() (all digits)
+ * fileidx a permutation, and a round trip through sba_bal_write() (all digits)
  * that reads back the same problem.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
@@ -28,7 +28,7 @@ static int all_finite(const double *v, size_t n)
   return 1;
 }
 
-static int is_empty(const struct bal_problem *bp)
+static int is_empty(const struct sba_bal_problem *bp)
 {
   return bp->m == 0 && bp->n == 0 && bp->nvis == 0 && bp->p == NULL &&
          bp->cams == NULL && bp->pts == NULL && bp->x == NULL &&
@@ -36,17 +36,17 @@ static int is_empty(const struct bal_problem *bp)
          bp->fileidx == NULL;
 }
 
-static void check_problem(const struct bal_problem *bp, int flags)
+static void check_problem(const struct sba_bal_problem *bp, int flags)
 {
-  const size_t np = (size_t)BAL_CAM_PARAMS * bp->m + (size_t)BAL_PT_PARAMS * bp->n;
+  const size_t np = (size_t)SBA_BAL_CAM_PARAMS * bp->m + (size_t)SBA_BAL_PT_PARAMS * bp->n;
   char *seen;
   int i, k;
   if (bp->m < 1 || bp->n < 1 || bp->nvis < 1) die("bad counts after a success");
-  if (bp->cams != bp->p || bp->pts != bp->p + (size_t)BAL_CAM_PARAMS * bp->m)
+  if (bp->cams != bp->p || bp->pts != bp->p + (size_t)SBA_BAL_CAM_PARAMS * bp->m)
     die("cams/pts do not point into p");
   if (!all_finite(bp->p, np) || !all_finite(bp->x, 2 * (size_t)bp->nvis))
     die("non-finite number after a success");
-  if ((flags & BAL_NO_VMASK) ? bp->vmask != NULL : bp->vmask == NULL)
+  if ((flags & SBA_BAL_NO_VMASK) ? bp->vmask != NULL : bp->vmask == NULL)
     die("vmask present/absent against the flags");
   if (bp->rowptr[0] != 0 || bp->rowptr[bp->n] != bp->nvis) die("rowptr ends");
   for (i = 0; i < bp->n; ++i) {
@@ -80,8 +80,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
   const char *path;
-  const int flags = (size & 1) ? BAL_NO_VMASK : 0;
-  struct bal_problem bp, bp2;
+  const int flags = (size & 1) ? SBA_BAL_NO_VMASK : 0;
+  struct sba_bal_problem bp, bp2;
   char err[256];
   size_t errsz = size % 7 == 3 ? 1 + size % 11 : sizeof err, len;
   int rc;
@@ -90,7 +90,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
   memset(err, 'X', sizeof err);
   memset(&bp, 0x5a, sizeof bp);
-  rc = bal_read(path, flags, &bp, err, errsz);
+  rc = sba_bal_read(path, flags, &bp, err, errsz);
   if (rc == -1) {
     len = strnlen(err, errsz);
     if (len >= errsz) die("error message not NUL-terminated within errsz");
@@ -98,11 +98,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (!is_empty(&bp)) die("problem not empty after a failure");
   } else if (rc == 0) {
     const size_t np =
-        (size_t)BAL_CAM_PARAMS * bp.m + (size_t)BAL_PT_PARAMS * bp.n;
+        (size_t)SBA_BAL_CAM_PARAMS * bp.m + (size_t)SBA_BAL_PT_PARAMS * bp.n;
     check_problem(&bp, flags);
-    if (bal_write(fuzz_out_path(), &bp, NULL, 0, err, sizeof err) != 0)
+    if (sba_bal_write(fuzz_out_path(), &bp, NULL, 0, err, sizeof err) != 0)
       die("the writer refused what the reader gave");
-    if (bal_read(fuzz_out_file.path, flags, &bp2, err, sizeof err) != 0)
+    if (sba_bal_read(fuzz_out_file.path, flags, &bp2, err, sizeof err) != 0)
       die("the written file does not read back");
     if (bp2.m != bp.m || bp2.n != bp.n || bp2.nvis != bp.nvis ||
         memcmp(bp2.p, bp.p, np * sizeof(double)) != 0 ||
@@ -111,11 +111,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memcmp(bp2.colidx, bp.colidx, (size_t)bp.nvis * sizeof(int)) != 0 ||
         memcmp(bp2.fileidx, bp.fileidx, (size_t)bp.nvis * sizeof(int)) != 0)
       die("round trip changed the problem");
-    bal_free(&bp2);
+    sba_bal_free(&bp2);
   } else {
     die("return value not 0 or -1");
   }
-  bal_free(&bp);
-  if (!is_empty(&bp)) die("bal_free did not zero the problem");
+  sba_bal_free(&bp);
+  if (!is_empty(&bp)) die("sba_bal_free did not zero the problem");
   return 0;
 }

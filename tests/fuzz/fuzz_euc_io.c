@@ -1,12 +1,12 @@
 /*
  * fuzz_euc_io.c: libFuzzer harnesses of the demo's file readers
- * (demo/euc_io.h), one per reader, chosen at compile time:
- *   FUZZ_READER=1  eucio_read_calib     (fuzz_euc_calib)
- *   FUZZ_READER=2  eucio_read_cameras   (fuzz_euc_cameras)
- *   FUZZ_READER=3  eucio_read_points    (fuzz_euc_points)
+ * (include/sba_euc_io.h), one per reader, chosen at compile time:
+ *   FUZZ_READER=1  sba_eucio_read_calib     (fuzz_euc_calib)
+ *   FUZZ_READER=2  sba_eucio_read_cameras   (fuzz_euc_cameras)
+ *   FUZZ_READER=3  sba_eucio_read_points    (fuzz_euc_points)
  *
  * The input is the file's content.  Besides not crashing, leaking or
- * tripping the sanitizers, the reader must keep its promises (euc_io.h),
+ * tripping the sanitizers, the reader must keep its promises (sba_euc_io.h),
  * or the harness aborts:
  *   - on failure: -1, a NUL-terminated message that fits err, and an
  *     empty output structure;
@@ -71,7 +71,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   {
     double K[9], K2[9];
     int q;
-    rc = eucio_read_calib(path, K, err, errsz);
+    rc = sba_eucio_read_calib(path, K, err, errsz);
     check_err(err, errsz, rc != 0);
     if (rc != 0 && rc != -1) die("return value not 0 or -1");
     if (rc == 0) {
@@ -80,9 +80,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0)
         die("calib: K not upper triangular");
       if (K[0] == 0.0 || K[4] == 0.0) die("calib: zero focal length");
-      if (eucio_write_calib(fuzz_out_path(), K, 0, err, sizeof err) != 0)
+      if (sba_eucio_write_calib(fuzz_out_path(), K, 0, err, sizeof err) != 0)
         die("calib: the writer refused what the reader gave");
-      if (eucio_read_calib(fuzz_out_file.path, K2, err, sizeof err) != 0)
+      if (sba_eucio_read_calib(fuzz_out_file.path, K2, err, sizeof err) != 0)
         die("calib: the written file does not read back");
       for (q = 0; q < 9; ++q)
         if (K[q] != K2[q]) die("calib: round trip changed K");
@@ -90,10 +90,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   }
 #elif FUZZ_READER == 2
   {
-    struct eucio_cameras cams, cams2;
+    struct sba_eucio_cameras cams, cams2;
     int j, l;
     memset(&cams, 0x5a, sizeof cams);
-    rc = eucio_read_cameras(path, 0, &cams, err, errsz);
+    rc = sba_eucio_read_cameras(path, 0, &cams, err, errsz);
     check_err(err, errsz, rc != 0);
     if (rc == -1) {
       if (cams.m != 0 || cams.nparams != 0 || cams.params != NULL)
@@ -110,10 +110,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                          qt[3] * qt[3]);
         if (fabs(nq - 1.0) > 1e-12) die("cameras: quaternion not unit");
       }
-      if (eucio_write_cameras(fuzz_out_path(), cams.params, cams.m, np, 0, err,
+      if (sba_eucio_write_cameras(fuzz_out_path(), cams.params, cams.m, np, 0, err,
                               sizeof err) != 0)
         die("cameras: the writer refused what the reader gave");
-      if (eucio_read_cameras(fuzz_out_file.path, np, &cams2, err, sizeof err))
+      if (sba_eucio_read_cameras(fuzz_out_file.path, np, &cams2, err, sizeof err))
         die("cameras: the written file does not read back");
       if (cams2.m != cams.m || cams2.nparams != np)
         die("cameras: round trip changed the sizes");
@@ -125,19 +125,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
           double tol = l >= np - 7 && l < np - 3 ? 4e-16 : 0.0;
           if (fabs(a - b) > tol) die("cameras: round trip changed a number");
         }
-      eucio_free_cameras(&cams2);
+      sba_eucio_free_cameras(&cams2);
     } else {
       die("return value not 0 or -1");
     }
-    eucio_free_cameras(&cams);
+    sba_eucio_free_cameras(&cams);
     if (cams.params != NULL || cams.m != 0) die("cameras: free did not zero");
   }
 #elif FUZZ_READER == 3
   {
-    struct eucio_points pts, pts2;
+    struct sba_eucio_points pts, pts2;
     int i, j, k, cnt;
     memset(&pts, 0x5a, sizeof pts);
-    rc = eucio_read_points(path, 0, &pts, err, errsz);
+    rc = sba_eucio_read_points(path, 0, &pts, err, errsz);
     check_err(err, errsz, rc != 0);
     if (rc == -1) {
       if (pts.n || pts.m || pts.nvis || pts.X || pts.vmask || pts.x ||
@@ -170,13 +170,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       if (k != pts.nvis) die("points: vmask and nvis disagree");
       /* the writer walks the n*m mask: no round trip for a huge one */
       if ((size_t)pts.n * (size_t)pts.m > ((size_t)1 << 22)) {
-        eucio_free_points(&pts);
+        sba_eucio_free_points(&pts);
         return 0;
       }
-      if (eucio_write_points(fuzz_out_path(), pts.n, pts.m, pts.X, pts.vmask,
+      if (sba_eucio_write_points(fuzz_out_path(), pts.n, pts.m, pts.X, pts.vmask,
                              pts.x, pts.covx, 0, err, sizeof err) != 0)
         die("points: the writer refused what the reader gave");
-      if (eucio_read_points(fuzz_out_file.path, pts.m, &pts2, err, sizeof err))
+      if (sba_eucio_read_points(fuzz_out_file.path, pts.m, &pts2, err, sizeof err))
         die("points: the written file does not read back");
       if (pts2.n != pts.n || pts2.m != pts.m || pts2.nvis != pts.nvis ||
           memcmp(pts2.vmask, pts.vmask, (size_t)pts.n * pts.m) != 0 ||
@@ -185,11 +185,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
           (pts.covx != NULL) != (pts2.covx != NULL) ||
           (pts.covx && !bits_equal(pts2.covx, pts.covx, 4 * (size_t)pts.nvis)))
         die("points: round trip changed the points");
-      eucio_free_points(&pts2);
+      sba_eucio_free_points(&pts2);
     } else {
       die("return value not 0 or -1");
     }
-    eucio_free_points(&pts);
+    sba_eucio_free_points(&pts);
     if (pts.X != NULL || pts.n != 0) die("points: free did not zero");
   }
 #else
