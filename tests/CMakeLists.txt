@@ -130,16 +130,16 @@ target_link_options(test_alloc_fail PRIVATE
 # File readers/writers: hand-made and malformed files, round trips; and the
 # sba demo files from SBA_SHARED_DATA (skipped, code 77, when absent).
 sba_add_test(test_euc_io test_euc_io.c)
-target_link_libraries(test_euc_io PRIVATE eucdemo)
+target_link_libraries(test_euc_io PRIVATE sba_models_internal)
 add_test(NAME test_euc_io_real COMMAND test_euc_io --real ${SBA_SHARED_DATA})
 set_tests_properties(test_euc_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
-target_link_libraries(test_euc_jacobians PRIVATE eucdemo)
+target_link_libraries(test_euc_jacobians PRIVATE sba_models_internal)
 # Regression against real sequences: sba 1.6's six demo runs, and the
 # Oxford Model House converted by vgg2sba (a fixture), adjusted as is and
 # from a deterministic perturbation.  Skipped (77) without the data.
 add_executable(test_regression test_regression.c)
-target_link_libraries(test_regression PRIVATE eucdemo sba_static m)
+target_link_libraries(test_regression PRIVATE sba_models_internal m)
 add_test(NAME test_regression_sba_demo
          COMMAND test_regression --sba-demo ${SBA_SHARED_DATA}/sba-demo)
 set_tests_properties(test_regression_sba_demo PROPERTIES SKIP_RETURN_CODE 77
@@ -169,12 +169,12 @@ endif()
 # model (Jacobians vs finite differences), the Ladybug adjustment with the
 # compatible and the extended driver (skipped, code 77, without the file).
 sba_add_test(test_bal_io test_bal_io.c)
-target_link_libraries(test_bal_io PRIVATE eucdemo)
+target_link_libraries(test_bal_io PRIVATE sba_models_internal)
 add_test(NAME test_bal_io_real COMMAND test_bal_io --real
          ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
 set_tests_properties(test_bal_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_bal test_bal.c)
-target_link_libraries(test_bal PRIVATE eucdemo)
+target_link_libraries(test_bal PRIVATE sba_models_internal)
 foreach(mode ladybug ladybug-ext ladybug-robust)
   string(REPLACE "-" "_" tname "test_bal_${mode}")
   add_test(NAME ${tname} COMMAND test_bal --${mode}

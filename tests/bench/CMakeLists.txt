@@ -13,7 +13,7 @@ set_tests_properties(bench_quick PROPERTIES LABELS bench
 
 # covariance_city: sba_covariance() on a BAL file, timed (covariance.sh)
 add_executable(covariance_city covariance_city.c)
-target_link_libraries(covariance_city PRIVATE eucdemo)
+target_link_libraries(covariance_city PRIVATE sba_models_static)
 
 # ceres_compare: needs Debian's libceres-dev.  CAUTION: that package pulls
 # ATLAS, which takes over libblas.so.3 and liblapack.so.3 through
@@ -30,14 +30,14 @@ if(SBA_BENCH_CERES)
   # needs ATLAS's libf77blas; the BLAS of our build comes first in the
   # needed libraries (--no-as-needed keeps it there), so every BLAS symbol
   # of the process resolves to it, not to ATLAS.
-  target_link_libraries(ceres_compare PRIVATE eucdemo ${SBA_LAPACK}
+  target_link_libraries(ceres_compare PRIVATE sba_models_static ${SBA_LAPACK}
                         ${BLAS_LIBRARIES} Ceres::ceres)
   target_link_options(ceres_compare PRIVATE "LINKER:--no-as-needed")
   # ceres_covariance: ceres::Covariance against sba_covariance()
   # (covariance.sh)
   add_executable(ceres_covariance ceres_covariance.cc)
   target_compile_features(ceres_covariance PRIVATE cxx_std_17)
-  target_link_libraries(ceres_covariance PRIVATE eucdemo ${SBA_LAPACK}
+  target_link_libraries(ceres_covariance PRIVATE sba_models_static ${SBA_LAPACK}
                         ${BLAS_LIBRARIES} Ceres::ceres)
   target_link_options(ceres_covariance PRIVATE "LINKER:--no-as-needed")
 endif()

@@ -1,0 +1,303 @@
+/*
+ * model_adjust.c: the one-call adjustment of a problem of the models'
+ * cameras (sba_models.h): the cameras from their given layout to the
+ * optimizer's parameters, the model's callbacks, sba_ext_levmar or sba
+ * 1.6's drivers, and the refined parameters back.
+ *
+ * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
+ */
+#include <limits.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sba_models.h"
+
+/* The optimizer's side of a problem: its parameter vector and the adata
+   of the model's callbacks. */
+struct setup {
+  int cnp;            /* optimizer's numbers per camera */
+  int fcnp;           /* given numbers per camera */
+  int euc_kind;       /* enum sba_euc_kind (quaternion cameras) */
+  double *p;          /* m*cnp + 3n */
+  double *owned;      /* p when allocated here, else NULL */
+  double *cam0;       /* quaternion cameras: the initial parameters */
+  struct sba_euc_globs eg;
+  struct sba_bal_globs bg;
+};
+
+static void say(const struct sba_options *o, const char *fmt, ...)
+{
+  char text[256];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(text, sizeof text, fmt, ap);
+  va_end(ap);
+  if (o && o->message)
+    o->message(SBA_MSG_ERROR, text, o->msgdata);
+  else
+    fprintf(stderr, "sba_model: %s\n", text);
+}
+
+void sba_model_problem_init(struct sba_model_problem *mp)
+{
+  memset(mp, 0, sizeof *mp);
+  mp->model = SBA_MODEL_BAL;
+  mp->mode = SBA_MODEL_MOTSTR;
+  mp->nccalib = 2;
+  mp->ncdist = 3;
+}
+
+int sba_model_cam_params(int model)
+{
+  switch (model) {
+  case SBA_MODEL_BAL: return SBA_BAL_CNP;
+  case SBA_MODEL_EUC_FIXED_K: return SBA_EUCIO_CAM_FIXED;
+  case SBA_MODEL_EUC_VAR_K: return SBA_EUCIO_CAM_VARK;
+  case SBA_MODEL_EUC_VAR_KD: return SBA_EUCIO_CAM_VARKD;
+  default: return -1;
+  }
+}
+
+void sba_model_options_default(int model, struct sba_options *o)
+{
+  sba_options_default(o);
+  o->itmax = 150;
+  /* BAL problems are badly scaled across parameters (f ~ 1e3 against k2
+     ~ 1e-2): Marquardt's damping from mu = 1e-4 (Ceres' initial trust
+     region of 1e4), stopping when ||e|| falls by less than 5e-7 of
+     itself, the cost by 1e-6 (Ceres' function tolerance) */
+  if (model == SBA_MODEL_BAL) {
+    o->damping = SBA_DAMP_MARQUARDT;
+    o->tau = 1e-4;
+    o->eps4 = 5e-7;
+  }
+}
+
+static void setup_free(struct setup *s)
+{
+  free(s->owned);
+  free(s->cam0);
+  sba_euc_globs_free(&s->eg);
+  sba_bal_globs_free(&s->bg);
+  memset(s, 0, sizeof *s);
+}
+
+/* Checks mp and fills s; 0, or -1 with a message. */
+static int setup_init(struct setup *s, const struct sba_model_problem *mp,
+                      const struct sba_options *o)
+{
+  const int fcnp = sba_model_cam_params(mp ? mp->model : -1);
+  size_t m, n, np;
+  int j;
+
+  memset(s, 0, sizeof *s);
+  if (!mp) {
+    say(o, "the problem is NULL");
+    return -1;
+  }
+  if (fcnp < 0) {
+    say(o, "unknown camera model %d", mp->model);
+    return -1;
+  }
+  if (mp->mode < SBA_MODEL_MOTSTR || mp->mode > SBA_MODEL_STR ||
+      (mp->model == SBA_MODEL_BAL && mp->mode != SBA_MODEL_MOTSTR)) {
+    say(o, "mode %d: BAL cameras take %d (motion and structure) only, "
+           "the others %d, %d or %d", mp->mode, SBA_MODEL_MOTSTR,
+        SBA_MODEL_MOTSTR, SBA_MODEL_MOT, SBA_MODEL_STR);
+    return -1;
+  }
+  if (mp->m < 1 || mp->n < 1 || !mp->cams || !mp->pts) {
+    say(o, "%d cameras and %d points (at least one each, cams and pts "
+           "not NULL)", mp->m, mp->n);
+    return -1;
+  }
+  m = (size_t)mp->m, n = (size_t)mp->n;
+  s->fcnp = fcnp;
+  if (mp->model == SBA_MODEL_BAL) {
+    s->cnp = SBA_BAL_CNP;
+    np = m * SBA_BAL_CNP + n * 3;
+    if (np / 3 < n || np > SIZE_MAX / sizeof(double)) goto nomem;
+    if (mp->pts == mp->cams + m * SBA_BAL_CNP) {
+      s->p = mp->cams;
+    } else {
+      s->p = s->owned = malloc(np * sizeof(double));
+      if (!s->p) goto nomem;
+      memcpy(s->p, mp->cams, m * SBA_BAL_CNP * sizeof(double));
+      memcpy(s->p + m * SBA_BAL_CNP, mp->pts, n * 3 * sizeof(double));
+    }
+    if (sba_bal_globs_init(&s->bg, mp->m) != 0) goto nomem;
+    return 0;
+  }
+
+  s->euc_kind = mp->model == SBA_MODEL_EUC_FIXED_K ? SBA_EUC_FIXED_K
+                : mp->model == SBA_MODEL_EUC_VAR_K ? SBA_EUC_VAR_K
+                                                   : SBA_EUC_VAR_KD;
+  s->cnp = sba_euc_cnp(s->euc_kind);
+  if (mp->nccalib < 0 || mp->nccalib > 5 || mp->ncdist < 0 ||
+      mp->ncdist > 5) {
+    say(o, "nccalib %d, ncdist %d: each from 0 to 5", mp->nccalib,
+        mp->ncdist);
+    return -1;
+  }
+  if (m > SIZE_MAX / sizeof(double) / SBA_EUC_MAXCNP / 2 ||
+      n > SIZE_MAX / sizeof(double) / 6)
+    goto nomem;
+  np = m * (size_t)s->cnp + n * 3;
+  if (sba_euc_globs_init(&s->eg, s->euc_kind, mp->m, mp->n, mp->nccalib,
+                         mp->ncdist, mp->K) != 0)
+    goto nomem;
+  s->p = s->owned = malloc(np * sizeof(double));
+  s->cam0 = malloc(m * (size_t)s->cnp * sizeof(double));
+  if (!s->p || !s->cam0) goto nomem;
+  for (j = 0; j < mp->m; ++j)
+    if (sba_euc_cam_from_file(s->euc_kind, mp->cams + (size_t)j * fcnp,
+                              s->p + (size_t)j * s->cnp,
+                              s->eg.q0 + 4 * (size_t)j) != 0) {
+      say(o, "camera %d has a zero quaternion", j);
+      setup_free(s);
+      return -1;
+    }
+  memcpy(s->p + m * (size_t)s->cnp, mp->pts, n * 3 * sizeof(double));
+  memcpy(s->cam0, s->p, m * (size_t)s->cnp * sizeof(double));
+  s->eg.cam0 = s->cam0;
+  s->eg.p = s->p;
+  return 0;
+
+nomem:
+  say(o, "out of memory for %d cameras and %d points", mp->m, mp->n);
+  setup_free(s);
+  return -1;
+}
+
+/* The refined parameters back into mp->cams and mp->pts. */
+static void setup_store(const struct setup *s, struct sba_model_problem *mp)
+{
+  const size_t m = (size_t)mp->m, n = (size_t)mp->n;
+  size_t j;
+  if (s->p == mp->cams) return; /* adjusted in place */
+  if (mp->model == SBA_MODEL_BAL) {
+    memcpy(mp->cams, s->p, m * SBA_BAL_CNP * sizeof(double));
+  } else { /* unchanged for SBA_MODEL_STR, written as adjusted ones */
+    for (j = 0; j < m; ++j)
+      sba_euc_cam_to_file(s->euc_kind, s->p + j * (size_t)s->cnp,
+                          s->eg.q0 + 4 * j, mp->cams + j * (size_t)s->fcnp);
+  }
+  if (mp->mode != SBA_MODEL_MOT)
+    memcpy(mp->pts, s->p + m * (size_t)s->cnp, n * 3 * sizeof(double));
+}
+
+int sba_model_adjust(struct sba_model_problem *mp,
+                     const struct sba_options *opt, struct sba_result *res)
+{
+  struct sba_options dflt, so;
+  struct sba_problem pr;
+  struct setup s;
+  int ret;
+
+  if (!opt) {
+    sba_model_options_default(mp ? mp->model : SBA_MODEL_BAL, &dflt);
+    opt = &dflt;
+  }
+  if (setup_init(&s, mp, opt) != 0) return SBA_ERROR;
+  so = *opt;
+  memset(&pr, 0, sizeof pr);
+  pr.n = mp->n, pr.m = mp->m, pr.mnp = 2;
+  pr.cnp = mp->mode == SBA_MODEL_STR ? 0 : s.cnp;
+  pr.pnp = mp->mode == SBA_MODEL_MOT ? 0 : 3;
+  pr.vmask = mp->vmask, pr.obs_ptr = mp->obs_ptr, pr.obs_cam = mp->obs_cam;
+  pr.x = mp->x, pr.covx = mp->covx;
+  if (mp->model == SBA_MODEL_BAL) {
+    pr.func = sba_bal_func;
+    pr.fjac = mp->numeric ? NULL : sba_bal_fjac;
+    pr.adata = &s.bg;
+  } else {
+    pr.func = mp->mode == SBA_MODEL_MOT   ? sba_euc_func_mot
+              : mp->mode == SBA_MODEL_STR ? sba_euc_func_str
+                                          : sba_euc_func_motstr;
+    pr.fjac = mp->numeric                 ? NULL
+              : mp->mode == SBA_MODEL_MOT ? sba_euc_fjac_mot
+              : mp->mode == SBA_MODEL_STR ? sba_euc_fjac_str
+                                          : sba_euc_fjac_motstr;
+    pr.adata = &s.eg;
+  }
+  if (mp->mode == SBA_MODEL_STR) so.cam_fixed = NULL;
+  if (mp->mode == SBA_MODEL_MOT) so.pt_fixed = NULL;
+  ret = sba_ext_levmar(&pr, mp->mode == SBA_MODEL_STR
+                                ? s.p + (size_t)mp->m * (size_t)s.cnp
+                                : s.p,
+                       &so, res);
+  if (ret != SBA_ERROR) setup_store(&s, mp);
+  setup_free(&s);
+  return ret;
+}
+
+int sba_model_levmar(struct sba_model_problem *mp, int mcon, int simple,
+                     int itmax, int verbose, const double opts[SBA_OPTSSZ],
+                     double info[SBA_INFOSZ])
+{
+  struct setup s;
+  double *p, *pts;
+  int ret, n, m, cnp;
+  char *vm;
+  double *x, *covx;
+
+  if (mp && !mp->vmask) {
+    say(NULL, "sba 1.6's drivers need the mask vmask");
+    return SBA_ERROR;
+  }
+  if (setup_init(&s, mp, NULL) != 0) return SBA_ERROR;
+  /* sba.h's drivers take non-const pointers, and read them only */
+  vm = (char *)mp->vmask, x = (double *)mp->x, covx = (double *)mp->covx;
+  n = mp->n, m = mp->m, cnp = s.cnp, p = s.p;
+  pts = p + (size_t)m * (size_t)cnp;
+  if (mp->model == SBA_MODEL_BAL) {
+    if (simple)
+      ret = sba_motstr_levmar(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
+                              sba_bal_proj,
+                              mp->numeric ? NULL : sba_bal_projac, &s.bg,
+                              itmax, verbose, opts, info);
+    else
+      ret = sba_motstr_levmar_x(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
+                                sba_bal_func,
+                                mp->numeric ? NULL : sba_bal_fjac, &s.bg,
+                                itmax, verbose, opts, info);
+  } else if (mp->mode == SBA_MODEL_MOT) {
+    if (simple)
+      ret = sba_mot_levmar(n, m, mcon, vm, p, cnp, x, covx, 2,
+                           sba_euc_proj_mot,
+                           mp->numeric ? NULL : sba_euc_projac_mot, &s.eg,
+                           itmax, verbose, opts, info);
+    else
+      ret = sba_mot_levmar_x(n, m, mcon, vm, p, cnp, x, covx, 2,
+                             sba_euc_func_mot,
+                             mp->numeric ? NULL : sba_euc_fjac_mot, &s.eg,
+                             itmax, verbose, opts, info);
+  } else if (mp->mode == SBA_MODEL_STR) {
+    if (simple)
+      ret = sba_str_levmar(n, 0, m, vm, pts, 3, x, covx, 2, sba_euc_proj_str,
+                           mp->numeric ? NULL : sba_euc_projac_str, &s.eg,
+                           itmax, verbose, opts, info);
+    else
+      ret = sba_str_levmar_x(n, 0, m, vm, pts, 3, x, covx, 2,
+                             sba_euc_func_str,
+                             mp->numeric ? NULL : sba_euc_fjac_str, &s.eg,
+                             itmax, verbose, opts, info);
+  } else {
+    if (simple)
+      ret = sba_motstr_levmar(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
+                              sba_euc_proj_motstr,
+                              mp->numeric ? NULL : sba_euc_projac_motstr,
+                              &s.eg, itmax, verbose, opts, info);
+    else
+      ret = sba_motstr_levmar_x(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
+                                sba_euc_func_motstr,
+                                mp->numeric ? NULL : sba_euc_fjac_motstr,
+                                &s.eg, itmax, verbose, opts, info);
+  }
+  if (ret != SBA_ERROR) setup_store(&s, mp);
+  setup_free(&s);
+  return ret;
+}
