@@ -8,6 +8,7 @@ option(SBA_BUILD_DEMO "Build the eucsbademo program" ON)
 option(SBA_WERROR "Treat compiler warnings as errors" OFF)
 option(SBA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SBA_OPENMP "Use OpenMP threads in the reduced camera system (if found)" ON)
+option(SBA_PYTHON "Build the Python package sba (if Python 3 with numpy's headers is found)" ON)
 option(SBA_CHOLMOD "Offer CHOLMOD's sparse Cholesky for the reduced camera system (if found: Debian libsuitesparse-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -162,6 +163,9 @@ add_subdirectory(data)   # gen_city: synthetic city-scale BAL problems
 if(SBA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SBA_PYTHON)
+  add_subdirectory(python)   # after tests/: SBA_SHARED_DATA
 endif()
 
 # ---- install and export ----

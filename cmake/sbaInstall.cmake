@@ -5,8 +5,9 @@
 # Layout (GNUInstallDirs, prefix P):
 #   P/include/sba.h (and the other headers of include/)
 #   P/lib*/libsba.so.X.Y.Z, libsba.so.X (SONAME), libsba.so, libsba.a
+#   P/lib*/libsba_models.so.X.Y.Z (and its links), libsba_models.a
 #   P/lib*/cmake/sba/{sbaConfig,sbaConfigVersion,sbaTargets*}.cmake
-#   P/lib*/pkgconfig/sba.pc, sba-static.pc
+#   P/lib*/pkgconfig/sba.pc, sba-static.pc, sba_models.pc
 #   P/bin/eucsbademo
 #   P/share/doc/sba/ (README.md, LICENSE, docs/, data/README.md: the
 #   source tree's layout, so that the documents' relative links hold)
@@ -16,6 +17,8 @@ include(CMakePackageConfigHelpers)
 # In-tree users (add_subdirectory) get the same names as find_package users.
 add_library(sba::sba ALIAS sba)
 add_library(sba::sba_static ALIAS sba_static)
+add_library(sba::models ALIAS sba_models)
+add_library(sba::models_static ALIAS sba_models_static)
 
 set(SBA_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/sba" CACHE STRING
     "Where the CMake package files of sba are installed (relative to the prefix)")
@@ -25,7 +28,7 @@ mark_as_advanced(SBA_INSTALL_CMAKEDIR)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         FILES_MATCHING PATTERN "*.h")
-install(TARGETS sba sba_static EXPORT sbaTargets
+install(TARGETS sba sba_static sba_models sba_models_static EXPORT sbaTargets
   RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}"
   LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
@@ -110,7 +113,7 @@ set(SBA_PC_STATIC_LIB "${CMAKE_STATIC_LIBRARY_PREFIX}sba${CMAKE_STATIC_LIBRARY_S
 # prefix= is the prefix of the installation, which `cmake --install --prefix`
 # may change after configuring: it is filled in at install time.
 set(SBA_PC_PREFIX "@SBA_PC_PREFIX@")
-foreach(_pc sba sba-static)
+foreach(_pc sba sba-static sba_models)
   configure_file("${CMAKE_CURRENT_LIST_DIR}/${_pc}.pc.in"
                  "${PROJECT_BINARY_DIR}/${_pc}.pc.in" @ONLY)
   install(CODE "

@@ -67,7 +67,8 @@ struct sba_model_problem {
   /* The observations as struct sba_problem takes them: the dense mask
      vmask (n*m, point-major), or point-major lists obs_ptr (n+1) and
      obs_cam (cameras strictly increasing within a point; sba_obs_order
-     makes them from any order).  x: 2 numbers per observation in that
+     makes them from any order); sba_model_adjust takes the lists when
+     both are given, sba_model_levmar the mask.  x: 2 numbers per observation in that
      order; covx NULL or a 2x2 covariance per observation. */
   const char *vmask;
   const int *obs_ptr, *obs_cam;
@@ -83,6 +84,12 @@ struct sba_model_problem {
 
 /* Zeroes mp and sets the defaults above (nccalib 2, ncdist 3). */
 extern void sba_model_problem_init(struct sba_model_problem *mp);
+
+/* sba_model_problem_init, then mp takes the BAL problem bp as
+   sba_bal_read gave it: its cameras and points (adjusted in place), its
+   observations (the point-major lists, and the mask if read). */
+extern void sba_model_problem_bal(struct sba_model_problem *mp,
+                                  struct sba_bal_problem *bp);
 
 /* Numbers per camera of a model as given to the adjustment (9, 7, 12,
    17), or -1 for an unknown model. */

@@ -27,6 +27,8 @@ target_include_directories(sba_models PUBLIC
 target_link_libraries(sba_models PUBLIC sba PRIVATE m)
 set_target_properties(sba_models PROPERTIES
   EXPORT_NAME models
+  # libsba.so beside it, wherever the prefix is moved
+  INSTALL_RPATH "$ORIGIN"
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/libsba_models.map)
 target_link_options(sba_models PRIVATE

@@ -50,6 +50,18 @@ void sba_model_problem_init(struct sba_model_problem *mp)
   mp->ncdist = 3;
 }
 
+void sba_model_problem_bal(struct sba_model_problem *mp,
+                           struct sba_bal_problem *bp)
+{
+  sba_model_problem_init(mp);
+  mp->model = SBA_MODEL_BAL;
+  mp->m = bp->m, mp->n = bp->n;
+  mp->cams = bp->cams, mp->pts = bp->pts;
+  mp->vmask = bp->vmask;
+  mp->obs_ptr = bp->rowptr, mp->obs_cam = bp->colidx;
+  mp->x = bp->x;
+}
+
 int sba_model_cam_params(int model)
 {
   switch (model) {
@@ -207,7 +219,9 @@ int sba_model_adjust(struct sba_model_problem *mp,
   pr.n = mp->n, pr.m = mp->m, pr.mnp = 2;
   pr.cnp = mp->mode == SBA_MODEL_STR ? 0 : s.cnp;
   pr.pnp = mp->mode == SBA_MODEL_MOT ? 0 : 3;
-  pr.vmask = mp->vmask, pr.obs_ptr = mp->obs_ptr, pr.obs_cam = mp->obs_cam;
+  /* the lists when both are given (sba_ext_levmar takes one) */
+  pr.vmask = mp->obs_ptr ? NULL : mp->vmask;
+  pr.obs_ptr = mp->obs_ptr, pr.obs_cam = mp->obs_cam;
   pr.x = mp->x, pr.covx = mp->covx;
   if (mp->model == SBA_MODEL_BAL) {
     pr.func = sba_bal_func;

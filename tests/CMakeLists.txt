@@ -29,6 +29,10 @@ endif()
 add_test(NAME test_exports
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:sba>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+# and libsba_models.so those of sba_models.h (the text-file helpers hidden)
+add_test(NAME test_exports_models
+  COMMAND ${CMAKE_COMMAND} -DMODELS=1 -DLIB=$<TARGET_FILE:sba_models>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 # The installed package as outside programs meet it (tests/install/run.sh:
 # a fresh build, cmake --install into a temporary prefix, then a C program
 # with find_package(sba CONFIG) and a C++ one with pkg-config, shared and
@@ -80,6 +84,16 @@ if(NOT SBA_SANITIZE)
 endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
+# The models' example of README.md, against eucsbademo --bal.
+add_executable(example_models example_models.c)
+target_link_libraries(example_models PRIVATE sba_models)
+if(TARGET eucsbademo)
+  add_test(NAME example_models
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/example_models.sh
+            $<TARGET_FILE:example_models> $<TARGET_FILE:eucsbademo>
+            $<TARGET_FILE:gen_city> ${CMAKE_CURRENT_BINARY_DIR}/example_models.d)
+  set_tests_properties(example_models PROPERTIES TIMEOUT 120)
+endif()
 
 # Library tests on synthetic scenes (shared helpers in synth_scene.c, an own
 # camera model with analytic Jacobians checked by finite differences).

@@ -1,7 +1,9 @@
 # Checks that the shared library exports exactly the public interface:
 # every function of include/sba.h, sba_ext.h and sba_covariance.h, and no
-# other symbol.
-# Usage: cmake -DLIB=path/to/libsba.so -P check_exports.cmake
+# other symbol; with -DMODELS=1, that libsba_models.so exports those of
+# include/sba_models.h and the headers it includes (sba_bal_*.h,
+# sba_euc_*.h, sba_similarity_gauge.h).
+# Usage: cmake [-DMODELS=1] -DLIB=path/to/libsba.so -P check_exports.cmake
 find_program(NM nm REQUIRED)
 execute_process(COMMAND ${NM} -D --defined-only ${LIB}
                 OUTPUT_VARIABLE out RESULT_VARIABLE rc)
@@ -21,6 +23,25 @@ set(expected
   sba_rcs_pattern sba_rcs_pattern_free
   sba_cov_options_default sba_covariance sba_covariance_free
   sba_covariance_report sba_chi2_quantile)
+if(MODELS)
+  set(expected
+    sba_model_problem_init sba_model_problem_bal sba_model_cam_params sba_model_options_default
+    sba_model_adjust sba_model_levmar sba_obs_order
+    sba_bal_globs_init sba_bal_globs_free sba_bal_rotate sba_bal_rotmat
+    sba_bal_project sba_bal_proj sba_bal_projac sba_bal_func sba_bal_fjac
+    sba_bal_read sba_bal_free sba_bal_write
+    sba_euc_cnp sba_euc_file_cnp sba_euc_globs_init sba_euc_globs_free
+    sba_euc_quat_mult sba_euc_quat_to_rotmat sba_euc_rotmat_to_quat
+    sba_euc_local_to_quat sba_euc_cam_from_file sba_euc_cam_to_file
+    sba_euc_proj_motstr sba_euc_projac_motstr sba_euc_proj_mot
+    sba_euc_projac_mot sba_euc_proj_str sba_euc_projac_str
+    sba_euc_func_motstr sba_euc_fjac_motstr sba_euc_func_mot
+    sba_euc_fjac_mot sba_euc_func_str sba_euc_fjac_str
+    sba_eucio_read_calib sba_eucio_read_cameras sba_eucio_read_points
+    sba_eucio_free_cameras sba_eucio_free_points sba_eucio_write_calib
+    sba_eucio_write_cameras sba_eucio_write_points
+    sba_bal_similarity_gauge sba_euc_similarity_gauge)
+endif()
 string(REPLACE "\n" ";" lines "${out}")
 set(found "")
 foreach(line IN LISTS lines)

@@ -70,7 +70,9 @@ ver=$(sed -n 's/^project(sba VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
 major=${ver%%.*}
 [ -n "$ver" ] || fail "cannot read the project version"
 for f in include/sba.h "lib/libsba.so.$ver" "lib/libsba.so.$major" \
-         lib/libsba.so lib/libsba.a bin/eucsbademo \
+         lib/libsba.so lib/libsba.a bin/eucsbademo include/sba_models.h \
+         "lib/libsba_models.so.$ver" lib/libsba_models.so lib/libsba_models.a \
+         lib/pkgconfig/sba_models.pc \
          lib/cmake/sba/sbaConfig.cmake lib/cmake/sba/sbaConfigVersion.cmake \
          lib/cmake/sba/sbaTargets.cmake lib/pkgconfig/sba.pc \
          lib/pkgconfig/sba-static.pc share/doc/sba/LICENSE \
@@ -113,7 +115,7 @@ mv "$stage" "$prefix"
 
 step "C program with find_package(sba CONFIG)"
 quiet cmake -S "$here/c_find_package" -B "$work/c" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$prefix"
+  -DCMAKE_PREFIX_PATH="$prefix" -DSBA_MODELS_EXAMPLE="$src/tests/example_models.c"
 grep -q "sba $ver from $prefix/lib/cmake/sba" "$work/log.txt" ||
   fail "find_package(sba) did not find the relocated package"
 quiet cmake --build "$work/c" -j "$jobs"
@@ -163,5 +165,29 @@ if command -v readelf >/dev/null 2>&1; then
     fail "c_pc_static links libsba.so, not libsba.a"
 fi
 env -u LD_LIBRARY_PATH "$work/c_pc_static" >/dev/null || fail "c_pc_static"
+
+step "the models' example of README.md (sba::models, sba::models_static, sba_models.pc)"
+# against the installed eucsbademo --bal on a small synthetic city
+# (tests/example_models.sh): the same optimum, the same refined file
+ex="$src/tests/example_models.sh"
+city="$work/build/data/gen_city"
+sh "$ex" "$work/c/models_shared" "$prefix/bin/eucsbademo" "$city" "$work/m1" \
+  >"$work/log.txt" 2>&1 || { cat "$work/log.txt" >&2; fail "models_shared"; }
+sh "$ex" "$work/c/models_static" "$prefix/bin/eucsbademo" "$city" "$work/m2" \
+  >"$work/log.txt" 2>&1 || { cat "$work/log.txt" >&2; fail "models_static"; }
+if command -v readelf >/dev/null 2>&1; then
+  readelf -d "$work/c/models_shared" | grep -q "NEEDED.*libsba_models\.so\.$major" ||
+    fail "models_shared does not link libsba_models.so.$major"
+  ! readelf -d "$work/c/models_static" | grep -q "NEEDED.*libsba" ||
+    fail "models_static links a shared libsba"
+fi
+pcm() { pkg-config --define-variable=prefix="$prefix" "$@" sba_models; }
+[ "$(pcm --modversion)" = "$ver" ] || fail "pkg-config --modversion sba_models is not $ver"
+# shellcheck disable=SC2046
+quiet "${CC:-cc}" -std=c99 -Wall -Wextra -pedantic -o "$work/c_pc_models" \
+  "$src/tests/example_models.c" $(pcm --cflags --libs)
+LD_LIBRARY_PATH="$prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+  sh "$ex" "$work/c_pc_models" "$prefix/bin/eucsbademo" "$city" "$work/m3" \
+  >"$work/log.txt" 2>&1 || { cat "$work/log.txt" >&2; fail "c_pc_models"; }
 
 echo "install test: 1 passed, 0 failed"
