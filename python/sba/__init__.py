@@ -18,7 +18,7 @@ from . import _sba
 __all__ = ["read_bal", "adjust", "adjust_custom", "Result", "Iteration",
            "MODELS", "SOLVERS", "__version__"]
 
-__version__ = _sba.SBA_VERSION
+__version__ = _sba.SBA_VERSION.split()[0]
 
 # the models of libsba_models: name -> (enum sba_model, numbers a camera)
 MODELS = {"bal": (0, 9), "euc_fixed_k": (1, 7), "euc_var_k": (2, 12),
