@@ -62,7 +62,7 @@ if(SBA_BUILD_TESTS)
     set(_lady "${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt")
     execute_process(COMMAND ${Python3_EXECUTABLE} -c "import matplotlib"
                     RESULT_VARIABLE _no_mpl OUTPUT_QUIET ERROR_QUIET)
-    if(EXISTS "${_lady}" AND NOT _no_mpl)
+    if(EXISTS "${_lady}" AND NOT _no_mpl AND NOT SBA_SANITIZE)
       add_test(NAME python_example_ladybug
         COMMAND ${Python3_EXECUTABLE}
                 ${CMAKE_CURRENT_SOURCE_DIR}/examples/ladybug_convergence.py

@@ -22,7 +22,7 @@ check_language(CXX)
 if(CMAKE_CXX_COMPILER)
   enable_language(CXX)
   add_executable(test_header_cxx test_header_cxx.cpp)
-  target_link_libraries(test_header_cxx PRIVATE sba m)
+  target_link_libraries(test_header_cxx PRIVATE sba_models sba m)
   add_test(NAME test_header_cxx COMMAND test_header_cxx)
 endif()
 # libsba.so exports the public sba_* functions and nothing else.

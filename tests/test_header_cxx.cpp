@@ -4,6 +4,7 @@
 #include "sba.h"
 #include "sba_ext.h" // the extended interface compiles as C++ too
 #include "sba_covariance.h" // and the covariance's
+#include "sba_models.h" // and the camera models' headers
 
 #include <cstdio>
 #include <cstring>
@@ -102,6 +103,16 @@ int main()
       return 1;
     }
     sba_covariance_free(&cov);
+  }
+  // sba_models.h: the one-call adjustment refuses a NULL problem
+  int (*madj)(struct sba_model_problem *, const struct sba_options *,
+              struct sba_result *) = sba_model_adjust;
+  struct sba_options quiet;
+  sba_options_default(&quiet);
+  quiet.message = [](int, const char *, void *) {};
+  if (madj(NULL, &quiet, NULL) != SBA_ERROR) {
+    std::printf("test_header_cxx: sba_model_adjust accepted NULL\n");
+    return 1;
   }
   // sba_ext.h: the pattern of the reduced camera system
   int (*rcs)(const struct sba_problem *, const struct sba_options *,
