@@ -37,6 +37,7 @@
 #include "sba_bal_io.h"
 #include "sba_euc_camera.h"
 #include "sba_euc_io.h"
+#include "sba_similarity_gauge.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -109,6 +110,38 @@ extern void sba_model_options_default(int model, struct sba_options *o);
 extern int sba_model_adjust(struct sba_model_problem *mp,
                             const struct sba_options *opt,
                             struct sba_result *res);
+
+/* What an adjustment leaves for the computations that follow it, such as
+   sba_covariance (sba_covariance.h) with the gauge of
+   sba_similarity_gauge.h: the problem as sba_ext_levmar took it and its
+   adjusted parameter vector.  prob.adata points into the struct: it
+   must not be copied or moved while in use. */
+struct sba_model_state {
+  struct sba_problem prob;   /* the problem given to sba_ext_levmar */
+  double *p;                 /* its parameter vector, adjusted (points only
+                                for SBA_MODEL_STR, cameras only for MOT) */
+  double *params;            /* the optimizer's cameras then the points,
+                                m*cnp + 3n (mp->cams itself for BAL cameras
+                                adjusted in place) */
+  int cnp;                   /* the optimizer's numbers per camera: 9 for
+                                BAL cameras, 6, 11 or 16 for the quaternion
+                                ones (sba_euc_camera.h) */
+  struct sba_euc_globs euc;  /* quaternion cameras: prob.adata (what
+                                sba_euc_similarity_gauge takes) */
+  struct sba_bal_globs bal;  /* BAL cameras: prob.adata */
+  /* internal */
+  int fcnp, euc_kind;
+  double *owned, *cam0;
+};
+
+/* sba_model_adjust, keeping *st filled (when it does not return
+   SBA_ERROR) until sba_model_state_free(st); st NULL: sba_model_adjust. */
+extern int sba_model_adjust_state(struct sba_model_problem *mp,
+                                  const struct sba_options *opt,
+                                  struct sba_result *res,
+                                  struct sba_model_state *st);
+/* Frees what *st holds and empties it; NULL or an empty state: nothing. */
+extern void sba_model_state_free(struct sba_model_state *st);
 
 /* The same problem through sba 1.6's compatible drivers (sba.h), as sba
    1.6's demo runs them: the expert drivers (sba_*_levmar_x) or with

@@ -15,19 +15,6 @@
 
 #include "sba_models.h"
 
-/* The optimizer's side of a problem: its parameter vector and the adata
-   of the model's callbacks. */
-struct setup {
-  int cnp;            /* optimizer's numbers per camera */
-  int fcnp;           /* given numbers per camera */
-  int euc_kind;       /* enum sba_euc_kind (quaternion cameras) */
-  double *p;          /* m*cnp + 3n */
-  double *owned;      /* p when allocated here, else NULL */
-  double *cam0;       /* quaternion cameras: the initial parameters */
-  struct sba_euc_globs eg;
-  struct sba_bal_globs bg;
-};
-
 static void say(const struct sba_options *o, const char *fmt, ...)
 {
   char text[256];
@@ -88,17 +75,17 @@ void sba_model_options_default(int model, struct sba_options *o)
   }
 }
 
-static void setup_free(struct setup *s)
+static void setup_free(struct sba_model_state *s)
 {
   free(s->owned);
   free(s->cam0);
-  sba_euc_globs_free(&s->eg);
-  sba_bal_globs_free(&s->bg);
+  sba_euc_globs_free(&s->euc);
+  sba_bal_globs_free(&s->bal);
   memset(s, 0, sizeof *s);
 }
 
 /* Checks mp and fills s; 0, or -1 with a message. */
-static int setup_init(struct setup *s, const struct sba_model_problem *mp,
+static int setup_init(struct sba_model_state *s, const struct sba_model_problem *mp,
                       const struct sba_options *o)
 {
   const int fcnp = sba_model_cam_params(mp ? mp->model : -1);
@@ -133,14 +120,14 @@ static int setup_init(struct setup *s, const struct sba_model_problem *mp,
     np = m * SBA_BAL_CNP + n * 3;
     if (np / 3 < n || np > SIZE_MAX / sizeof(double)) goto nomem;
     if (mp->pts == mp->cams + m * SBA_BAL_CNP) {
-      s->p = mp->cams;
+      s->params = mp->cams;
     } else {
-      s->p = s->owned = malloc(np * sizeof(double));
-      if (!s->p) goto nomem;
-      memcpy(s->p, mp->cams, m * SBA_BAL_CNP * sizeof(double));
-      memcpy(s->p + m * SBA_BAL_CNP, mp->pts, n * 3 * sizeof(double));
+      s->params = s->owned = malloc(np * sizeof(double));
+      if (!s->params) goto nomem;
+      memcpy(s->params, mp->cams, m * SBA_BAL_CNP * sizeof(double));
+      memcpy(s->params + m * SBA_BAL_CNP, mp->pts, n * 3 * sizeof(double));
     }
-    if (sba_bal_globs_init(&s->bg, mp->m) != 0) goto nomem;
+    if (sba_bal_globs_init(&s->bal, mp->m) != 0) goto nomem;
     return 0;
   }
 
@@ -158,24 +145,24 @@ static int setup_init(struct setup *s, const struct sba_model_problem *mp,
       n > SIZE_MAX / sizeof(double) / 6)
     goto nomem;
   np = m * (size_t)s->cnp + n * 3;
-  if (sba_euc_globs_init(&s->eg, s->euc_kind, mp->m, mp->n, mp->nccalib,
+  if (sba_euc_globs_init(&s->euc, s->euc_kind, mp->m, mp->n, mp->nccalib,
                          mp->ncdist, mp->K) != 0)
     goto nomem;
-  s->p = s->owned = malloc(np * sizeof(double));
+  s->params = s->owned = malloc(np * sizeof(double));
   s->cam0 = malloc(m * (size_t)s->cnp * sizeof(double));
-  if (!s->p || !s->cam0) goto nomem;
+  if (!s->params || !s->cam0) goto nomem;
   for (j = 0; j < mp->m; ++j)
     if (sba_euc_cam_from_file(s->euc_kind, mp->cams + (size_t)j * fcnp,
-                              s->p + (size_t)j * s->cnp,
-                              s->eg.q0 + 4 * (size_t)j) != 0) {
+                              s->params + (size_t)j * s->cnp,
+                              s->euc.q0 + 4 * (size_t)j) != 0) {
       say(o, "camera %d has a zero quaternion", j);
       setup_free(s);
       return -1;
     }
-  memcpy(s->p + m * (size_t)s->cnp, mp->pts, n * 3 * sizeof(double));
-  memcpy(s->cam0, s->p, m * (size_t)s->cnp * sizeof(double));
-  s->eg.cam0 = s->cam0;
-  s->eg.p = s->p;
+  memcpy(s->params + m * (size_t)s->cnp, mp->pts, n * 3 * sizeof(double));
+  memcpy(s->cam0, s->params, m * (size_t)s->cnp * sizeof(double));
+  s->euc.cam0 = s->cam0;
+  s->euc.p = s->params;
   return 0;
 
 nomem:
@@ -185,74 +172,85 @@ nomem:
 }
 
 /* The refined parameters back into mp->cams and mp->pts. */
-static void setup_store(const struct setup *s, struct sba_model_problem *mp)
+static void setup_store(const struct sba_model_state *s, struct sba_model_problem *mp)
 {
   const size_t m = (size_t)mp->m, n = (size_t)mp->n;
   size_t j;
-  if (s->p == mp->cams) return; /* adjusted in place */
+  if (s->params == mp->cams) return; /* adjusted in place */
   if (mp->model == SBA_MODEL_BAL) {
-    memcpy(mp->cams, s->p, m * SBA_BAL_CNP * sizeof(double));
+    memcpy(mp->cams, s->params, m * SBA_BAL_CNP * sizeof(double));
   } else { /* unchanged for SBA_MODEL_STR, written as adjusted ones */
     for (j = 0; j < m; ++j)
-      sba_euc_cam_to_file(s->euc_kind, s->p + j * (size_t)s->cnp,
-                          s->eg.q0 + 4 * j, mp->cams + j * (size_t)s->fcnp);
+      sba_euc_cam_to_file(s->euc_kind, s->params + j * (size_t)s->cnp,
+                          s->euc.q0 + 4 * j, mp->cams + j * (size_t)s->fcnp);
   }
   if (mp->mode != SBA_MODEL_MOT)
-    memcpy(mp->pts, s->p + m * (size_t)s->cnp, n * 3 * sizeof(double));
+    memcpy(mp->pts, s->params + m * (size_t)s->cnp, n * 3 * sizeof(double));
 }
 
-int sba_model_adjust(struct sba_model_problem *mp,
-                     const struct sba_options *opt, struct sba_result *res)
+void sba_model_state_free(struct sba_model_state *st)
+{
+  if (st) setup_free(st);
+}
+
+int sba_model_adjust_state(struct sba_model_problem *mp,
+                           const struct sba_options *opt,
+                           struct sba_result *res, struct sba_model_state *st)
 {
   struct sba_options dflt, so;
-  struct sba_problem pr;
-  struct setup s;
+  struct sba_model_state local, *s = st ? st : &local;
+  struct sba_problem *pr = &s->prob;
   int ret;
 
   if (!opt) {
     sba_model_options_default(mp ? mp->model : SBA_MODEL_BAL, &dflt);
     opt = &dflt;
   }
-  if (setup_init(&s, mp, opt) != 0) return SBA_ERROR;
+  if (setup_init(s, mp, opt) != 0) return SBA_ERROR;
   so = *opt;
-  memset(&pr, 0, sizeof pr);
-  pr.n = mp->n, pr.m = mp->m, pr.mnp = 2;
-  pr.cnp = mp->mode == SBA_MODEL_STR ? 0 : s.cnp;
-  pr.pnp = mp->mode == SBA_MODEL_MOT ? 0 : 3;
+  pr->n = mp->n, pr->m = mp->m, pr->mnp = 2;
+  pr->cnp = mp->mode == SBA_MODEL_STR ? 0 : s->cnp;
+  pr->pnp = mp->mode == SBA_MODEL_MOT ? 0 : 3;
   /* the lists when both are given (sba_ext_levmar takes one) */
-  pr.vmask = mp->obs_ptr ? NULL : mp->vmask;
-  pr.obs_ptr = mp->obs_ptr, pr.obs_cam = mp->obs_cam;
-  pr.x = mp->x, pr.covx = mp->covx;
+  pr->vmask = mp->obs_ptr ? NULL : mp->vmask;
+  pr->obs_ptr = mp->obs_ptr, pr->obs_cam = mp->obs_cam;
+  pr->x = mp->x, pr->covx = mp->covx;
   if (mp->model == SBA_MODEL_BAL) {
-    pr.func = sba_bal_func;
-    pr.fjac = mp->numeric ? NULL : sba_bal_fjac;
-    pr.adata = &s.bg;
+    pr->func = sba_bal_func;
+    pr->fjac = mp->numeric ? NULL : sba_bal_fjac;
+    pr->adata = &s->bal;
   } else {
-    pr.func = mp->mode == SBA_MODEL_MOT   ? sba_euc_func_mot
-              : mp->mode == SBA_MODEL_STR ? sba_euc_func_str
-                                          : sba_euc_func_motstr;
-    pr.fjac = mp->numeric                 ? NULL
-              : mp->mode == SBA_MODEL_MOT ? sba_euc_fjac_mot
-              : mp->mode == SBA_MODEL_STR ? sba_euc_fjac_str
-                                          : sba_euc_fjac_motstr;
-    pr.adata = &s.eg;
+    pr->func = mp->mode == SBA_MODEL_MOT   ? sba_euc_func_mot
+               : mp->mode == SBA_MODEL_STR ? sba_euc_func_str
+                                           : sba_euc_func_motstr;
+    pr->fjac = mp->numeric                 ? NULL
+               : mp->mode == SBA_MODEL_MOT ? sba_euc_fjac_mot
+               : mp->mode == SBA_MODEL_STR ? sba_euc_fjac_str
+                                           : sba_euc_fjac_motstr;
+    pr->adata = &s->euc;
   }
   if (mp->mode == SBA_MODEL_STR) so.cam_fixed = NULL;
   if (mp->mode == SBA_MODEL_MOT) so.pt_fixed = NULL;
-  ret = sba_ext_levmar(&pr, mp->mode == SBA_MODEL_STR
-                                ? s.p + (size_t)mp->m * (size_t)s.cnp
-                                : s.p,
-                       &so, res);
-  if (ret != SBA_ERROR) setup_store(&s, mp);
-  setup_free(&s);
+  s->p = mp->mode == SBA_MODEL_STR
+             ? s->params + (size_t)mp->m * (size_t)s->cnp
+             : s->params;
+  ret = sba_ext_levmar(pr, s->p, &so, res);
+  if (ret != SBA_ERROR) setup_store(s, mp);
+  if (ret == SBA_ERROR || !st) setup_free(s);
   return ret;
+}
+
+int sba_model_adjust(struct sba_model_problem *mp,
+                     const struct sba_options *opt, struct sba_result *res)
+{
+  return sba_model_adjust_state(mp, opt, res, NULL);
 }
 
 int sba_model_levmar(struct sba_model_problem *mp, int mcon, int simple,
                      int itmax, int verbose, const double opts[SBA_OPTSSZ],
                      double info[SBA_INFOSZ])
 {
-  struct setup s;
+  struct sba_model_state s;
   double *p, *pts;
   int ret, n, m, cnp;
   char *vm;
@@ -265,51 +263,51 @@ int sba_model_levmar(struct sba_model_problem *mp, int mcon, int simple,
   if (setup_init(&s, mp, NULL) != 0) return SBA_ERROR;
   /* sba.h's drivers take non-const pointers, and read them only */
   vm = (char *)mp->vmask, x = (double *)mp->x, covx = (double *)mp->covx;
-  n = mp->n, m = mp->m, cnp = s.cnp, p = s.p;
+  n = mp->n, m = mp->m, cnp = s.cnp, p = s.params;
   pts = p + (size_t)m * (size_t)cnp;
   if (mp->model == SBA_MODEL_BAL) {
     if (simple)
       ret = sba_motstr_levmar(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
                               sba_bal_proj,
-                              mp->numeric ? NULL : sba_bal_projac, &s.bg,
+                              mp->numeric ? NULL : sba_bal_projac, &s.bal,
                               itmax, verbose, opts, info);
     else
       ret = sba_motstr_levmar_x(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
                                 sba_bal_func,
-                                mp->numeric ? NULL : sba_bal_fjac, &s.bg,
+                                mp->numeric ? NULL : sba_bal_fjac, &s.bal,
                                 itmax, verbose, opts, info);
   } else if (mp->mode == SBA_MODEL_MOT) {
     if (simple)
       ret = sba_mot_levmar(n, m, mcon, vm, p, cnp, x, covx, 2,
                            sba_euc_proj_mot,
-                           mp->numeric ? NULL : sba_euc_projac_mot, &s.eg,
+                           mp->numeric ? NULL : sba_euc_projac_mot, &s.euc,
                            itmax, verbose, opts, info);
     else
       ret = sba_mot_levmar_x(n, m, mcon, vm, p, cnp, x, covx, 2,
                              sba_euc_func_mot,
-                             mp->numeric ? NULL : sba_euc_fjac_mot, &s.eg,
+                             mp->numeric ? NULL : sba_euc_fjac_mot, &s.euc,
                              itmax, verbose, opts, info);
   } else if (mp->mode == SBA_MODEL_STR) {
     if (simple)
       ret = sba_str_levmar(n, 0, m, vm, pts, 3, x, covx, 2, sba_euc_proj_str,
-                           mp->numeric ? NULL : sba_euc_projac_str, &s.eg,
+                           mp->numeric ? NULL : sba_euc_projac_str, &s.euc,
                            itmax, verbose, opts, info);
     else
       ret = sba_str_levmar_x(n, 0, m, vm, pts, 3, x, covx, 2,
                              sba_euc_func_str,
-                             mp->numeric ? NULL : sba_euc_fjac_str, &s.eg,
+                             mp->numeric ? NULL : sba_euc_fjac_str, &s.euc,
                              itmax, verbose, opts, info);
   } else {
     if (simple)
       ret = sba_motstr_levmar(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
                               sba_euc_proj_motstr,
                               mp->numeric ? NULL : sba_euc_projac_motstr,
-                              &s.eg, itmax, verbose, opts, info);
+                              &s.euc, itmax, verbose, opts, info);
     else
       ret = sba_motstr_levmar_x(n, 0, m, mcon, vm, p, cnp, 3, x, covx, 2,
                                 sba_euc_func_motstr,
                                 mp->numeric ? NULL : sba_euc_fjac_motstr,
-                                &s.eg, itmax, verbose, opts, info);
+                                &s.euc, itmax, verbose, opts, info);
   }
   if (ret != SBA_ERROR) setup_store(&s, mp);
   setup_free(&s);

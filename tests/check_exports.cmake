@@ -26,7 +26,8 @@ set(expected
 if(MODELS)
   set(expected
     sba_model_problem_init sba_model_problem_bal sba_model_cam_params sba_model_options_default
-    sba_model_adjust sba_model_levmar sba_obs_order
+    sba_model_adjust sba_model_adjust_state sba_model_state_free
+    sba_model_levmar sba_obs_order
     sba_bal_globs_init sba_bal_globs_free sba_bal_rotate sba_bal_rotmat
     sba_bal_project sba_bal_proj sba_bal_projac sba_bal_func sba_bal_fjac
     sba_bal_read sba_bal_free sba_bal_write
