@@ -25,13 +25,9 @@
 
 #include "sba.h"
 #include "sba_ext.h"
-#include "sba_euc_camera.h"
-#include "sba_euc_io.h"
-#include "sba_bal_camera.h"
-#include "sba_bal_io.h"
+#include "sba_models.h"
 #include "sparsity_svg.h"
 #include "covariance_out.h"
-#include "sba_similarity_gauge.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 
@@ -488,8 +484,6 @@ static int trace_row(const struct sba_iteration *it, void *data)
   return 0;
 }
 
-/* Runs sba_ext_levmar on pr with the options of the command line (the
-   first mcon cameras fixed), and fills info as sba's drivers do. */
 /* the extended interface's options of the command line */
 static void ext_options(const struct options *o, struct sba_options *so)
 {
@@ -517,12 +511,12 @@ static void ext_options(const struct options *o, struct sba_options *so)
 
 /* the first mcon cameras held, for so->cam_fixed: NULL when none (or out
    of memory: *nomem) */
-static char *held_cameras(const struct sba_problem *pr, int mcon, int *nomem)
+static char *held_cameras(int m, int cnp, int mcon, int *nomem)
 {
   char *fixed = NULL;
   *nomem = 0;
-  if (mcon > 0 && pr->cnp > 0) {
-    fixed = calloc((size_t)pr->m, 1);
+  if (mcon > 0 && cnp > 0) {
+    fixed = calloc((size_t)m, 1);
     if (!fixed) *nomem = 1;
     else memset(fixed, 1, (size_t)mcon);
   }
@@ -556,7 +550,7 @@ static int covariance(const struct options *o, const struct sba_problem *pr,
   int ret, nomem;
   ext_options(o, &so);
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
-  so.cam_fixed = held_cameras(pr, mcon, &nomem);
+  so.cam_fixed = held_cameras(pr->m, pr->cnp, mcon, &nomem);
   if (nomem) {
     fprintf(stderr, "%s: out of memory\n", progname);
     return 1;
@@ -577,22 +571,20 @@ static int covariance(const struct options *o, const struct sba_problem *pr,
   return ret;
 }
 
-static int adjust_ext(const struct options *o, const struct sba_problem *pr,
-                      double *p, int mcon, double info[SBA_INFOSZ],
-                      int *trace_bad)
+/* Runs sba_model_adjust (sba_ext_levmar) on mp with the options of the
+   command line (the first mcon cameras fixed), and fills info as sba's
+   drivers do; with st, keeps what the covariance needs in it. */
+static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
+                      long nvis, int mcon, double info[SBA_INFOSZ],
+                      int *trace_bad, struct sba_model_state *st)
 {
   struct sba_options so;
   struct sba_result res;
   struct trace tr;
   char *fixed = NULL;
-  int nvis = 0, ret, i, j, nomem;
+  int ret, nomem;
 
   ext_options(o, &so);
-  if (pr->obs_ptr)
-    nvis = pr->obs_ptr[pr->n];
-  else
-    for (i = 0; i < pr->n; ++i)
-      for (j = 0; j < pr->m; ++j) nvis += pr->vmask[(size_t)i * pr->m + j] != 0;
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
   tr.f = NULL, tr.nvis = nvis > 0 ? nvis : 1, tr.failed = 0;
   if (o->trace) {
@@ -607,13 +599,13 @@ static int adjust_ext(const struct options *o, const struct sba_problem *pr,
     so.callback = trace_row;
     so.cbdata = &tr;
   }
-  fixed = held_cameras(pr, mcon, &nomem);
+  fixed = held_cameras(mp->m, mp->mode == SBA_MODEL_STR ? 0 : 1, mcon, &nomem);
   if (nomem) {
     if (tr.f) fclose(tr.f);
     return SBA_ERROR;
   }
   so.cam_fixed = fixed;
-  ret = sba_ext_levmar(pr, p, &so, &res);
+  ret = sba_model_adjust_state(mp, &so, &res, st);
   if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
     /* the adjustment stands; the exit status says the trace failed */
     fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
@@ -639,11 +631,11 @@ static double now_seconds(void)
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static const char *kind_text(int kind)
+static const char *kind_text(int model)
 {
-  switch (kind) {
-  case SBA_EUC_FIXED_K: return "fixed intrinsics";
-  case SBA_EUC_VAR_K: return "varying intrinsics";
+  switch (model) {
+  case SBA_MODEL_EUC_FIXED_K: return "fixed intrinsics";
+  case SBA_MODEL_EUC_VAR_K: return "varying intrinsics";
   default: return "varying intrinsics and distortion";
   }
 }
@@ -653,9 +645,9 @@ static const char *kind_text(int kind)
 static int run_bal(const struct options *o)
 {
   struct sba_bal_problem bp;
-  struct sba_bal_globs g;
-  struct sba_problem pr;
-  const struct gauge gauge = {bal_gauge, &pr};
+  struct sba_model_problem mp;
+  struct sba_model_state st;
+  const struct gauge gauge = {bal_gauge, &st.prob};
   double info[SBA_INFOSZ], t0, t1;
   char err[512];
   int ret, status = 0;
@@ -665,8 +657,8 @@ static int run_bal(const struct options *o)
      1.8 GB) */
   const int use_ext = !o->simple && o->itmax > 0;
 
-  if (sba_bal_read(o->bal, use_ext ? SBA_BAL_NO_VMASK : 0, &bp, err, sizeof err) !=
-      0) {
+  if (sba_bal_read(o->bal, use_ext ? SBA_BAL_NO_VMASK : 0, &bp, err,
+                   sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     return 1;
   }
@@ -676,11 +668,8 @@ static int run_bal(const struct options *o)
     sba_bal_free(&bp);
     return 1;
   }
-  if (sba_bal_globs_init(&g, bp.m) != 0) {
-    fprintf(stderr, "%s: out of memory\n", progname);
-    sba_bal_free(&bp);
-    return 1;
-  }
+  sba_model_problem_bal(&mp, &bp); /* bp.p: adjusted in place */
+  mp.numeric = o->fd;
   printf("SBA using %d 3D pts, %d frames and %d image projections, %d "
          "variables\n",
          bp.n, bp.m, bp.nvis, bp.m * SBA_BAL_CNP + bp.n * SBA_BAL_PNP);
@@ -692,31 +681,18 @@ static int run_bal(const struct options *o)
   if (o->sparsity &&
       sparsity_svg(o->sparsity, o->bal, bp.n, bp.m, SBA_BAL_CNP, SBA_BAL_PNP,
                    bp.vmask, bp.rowptr, bp.colidx, o->mcon, o->solver)) {
-    sba_bal_globs_free(&g);
     sba_bal_free(&bp);
     return 1;
   }
 
   memset(info, 0, sizeof info);
+  memset(&st, 0, sizeof st);
   t0 = now_seconds();
-  if (o->simple)
-    ret = sba_motstr_levmar(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p, SBA_BAL_CNP,
-                            SBA_BAL_PNP, bp.x, NULL, SBA_BAL_MNP, sba_bal_proj,
-                            o->fd ? NULL : sba_bal_projac, &g, o->itmax,
-                            o->verbose, o->opts, info);
-  else if (use_ext) {
-    memset(&pr, 0, sizeof pr);
-    pr.n = bp.n, pr.m = bp.m;
-    pr.cnp = SBA_BAL_CNP, pr.pnp = SBA_BAL_PNP, pr.mnp = SBA_BAL_MNP;
-    pr.obs_ptr = bp.rowptr, pr.obs_cam = bp.colidx;
-    pr.x = bp.x;
-    pr.func = sba_bal_func, pr.fjac = o->fd ? NULL : sba_bal_fjac, pr.adata = &g;
-    ret = adjust_ext(o, &pr, bp.p, o->mcon, info, &status);
-  } else
-    ret = sba_motstr_levmar_x(bp.n, 0, bp.m, o->mcon, bp.vmask, bp.p,
-                              SBA_BAL_CNP, SBA_BAL_PNP, bp.x, NULL, SBA_BAL_MNP, sba_bal_func,
-                              o->fd ? NULL : sba_bal_fjac, &g, o->itmax,
-                              o->verbose, o->opts, info);
+  if (use_ext)
+    ret = adjust_ext(o, &mp, bp.nvis, o->mcon, info, &status, &st);
+  else
+    ret = sba_model_levmar(&mp, o->mcon, o->simple, o->itmax, o->verbose,
+                           o->opts, info);
   t1 = now_seconds();
 
   if (ret == SBA_ERROR) {
@@ -733,7 +709,7 @@ static int run_bal(const struct options *o)
     printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
            (t1 - t0) * 1000.0);
     if ((o->covariance || o->outliers) &&
-        covariance(o, &pr, bp.p, o->mcon, &gauge))
+        covariance(o, &st.prob, st.p, o->mcon, &gauge))
       status = 1;
     if (o->outbal &&
         sba_bal_write(o->outbal, &bp, NULL, 0, err, sizeof err) != 0) {
@@ -741,7 +717,7 @@ static int run_bal(const struct options *o)
       status = 1;
     }
   }
-  sba_bal_globs_free(&g);
+  sba_model_state_free(&st);
   sba_bal_free(&bp);
   return status;
 }
@@ -751,21 +727,21 @@ int main(int argc, char **argv)
   struct options o;
   struct sba_eucio_cameras cams;
   struct sba_eucio_points pts;
-  struct sba_euc_globs g;
-  struct sba_problem pr;
-  const struct gauge gauge = {euc_gauge, &g};
-  double Kmat[9], K[5], info[SBA_INFOSZ];
-  double *p = NULL, *cam0 = NULL, *filecams = NULL;
+  struct sba_model_problem mp;
+  struct sba_model_state st;
+  const struct gauge gauge = {euc_gauge, &st.euc};
+  double Kmat[9], info[SBA_INFOSZ];
   char err[512];
-  int kind, cnp, m, n, nvis, nvars, j, ret, status = 0;
+  int model, cnp, m, n, nvis, nvars, ret, status = 0;
   double t0, t1;
 
   memset(&cams, 0, sizeof cams);
   memset(&pts, 0, sizeof pts);
-  memset(&g, 0, sizeof g);
+  memset(&st, 0, sizeof st);
   parse_args(argc, argv, &o);
   if (o.bal)
     return run_bal(&o);
+  sba_model_problem_init(&mp);
 
   /* ---- read ---- */
   if (o.nfiles == 3) {
@@ -773,29 +749,30 @@ int main(int argc, char **argv)
       fprintf(stderr, "%s: %s\n", progname, err);
       return 1;
     }
-    K[0] = Kmat[0];
-    K[1] = Kmat[2];
-    K[2] = Kmat[5];
-    K[3] = Kmat[4] / Kmat[0];
-    K[4] = Kmat[1];
+    mp.K[0] = Kmat[0];
+    mp.K[1] = Kmat[2];
+    mp.K[2] = Kmat[5];
+    mp.K[3] = Kmat[4] / Kmat[0];
+    mp.K[4] = Kmat[1];
   }
-  if (sba_eucio_read_cameras(o.files[0], o.nfiles == 3 ? SBA_EUCIO_CAM_FIXED : 0,
-                         &cams, err, sizeof err) != 0) {
+  if (sba_eucio_read_cameras(o.files[0],
+                             o.nfiles == 3 ? SBA_EUCIO_CAM_FIXED : 0, &cams,
+                             err, sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     bal_hint(o.files[0]);
     return 1;
   }
   switch (cams.nparams) {
-  case SBA_EUCIO_CAM_FIXED: kind = SBA_EUC_FIXED_K; break;
-  case SBA_EUCIO_CAM_VARK: kind = SBA_EUC_VAR_K; break;
-  case SBA_EUCIO_CAM_VARKD: kind = SBA_EUC_VAR_KD; break;
+  case SBA_EUCIO_CAM_FIXED: model = SBA_MODEL_EUC_FIXED_K; break;
+  case SBA_EUCIO_CAM_VARK: model = SBA_MODEL_EUC_VAR_K; break;
+  case SBA_EUCIO_CAM_VARKD: model = SBA_MODEL_EUC_VAR_KD; break;
   default:
     fprintf(stderr, "%s: %s: %d numbers per camera\n", progname, o.files[0],
             cams.nparams);
     sba_eucio_free_cameras(&cams);
     return 1;
   }
-  if (kind == SBA_EUC_FIXED_K && o.nfiles != 3) {
+  if (model == SBA_MODEL_EUC_FIXED_K && o.nfiles != 3) {
     fprintf(stderr,
             "%s: %s: cameras of fixed intrinsics (7 numbers a line) need a "
             "calibration file\n",
@@ -811,7 +788,7 @@ int main(int argc, char **argv)
   m = cams.m;
   n = pts.n;
   nvis = pts.nvis;
-  cnp = sba_euc_cnp(kind);
+  cnp = cams.nparams - 1; /* the optimizer's: a local rotation of 3 */
   if (nvis <= 0) {
     fprintf(stderr, "%s: %s: no image projections\n", progname, o.files[1]);
     status = 1;
@@ -824,33 +801,16 @@ int main(int argc, char **argv)
     goto done;
   }
 
-  /* ---- the optimizer's parameters ---- */
-  if (sba_euc_globs_init(&g, kind, m, n, o.nccalib, o.ncdist,
-                     kind == SBA_EUC_FIXED_K ? K : NULL) != 0) {
-    fprintf(stderr, "%s: out of memory\n", progname);
-    status = 1;
-    goto done;
-  }
-  p = malloc(sizeof(double) * ((size_t)m * cnp + (size_t)n * 3));
-  cam0 = malloc(sizeof(double) * (size_t)m * cnp);
-  filecams = malloc(sizeof(double) * (size_t)m * cams.nparams);
-  if (!p || !cam0 || !filecams) {
-    fprintf(stderr, "%s: out of memory\n", progname);
-    status = 1;
-    goto done;
-  }
-  for (j = 0; j < m; ++j)
-    if (sba_euc_cam_from_file(kind, cams.params + (size_t)j * cams.nparams,
-                          p + (size_t)j * cnp, g.q0 + 4 * (size_t)j) != 0) {
-      fprintf(stderr, "%s: %s: camera %d has a zero quaternion\n", progname,
-              o.files[0], j);
-      status = 1;
-      goto done;
-    }
-  memcpy(p + (size_t)m * cnp, pts.X, sizeof(double) * 3 * (size_t)n);
-  memcpy(cam0, p, sizeof(double) * (size_t)m * cnp);
-  g.cam0 = cam0;
-  g.p = p;
+  /* ---- the problem ---- */
+  mp.model = model;
+  mp.mode = o.mode == MODE_MOT   ? SBA_MODEL_MOT
+            : o.mode == MODE_STR ? SBA_MODEL_STR
+                                 : SBA_MODEL_MOTSTR;
+  mp.m = m, mp.n = n;
+  mp.cams = cams.params, mp.pts = pts.X; /* refined in place */
+  mp.vmask = pts.vmask, mp.x = pts.x, mp.covx = pts.covx;
+  mp.nccalib = o.nccalib, mp.ncdist = o.ncdist;
+  mp.numeric = o.fd;
 
   switch (o.mode) {
   case MODE_MOT: nvars = m * cnp; break;
@@ -864,7 +824,7 @@ int main(int argc, char **argv)
          o.mode == MODE_MOTSTR ? "Motion and structure"
                                : (o.mode == MODE_MOT ? "Motion only"
                                                      : "Structure only"),
-         kind_text(kind), o.fd ? "finite-difference" : "analytic",
+         kind_text(model), o.fd ? "finite-difference" : "analytic",
          o.simple ? "simple" : "expert",
          pts.covx ? ", with measurement covariances" : "");
   fflush(stdout);
@@ -880,60 +840,12 @@ int main(int argc, char **argv)
   /* ---- adjust ---- */
   memset(info, 0, sizeof info);
   t0 = now_seconds();
-  if (o.ext) {
-    memset(&pr, 0, sizeof pr);
-    pr.n = n, pr.m = m, pr.mnp = 2;
-    pr.cnp = o.mode == MODE_STR ? 0 : cnp;
-    pr.pnp = o.mode == MODE_MOT ? 0 : 3;
-    pr.vmask = pts.vmask, pr.x = pts.x, pr.covx = pts.covx;
-    pr.func = o.mode == MODE_MOT   ? sba_euc_func_mot
-              : o.mode == MODE_STR ? sba_euc_func_str
-                                   : sba_euc_func_motstr;
-    pr.fjac = o.fd                 ? NULL
-              : o.mode == MODE_MOT ? sba_euc_fjac_mot
-              : o.mode == MODE_STR ? sba_euc_fjac_str
-                                   : sba_euc_fjac_motstr;
-    pr.adata = &g;
-    ret = adjust_ext(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
-                     o.mode == MODE_STR ? 0 : o.mcon, info, &status);
-  } else
-  switch (o.mode) {
-  case MODE_MOT:
-    if (o.simple)
-      ret = sba_mot_levmar(n, m, o.mcon, pts.vmask, p, cnp, pts.x, pts.covx,
-                           2, sba_euc_proj_mot, o.fd ? NULL : sba_euc_projac_mot, &g,
+  if (o.ext)
+    ret = adjust_ext(&o, &mp, nvis, o.mode == MODE_STR ? 0 : o.mcon, info,
+                     &status, &st);
+  else
+    ret = sba_model_levmar(&mp, o.mode == MODE_STR ? 0 : o.mcon, o.simple,
                            o.itmax, o.verbose, o.opts, info);
-    else
-      ret = sba_mot_levmar_x(n, m, o.mcon, pts.vmask, p, cnp, pts.x,
-                             pts.covx, 2, sba_euc_func_mot,
-                             o.fd ? NULL : sba_euc_fjac_mot, &g, o.itmax,
-                             o.verbose, o.opts, info);
-    break;
-  case MODE_STR:
-    if (o.simple)
-      ret = sba_str_levmar(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3, pts.x,
-                           pts.covx, 2, sba_euc_proj_str,
-                           o.fd ? NULL : sba_euc_projac_str, &g, o.itmax,
-                           o.verbose, o.opts, info);
-    else
-      ret = sba_str_levmar_x(n, 0, m, pts.vmask, p + (size_t)m * cnp, 3,
-                             pts.x, pts.covx, 2, sba_euc_func_str,
-                             o.fd ? NULL : sba_euc_fjac_str, &g, o.itmax,
-                             o.verbose, o.opts, info);
-    break;
-  default:
-    if (o.simple)
-      ret = sba_motstr_levmar(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
-                              pts.covx, 2, sba_euc_proj_motstr,
-                              o.fd ? NULL : sba_euc_projac_motstr, &g, o.itmax,
-                              o.verbose, o.opts, info);
-    else
-      ret = sba_motstr_levmar_x(n, 0, m, o.mcon, pts.vmask, p, cnp, 3, pts.x,
-                                pts.covx, 2, sba_euc_func_motstr,
-                                o.fd ? NULL : sba_euc_fjac_motstr, &g, o.itmax,
-                                o.verbose, o.opts, info);
-    break;
-  }
   t1 = now_seconds();
 
   if (ret == SBA_ERROR) {
@@ -954,34 +866,26 @@ int main(int argc, char **argv)
   printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
          (t1 - t0) * 1000.0);
   if ((o.covariance || o.outliers) &&
-      covariance(&o, &pr, o.mode == MODE_STR ? p + (size_t)m * cnp : p,
-                 o.mode == MODE_STR ? 0 : o.mcon,
+      covariance(&o, &st.prob, st.p, o.mode == MODE_STR ? 0 : o.mcon,
                  o.mode == MODE_MOTSTR ? &gauge : NULL))
     status = 1;
 
   /* ---- write ---- */
-  if (o.outcams) {
-    for (j = 0; j < m; ++j)
-      sba_euc_cam_to_file(kind, p + (size_t)j * cnp, g.q0 + 4 * (size_t)j,
-                      filecams + (size_t)j * cams.nparams);
-    if (sba_eucio_write_cameras(o.outcams, filecams, m, cams.nparams, 0, err,
-                            sizeof err) != 0) {
-      fprintf(stderr, "%s: %s\n", progname, err);
-      status = 1;
-    }
+  if (o.outcams &&
+      sba_eucio_write_cameras(o.outcams, cams.params, m, cams.nparams, 0, err,
+                              sizeof err) != 0) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    status = 1;
   }
-  if (o.outpts && sba_eucio_write_points(o.outpts, n, m, p + (size_t)m * cnp,
-                                     pts.vmask, pts.x, pts.covx, 0, err,
-                                     sizeof err) != 0) {
+  if (o.outpts && sba_eucio_write_points(o.outpts, n, m, pts.X, pts.vmask,
+                                         pts.x, pts.covx, 0, err,
+                                         sizeof err) != 0) {
     fprintf(stderr, "%s: %s\n", progname, err);
     status = 1;
   }
 
 done:
-  free(p);
-  free(cam0);
-  free(filecams);
-  sba_euc_globs_free(&g);
+  sba_model_state_free(&st);
   sba_eucio_free_cameras(&cams);
   sba_eucio_free_points(&pts);
   return status;
