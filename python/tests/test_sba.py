@@ -312,3 +312,56 @@ def test_custom_exception_propagates(city):
     with pytest.raises(ValueError, match="project returned"):
         sba.adjust_custom(cams, pts, ci, pi, obs,
                           lambda *a: np.zeros((3, 2)))
+
+
+# ---- the quaternion cameras (euc_* models) ----
+
+def quat_scene(model, seed=5, m=6, n=60):
+    """Noise-free observations of n points by m cameras of the model."""
+    rng = np.random.default_rng(seed)
+    K = np.array([800.0, 320.0, 240.0, 1.0, 0.0])
+    q = np.column_stack([np.ones(m), 0.05 * rng.standard_normal((m, 3))])
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    t = np.column_stack([0.3 * np.arange(m), 0.1 * rng.standard_normal(m),
+                         np.zeros(m)])
+    X = rng.uniform([-1, -1, 4], [1, 1, 6], (n, 3))
+    ci, pi = [a.ravel() for a in np.meshgrid(np.arange(m), np.arange(n))]
+    w, v = q[ci, :1], q[ci, 1:]
+    Y = X[pi]
+    RX = (Y + 2 * w * np.cross(v, Y) + 2 * np.cross(v, np.cross(v, Y)))
+    Xc = RX + t[ci]
+    x, y = Xc[:, 0] / Xc[:, 2], Xc[:, 1] / Xc[:, 2]
+    obs = np.column_stack([K[0] * x + K[4] * y + K[1], K[0] * K[3] * y + K[2]])
+    if model == "euc_fixed_k":
+        cams = np.column_stack([q, t])
+    else:
+        cams = np.column_stack([np.tile(K, (m, 1)), q, t])
+    return cams, X, ci, pi, obs, K
+
+
+@pytest.mark.parametrize("model", ["euc_fixed_k", "euc_var_k"])
+def test_quaternion_cameras_recover_truth(model):
+    cams, X, ci, pi, obs, K = quat_scene(model)
+    rng = np.random.default_rng(9)
+    X0 = X + 0.01 * rng.standard_normal(X.shape)
+    c0 = cams.copy()
+    c0[1:, -3:] += 0.01 * rng.standard_normal((len(cams) - 1, 3))
+    kw = dict(model=model, K=K if model == "euc_fixed_k" else None,
+              fixed_cameras=[0], solver="dense", eps4=0.0)
+    c2, p2, res = sba.adjust(c0, X0, ci, pi, obs, **kw)
+    assert res.initial_error > 1.0 and res.final_error < 1e-12
+    # motion only: the points stay; structure only: the cameras stay
+    c3, p3, _ = sba.adjust(c0, X0, ci, pi, obs, mode="mot", **kw)
+    assert np.array_equal(p3, X0) and not np.array_equal(c3, c0)
+    c4, p4, _ = sba.adjust(c0, X0, ci, pi, obs, mode="str", **kw)
+    assert not np.array_equal(p4, X0)
+    assert np.allclose(c4, c0, rtol=0, atol=1e-15)  # as given, q unit
+
+
+def test_bal_cameras_motion_and_structure_only():
+    cams, X, ci, pi, obs, K = quat_scene("euc_fixed_k")
+    with pytest.raises(ValueError, match="BAL cameras take"):
+        sba.adjust(np.ones((len(cams), 9)), X, ci, pi, obs, model="bal",
+                   mode="mot")
+    with pytest.raises(ValueError, match="euc_fixed_k needs K"):
+        sba.adjust(cams, X, ci, pi, obs, model="euc_fixed_k")
