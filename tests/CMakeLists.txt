@@ -84,7 +84,14 @@ if(NOT SBA_SANITIZE)
 endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
-# The models' example of README.md, against eucsbademo --bal.
+# The models' example of README.md, against eucsbademo --bal; and README.md
+# shows that file as it is.
+add_test(NAME example_models_in_readme
+  COMMAND sh -c [=[
+sed -n '/^## Adjusting a BAL problem/,/^## Documentation/p' "$1/README.md" |
+  sed -n '/^```c$/,/^```$/p' | sed '1d;$d' | diff - "$1/tests/example_models.c"
+]=] sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(example_models_in_readme PROPERTIES LABELS docs)
 add_executable(example_models example_models.c)
 target_link_libraries(example_models PRIVATE sba_models)
 if(TARGET eucsbademo)
