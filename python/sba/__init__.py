@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _sba
 
-__all__ = ["read_bal", "adjust", "adjust_custom", "Result", "Iteration",
+__all__ = ["read_bal", "write_bal", "adjust", "adjust_custom", "Result", "Iteration",
            "MODELS", "SOLVERS", "__version__"]
 
 __version__ = _sba.SBA_VERSION.split()[0]
@@ -73,6 +73,15 @@ def read_bal(path):
     observations (nobs, 2)), the observations in the file's order.  A bad
     file raises ValueError naming the line and what is wrong."""
     return _sba.read_bal(path)
+
+
+def write_bal(path, cameras, points, cam_index, point_index, observations):
+    """Writes a BAL file: the observations in the order given, every
+    number with the digits that read back exactly (read_bal gives the same
+    arrays).  Arrays as adjust takes them for model "bal"; a file that
+    cannot be written raises OSError."""
+    _sba.write_bal(path, cameras, points, cam_index, point_index,
+                   observations)
 
 
 def _flags(fixed, count, name):

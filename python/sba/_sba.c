@@ -1,6 +1,6 @@
 /*
  * _sba.c: the C extension of the Python package sba (docs/python.md), on
- * numpy's C API: the BAL reader, the one-call adjustment of libsba_models
+ * numpy's C API: the BAL reader and writer, the one-call adjustment of libsba_models
  * (sba_model_adjust) and the generic driver sba_ext_levmar with a model
  * of Python functions.  The wrapper of __init__.py translates names to
  * the library's constants; here every array is checked (type, dtype,
@@ -775,9 +775,72 @@ fail:
   return NULL;
 }
 
+/* ---- write_bal: a BAL file of the arrays, observations in their order ---- */
+static PyObject *py_write_bal(PyObject *self, PyObject *args)
+{
+  PyObject *path = NULL, *cameras, *points, *cam_index, *point_index,
+           *observations;
+  PyArrayObject *ca, *pa;
+  struct sba_bal_problem bp;
+  struct obs b;
+  npy_intp dims[2], nobs, k;
+  char err[512];
+  double *p = NULL;
+  int *fileidx = NULL, r = -1, m, n;
+  (void)self;
+
+  if (!PyArg_ParseTuple(args, "O&OOOOO", PyUnicode_FSConverter, &path,
+                        &cameras, &points, &cam_index, &point_index,
+                        &observations))
+    return NULL;
+  dims[0] = -1, dims[1] = SBA_BAL_CNP;
+  if (!(ca = check_array(cameras, "cameras", 2, dims, 0))) goto out;
+  dims[1] = 3;
+  if (!(pa = check_array(points, "points", 2, dims, 0))) goto out;
+  if (PyArray_DIM(ca, 0) < 1 || PyArray_DIM(ca, 0) > INT_MAX ||
+      PyArray_DIM(pa, 0) < 1 || PyArray_DIM(pa, 0) > INT_MAX) {
+    PyErr_SetString(PyExc_ValueError,
+                    "cameras, points: expected at least one row each");
+    goto out;
+  }
+  m = (int)PyArray_DIM(ca, 0), n = (int)PyArray_DIM(pa, 0);
+  if (obs_init(&b, m, n, cam_index, point_index, observations, Py_None, 2,
+               &nobs) != 0)
+    goto out;
+  p = PyMem_Malloc(((size_t)m * SBA_BAL_CNP + (size_t)n * 3) * sizeof *p);
+  fileidx = PyMem_Malloc((size_t)nobs * sizeof *fileidx);
+  if (!p || !fileidx) {
+    PyErr_NoMemory();
+    obs_free(&b);
+    goto out;
+  }
+  memcpy(p, PyArray_DATA(ca), (size_t)m * SBA_BAL_CNP * sizeof *p);
+  memcpy(p + (size_t)m * SBA_BAL_CNP, PyArray_DATA(pa),
+         (size_t)n * 3 * sizeof *p);
+  for (k = 0; k < nobs; ++k) fileidx[b.order[k]] = (int)k;
+  memset(&bp, 0, sizeof bp);
+  bp.m = m, bp.n = n, bp.nvis = (int)nobs;
+  bp.p = bp.cams = p, bp.pts = p + (size_t)m * SBA_BAL_CNP;
+  bp.x = b.x, bp.rowptr = b.ptr, bp.colidx = b.ocam, bp.fileidx = fileidx;
+  Py_BEGIN_ALLOW_THREADS
+  r = sba_bal_write(PyBytes_AS_STRING(path), &bp, NULL, 0, err, sizeof err);
+  Py_END_ALLOW_THREADS
+  if (r != 0) PyErr_SetString(PyExc_OSError, err);
+  obs_free(&b);
+out:
+  PyMem_Free(p);
+  PyMem_Free(fileidx);
+  Py_XDECREF(path);
+  if (r != 0) return NULL;
+  Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"read_bal", py_read_bal, METH_VARARGS,
      "read_bal(path) -> (cameras, points, cam_index, point_index, "
+     "observations)"},
+    {"write_bal", py_write_bal, METH_VARARGS,
+     "write_bal(path, cameras, points, cam_index, point_index, "
      "observations)"},
     {"_adjust", (PyCFunction)(void (*)(void))py_adjust,
      METH_VARARGS | METH_KEYWORDS, "libsba_models' sba_model_adjust"},

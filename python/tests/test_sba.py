@@ -175,6 +175,25 @@ def test_bad_arrays(city):
     raises(ValueError, "tau", tau=-1.0)   # refused by sba_ext_levmar
 
 
+@needs_demo
+def test_write_bal_as_eucsbademo(city, tmp_path):
+    """The adjusted problem written by write_bal is eucsbademo --bal
+    --out-bal's file, byte for byte, and reads back as written."""
+    cams, pts, ci, pi, obs = sba.read_bal(city)
+    c2, p2, _ = sba.adjust(cams, pts, ci, pi, obs)
+    out = tmp_path / "py-out.txt"
+    sba.write_bal(str(out), c2, p2, ci, pi, obs)
+    demo_bal(city, tmp_path)
+    assert out.read_bytes() == (tmp_path / "demo-out.txt").read_bytes()
+    back = sba.read_bal(str(out))
+    for a, b in zip(back, (c2, p2, ci, pi, obs)):
+        assert np.array_equal(a, b)
+    with pytest.raises(OSError, match="cannot open"):
+        sba.write_bal(str(tmp_path / "no" / "such.txt"), c2, p2, ci, pi, obs)
+    with pytest.raises(ValueError, match="cameras: shape"):
+        sba.write_bal(str(out), c2[:, :7].copy(), p2, ci, pi, obs)
+
+
 def test_read_bal_bad_file(tmp_path):
     p = tmp_path / "bad.txt"
     p.write_text("1 1 1\n0 0 1.0 x\n")
