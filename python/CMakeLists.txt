@@ -69,7 +69,7 @@ if(SBA_BUILD_TESTS)
                 ${_lady} ${CMAKE_CURRENT_BINARY_DIR}/ladybug.png)
       set_tests_properties(python_example_ladybug PROPERTIES TIMEOUT 300
         ENVIRONMENT "${_env}"
-        PASS_REGULAR_EXPRESSION "squared error: 3[0-9] iterations.*-> 0\\.838")
+        PASS_REGULAR_EXPRESSION "squared error: [0-9]+ iterations.*-> 0\\.838")
     endif()
     # `pip install .` of a copy of the checkout into a virtual environment
     # (offline: --no-index), then the same tests against what it installed

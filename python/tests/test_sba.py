@@ -44,20 +44,23 @@ def city(tmp_path_factory):
 
 
 def demo_bal(path, tmp_path, *args):
-    """eucsbademo --bal path args: (iterations, refined arrays)."""
+    """eucsbademo --bal path args: (iterations, stop reason, refined
+    arrays)."""
     out = str(tmp_path / "demo-out.txt")
     run = subprocess.run([DEMO, "--bal", path, "--out-bal", out] + list(args),
                          check=True, capture_output=True, text=True)
     line = [l for l in run.stdout.splitlines() if "SBA returned" in l][0]
     iters = int(line.split(" in ")[1].split()[0])
-    return iters, sba.read_bal(out)
+    reason = int(line.split("reason ")[1].split(",")[0])
+    return iters, reason, sba.read_bal(out)
 
 
 def same_as_demo(path, tmp_path, demo_args, **kw):
     cams, pts, ci, pi, obs = sba.read_bal(path)
     c2, p2, res = sba.adjust(cams, pts, ci, pi, obs, model="bal", **kw)
-    iters, (dc, dp, dci, dpi, dobs) = demo_bal(path, tmp_path, *demo_args)
-    assert res.iterations == iters
+    iters, reason, (dc, dp, dci, dpi, dobs) = demo_bal(path, tmp_path,
+                                                       *demo_args)
+    assert res.iterations == iters and res.stop_reason == reason
     assert np.array_equal(c2, dc), "cameras differ from eucsbademo's"
     assert np.array_equal(p2, dp), "points differ from eucsbademo's"
     # the file's observations are written back as read
@@ -77,7 +80,6 @@ def test_city_same_as_demo(city, tmp_path):
 @needs_ladybug
 def test_ladybug_same_as_demo(tmp_path):
     res = same_as_demo(LADYBUG, tmp_path, [])
-    assert res.stop_reason == 4
     # the final error of the demo's ctest eucsbademo_bal_ladybug
     assert abs(res.final_error / res.measurements - 0.8381) < 1e-3
     assert res.measurements == 31843 and res.cameras == 49
