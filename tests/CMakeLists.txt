@@ -22,12 +22,16 @@ check_language(CXX)
 if(CMAKE_CXX_COMPILER)
   enable_language(CXX)
   add_executable(test_header_cxx test_header_cxx.cpp)
-  target_link_libraries(test_header_cxx PRIVATE sba m)
+  target_link_libraries(test_header_cxx PRIVATE sba_models sba m)
   add_test(NAME test_header_cxx COMMAND test_header_cxx)
 endif()
 # libsba.so exports the public sba_* functions and nothing else.
 add_test(NAME test_exports
   COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:sba>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+# and libsba_models.so those of sba_models.h (the text-file helpers hidden)
+add_test(NAME test_exports_models
+  COMMAND ${CMAKE_COMMAND} -DMODELS=1 -DLIB=$<TARGET_FILE:sba_models>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 # The installed package as outside programs meet it (tests/install/run.sh:
 # a fresh build, cmake --install into a temporary prefix, then a C program
@@ -80,6 +84,23 @@ if(NOT SBA_SANITIZE)
 endif()
 # The example program of README.md, so that the README's code compiles and runs.
 sba_add_test(example_readme example_readme.c)
+# The models' example of README.md, against eucsbademo --bal; and README.md
+# shows that file as it is.
+add_test(NAME example_models_in_readme
+  COMMAND sh -c [=[
+sed -n '/^## Adjusting a BAL problem/,/^## Documentation/p' "$1/README.md" |
+  sed -n '/^```c$/,/^```$/p' | sed '1d;$d' | diff - "$1/tests/example_models.c"
+]=] sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(example_models_in_readme PROPERTIES LABELS docs)
+add_executable(example_models example_models.c)
+target_link_libraries(example_models PRIVATE sba_models)
+if(TARGET eucsbademo)
+  add_test(NAME example_models
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/example_models.sh
+            $<TARGET_FILE:example_models> $<TARGET_FILE:eucsbademo>
+            $<TARGET_FILE:gen_city> ${CMAKE_CURRENT_BINARY_DIR}/example_models.d)
+  set_tests_properties(example_models PROPERTIES TIMEOUT 120)
+endif()
 
 # Library tests on synthetic scenes (shared helpers in synth_scene.c, an own
 # camera model with analytic Jacobians checked by finite differences).
@@ -130,16 +151,16 @@ target_link_options(test_alloc_fail PRIVATE
 # File readers/writers: hand-made and malformed files, round trips; and the
 # sba demo files from SBA_SHARED_DATA (skipped, code 77, when absent).
 sba_add_test(test_euc_io test_euc_io.c)
-target_link_libraries(test_euc_io PRIVATE eucdemo)
+target_link_libraries(test_euc_io PRIVATE sba_models_internal)
 add_test(NAME test_euc_io_real COMMAND test_euc_io --real ${SBA_SHARED_DATA})
 set_tests_properties(test_euc_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_euc_jacobians test_euc_jacobians.c)
-target_link_libraries(test_euc_jacobians PRIVATE eucdemo)
+target_link_libraries(test_euc_jacobians PRIVATE sba_models_internal)
 # Regression against real sequences: sba 1.6's six demo runs, and the
 # Oxford Model House converted by vgg2sba (a fixture), adjusted as is and
 # from a deterministic perturbation.  Skipped (77) without the data.
 add_executable(test_regression test_regression.c)
-target_link_libraries(test_regression PRIVATE eucdemo sba_static m)
+target_link_libraries(test_regression PRIVATE sba_models_internal m)
 add_test(NAME test_regression_sba_demo
          COMMAND test_regression --sba-demo ${SBA_SHARED_DATA}/sba-demo)
 set_tests_properties(test_regression_sba_demo PROPERTIES SKIP_RETURN_CODE 77
@@ -169,12 +190,12 @@ endif()
 # model (Jacobians vs finite differences), the Ladybug adjustment with the
 # compatible and the extended driver (skipped, code 77, without the file).
 sba_add_test(test_bal_io test_bal_io.c)
-target_link_libraries(test_bal_io PRIVATE eucdemo)
+target_link_libraries(test_bal_io PRIVATE sba_models_internal)
 add_test(NAME test_bal_io_real COMMAND test_bal_io --real
          ${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt)
 set_tests_properties(test_bal_io_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 sba_add_test(test_bal test_bal.c)
-target_link_libraries(test_bal PRIVATE eucdemo)
+target_link_libraries(test_bal PRIVATE sba_models_internal)
 foreach(mode ladybug ladybug-ext ladybug-robust)
   string(REPLACE "-" "_" tname "test_bal_${mode}")
   add_test(NAME ${tname} COMMAND test_bal --${mode}
