@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sba VERSION 4.1.0 LANGUAGES C)
+project(sba VERSION 5.0.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 
@@ -68,6 +68,7 @@ set(SBA_SOURCES
   src/linsolve.c
   src/smallmat.c
   src/normal_eqs.c
+  src/shared.c
   src/schur.c
   src/schur_store.c
   src/ordering.c

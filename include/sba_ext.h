@@ -154,6 +154,9 @@ struct sba_options {
      stall_window >= 1. */
   double stall_tol;
   int stall_window;
+  /* added in version 5: NULL (default), or ng flags: nonzero holds that
+     shared block (sba_problem.ng) fixed */
+  const char *shared_fixed;
 };
 
 struct sba_result {
@@ -176,6 +179,7 @@ struct sba_result {
                              system not positive definite included) */
   int threads;            /* the most threads an iteration ran on */
 };
+/* (sba_result.parameters counts the free shared parameters too.) */
 
 /* A report of a finished adjustment as text, in the manner of
    snprintf: the text (lines ending in newline) is written into buf, at
@@ -209,6 +213,18 @@ struct sba_problem {
   void (*fjac)(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
                double *jac, void *adata); /* NULL: finite differences */
   void *adata;
+  /* added in version 5: parameters shared by several cameras (intrinsics
+     common to the images of one physical camera, a rig's relative poses).
+     ng blocks of gnp parameters each, held in p after the points (p: m*cnp
+     camera, n*pnp point, then ng*gnp shared parameters); cam_group[j] is
+     the block camera j uses, or -1 for none.  fjac then writes, after the
+     nvis (A_ij, B_ij) blocks of sba's layout, nvis blocks C_ij = dx_ij/dg
+     (mnp x gnp, row-major, in the same measurement order) for the block g
+     of measurement ij's camera (zeros for a camera without one).
+     ng == 0 (a zeroed struct): none, as before; gnp and cam_group are then
+     not read.  See docs/api.md, "Shared parameters". */
+  int ng, gnp;
+  const int *cam_group; /* m entries in -1 .. ng-1 */
 };
 
 /* Fills o with the defaults listed above. */

@@ -84,7 +84,28 @@ static int check_args(const struct sbai_log *lg, const struct sba_problem *pr,
     if (!pr->func)
       BAD("the projection callback%s is NULL", ext ? " func" : "");
   }
-  if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp > 2147483647.0)
+  if (ext && pr->ng != 0) { /* shared blocks (sba_ext.h, version 5) */
+    int j;
+    if (pr->ng < 0) BAD("ng = %d: must be >= 0", pr->ng);
+    if (pr->gnp < 1) BAD("gnp = %d: shared blocks need gnp >= 1", pr->gnp);
+    if (pr->cnp < 1)
+      BAD("ng = %d shared blocks with cnp = 0: shared blocks belong to "
+          "cameras (to adjust points and shared blocks only, give the "
+          "cameras and hold them all fixed with cam_fixed)", pr->ng);
+    if (!pr->cam_group) BAD("ng = %d but cam_group is NULL", pr->ng);
+    for (j = 0; j < pr->m; ++j)
+      if (pr->cam_group[j] < -1 || pr->cam_group[j] >= pr->ng)
+        BAD("cam_group[%d] = %d is outside -1..ng-1 = %d", j,
+            pr->cam_group[j], pr->ng - 1);
+    if (!sbai_blocks_ok(pr->gnp, pr->pnp, pr->mnp) ||
+        !sbai_blocks_ok(pr->gnp, pr->cnp, pr->mnp) ||
+        (double)pr->ng * pr->gnp > 46340.0)
+      BAD("ng = %d, gnp = %d: shared blocks too large (the border of S is "
+          "dense, (ng gnp)^2 must fit an int)", pr->ng, pr->gnp);
+  }
+  if ((double)pr->m * pr->cnp + (double)pr->n * pr->pnp +
+          (ext && pr->ng > 0 ? (double)pr->ng * pr->gnp : 0.0) >
+      2147483647.0)
     BAD("too many parameters for an int index");
   if (!sbai_blocks_ok(pr->cnp, pr->pnp, pr->mnp))
     BAD("cnp = %d, pnp = %d, mnp = %d: blocks too large (a product of two "
@@ -120,6 +141,7 @@ static int check_counts(const struct sbai_problem *pb,
   for (i = pb->ncon, nfp = 0; i < pb->n; ++i)
     nfp += !(o->pt_fixed && o->pt_fixed[i]);
   nfree = (double)nfc * pb->cnp + (double)nfp * pb->pnp;
+  for (k = 0; k < pb->ng; ++k) nfree += pb->gfix && pb->gfix[k] ? 0 : pb->gnp;
   /* (the compatible drivers refused this already, by mcon and ncon) */
   if (nfree < 1) {
     sbai_error(lg, "every camera and point is fixed: nothing to adjust");
@@ -171,7 +193,8 @@ static int check_numbers(const struct sbai_problem *pb,
   const size_t mc = (size_t)pb->m * pb->cnp;
   /* the largest arrays of the call, nvis blocks of mnp (cnp + pnp) or mnp^2
      doubles, must be addressable */
-  if ((double)pb->nvis * pb->mnp * ((double)pb->cnp + pb->pnp + pb->mnp) >
+  if ((double)pb->nvis * pb->mnp *
+          ((double)pb->cnp + pb->pnp + pb->gnp + pb->mnp) >
       (double)(SIZE_MAX / sizeof(double) / 4)) {
     sbai_error(lg, "%d measurements of %d numbers: the Jacobian is too "
                "large to address", pb->nvis, pb->mnp);
@@ -181,8 +204,10 @@ static int check_numbers(const struct sbai_problem *pb,
       (prob->covx && all_finite(lg, "covx", prob->covx, nx * mnp, 0,
                                 mnp * mnp, "measurement")) ||
       (mc && all_finite(lg, "p", p, mc, 0, (size_t)pb->cnp, "camera")) ||
-      (pb->pnp && all_finite(lg, "p", p + mc, pb->nparams - mc, mc,
-                             (size_t)pb->pnp, "point")))
+      (pb->pnp && all_finite(lg, "p", p + mc, pb->goff - mc, mc,
+                             (size_t)pb->pnp, "point")) ||
+      (pb->ng && all_finite(lg, "p", p + pb->goff, pb->nparams - pb->goff,
+                            pb->goff, (size_t)pb->gnp, "shared block")))
     return SBA_ERROR;
   return 0;
 }
@@ -223,6 +248,12 @@ int sbai_front_open(struct sbai_problem *pb, const struct sba_problem *prob,
   pb->ncon = ext ? 0 : how->ncon, pb->mcon = ext ? 0 : how->mcon;
   pb->cnp = prob->cnp, pb->pnp = prob->pnp, pb->mnp = prob->mnp;
   pb->nparams = (size_t)pb->m * pb->cnp + (size_t)pb->n * pb->pnp;
+  pb->goff = pb->nparams;
+  if (ext && prob->ng > 0) {
+    pb->ng = prob->ng, pb->gnp = prob->gnp, pb->cam_group = prob->cam_group;
+    pb->gfix = o->shared_fixed;
+    pb->nparams += (size_t)pb->ng * pb->gnp;
+  }
   pb->x = prob->x;
   pb->func = prob->func, pb->fjac = prob->fjac, pb->adata = prob->adata;
   pb->direct_only = !ext; /* the compatible drivers: exact steps, as sba
@@ -235,6 +266,7 @@ int sbai_front_open(struct sbai_problem *pb, const struct sba_problem *prob,
   } else if (sbai_index_from_lists(pb, prob->obs_ptr, prob->obs_cam)) {
     return SBA_ERROR; /* it says what is wrong */
   }
+  pb->coff = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp);
   if (check_counts(pb, o, ext)) {
     sbai_front_close(pb);
     return SBA_ERROR;

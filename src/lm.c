@@ -94,7 +94,8 @@ static int work_alloc(const struct sbai_problem *pb,
                       const struct sba_options *o, struct lm_work *w)
 {
   const size_t nx = (size_t)pb->nvis * pb->mnp + 1;
-  const size_t nj = (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) + 1;
+  const size_t nj =
+      (size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp + pb->gnp) + 1;
   memset(w, 0, sizeof *w);
   w->e = malloc(nx * sizeof(double));
   w->jac = sbai_big_alloc(nj * sizeof(double)); /* the largest buffer */
@@ -213,6 +214,8 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
   const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const size_t acnt = (size_t)mnp * cnp, bcnt = (size_t)mnp * pnp;
+  const int gnp = pb->gnp;
+  const size_t ccnt = (size_t)mnp * gnp;
   int i, k, r, c;
   size_t q;
 
@@ -237,6 +240,12 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
         if (i < pb->ncon || (o->pt_fixed && o->pt_fixed[i]))
           memset(B, 0, bcnt * sizeof(double));
       }
+  if (pb->ng) /* C_ij: zero for a camera without a block, or a fixed one */
+    for (k = 0; k < pb->nvis; ++k) {
+      const int h = pb->cam_group[pb->idx.colidx[k]];
+      if (h < 0 || (pb->gfix && pb->gfix[h]))
+        memset(w->jac + pb->coff + (size_t)k * ccnt, 0, ccnt * sizeof(double));
+    }
   /* the finite check is made on the normal equations (normal_ok) */
   if (pb->wfac || w->sw)
     for (k = 0; k < pb->nvis; ++k) {
@@ -245,9 +254,13 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
         const double *R = pb->wfac + (size_t)k * mnp * mnp;
         whiten_block(R, A, mnp, cnp);
         whiten_block(R, A + acnt, mnp, pnp);
+        if (pb->ng) whiten_block(R, w->jac + pb->coff + k * ccnt, mnp, gnp);
       }
-      if (w->sw)
+      if (w->sw) {
+        double *C = w->jac + pb->coff + k * ccnt;
         for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
+        for (q = 0; pb->ng && q < ccnt; ++q) C[q] *= w->sw[k];
+      }
     }
   if (w->dscale) { /* Marquardt: unit-norm columns, D^-1/2 in dscale */
     double *ds = w->dscale, *dsb = ds + (size_t)pb->m * cnp;
@@ -262,8 +275,24 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
           for (c = 0; c < pnp; ++c) db[c] += B[r * pnp + c] * B[r * pnp + c];
         }
       }
+    for (k = 0; pb->ng && k < pb->nvis; ++k) {
+      const int h = pb->cam_group[pb->idx.colidx[k]];
+      const double *C = w->jac + pb->coff + (size_t)k * ccnt;
+      double *dg = ds + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
+      if (h < 0) continue;
+      for (r = 0; r < mnp; ++r)
+        for (c = 0; c < gnp; ++c) dg[c] += C[r * gnp + c] * C[r * gnp + c];
+    }
     for (q = 0; q < pb->nparams; ++q)
       ds[q] = ds[q] > 0.0 ? 1.0 / sqrt(ds[q]) : 1.0;
+    for (k = 0; pb->ng && k < pb->nvis; ++k) {
+      const int h = pb->cam_group[pb->idx.colidx[k]];
+      double *C = w->jac + pb->coff + (size_t)k * ccnt;
+      const double *dg = ds + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
+      if (h < 0) continue;
+      for (r = 0; r < mnp; ++r)
+        for (c = 0; c < gnp; ++c) C[r * gnp + c] *= dg[c];
+    }
     for (i = 0; i < pb->n; ++i)
       for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
         double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
@@ -297,6 +326,10 @@ static int normal_ok(const struct sbai_problem *pb,
   for (i = 0; i < pb->n; ++i)
     for (c = 0; c < pnp; ++c)
       if (!isfinite(ne->V[(size_t)i * vcnt + (size_t)c * (pnp + 1)]))
+        return 0;
+  for (i = 0; i < pb->ng; ++i)
+    for (c = 0; c < pb->gnp; ++c)
+      if (!isfinite(ne->G[((size_t)i * pb->gnp + c) * (pb->gnp + 1)]))
         return 0;
   return all_finite(ne->g, pb->nparams);
 }
@@ -417,11 +450,12 @@ int sbai_levmar(struct sbai_problem *pb, double *p,
 static long free_parameters(const struct sbai_problem *pb,
                             const struct sba_options *o)
 {
-  long cams = 0, pts = 0;
-  int j, i;
+  long cams = 0, pts = 0, shr = 0;
+  int j, i, h;
   for (j = pb->mcon; j < pb->m; ++j) cams += !(o->cam_fixed && o->cam_fixed[j]);
   for (i = pb->ncon; i < pb->n; ++i) pts += !(o->pt_fixed && o->pt_fixed[i]);
-  return cams * pb->cnp + pts * pb->pnp;
+  for (h = 0; h < pb->ng; ++h) shr += !(pb->gfix && pb->gfix[h]);
+  return cams * pb->cnp + pts * pb->pnp + shr * pb->gnp;
 }
 
 /* The state after iteration it->iteration (0: the start): the progress

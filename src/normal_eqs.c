@@ -30,7 +30,13 @@ int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne)
   if (cnp) ne->U = malloc((size_t)pb->m * cnp * cnp * sizeof(double));
   if (pnp) ne->V = malloc((size_t)pb->n * pnp * pnp * sizeof(double));
   ne->g = malloc((pb->nparams + 1) * sizeof(double));
-  if ((cnp && !ne->U) || (pnp && !ne->V) || !ne->g) {
+  if (pb->ng) {
+    const size_t gnp = (size_t)pb->gnp;
+    ne->G = malloc(((size_t)pb->ng * gnp * gnp + 1) * sizeof(double));
+    ne->Y = malloc(((size_t)pb->m * cnp * gnp + 1) * sizeof(double));
+  }
+  if ((cnp && !ne->U) || (pnp && !ne->V) || !ne->g ||
+      (pb->ng && (!ne->G || !ne->Y))) {
     sbai_normal_free(ne);
     return SBA_ERROR;
   }
@@ -42,6 +48,8 @@ void sbai_normal_free(struct sbai_normal *ne)
   free(ne->U);
   free(ne->V);
   free(ne->g);
+  free(ne->G);
+  free(ne->Y);
   memset(ne, 0, sizeof *ne);
 }
 
@@ -187,4 +195,5 @@ void sbai_normal_build(const struct sbai_problem *pb, const double *jac,
   for (i = pb->ncon; pnp && i < pb->n; ++i)
     if ((d = symmetrize(ne->V + (size_t)i * vcnt, pnp)) > ne->diagmax)
       ne->diagmax = d;
+  if (pb->ng) sbai_shared_normal(pb, jac, e, ne);
 }

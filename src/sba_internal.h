@@ -110,7 +110,15 @@ struct sbai_problem {
   int ncon, mcon;    /* the first ncon points, mcon cameras are fixed */
   int cnp, pnp, mnp; /* cnp == 0: structure only; pnp == 0: motion only */
   int nvis;          /* measurements */
-  size_t nparams;    /* m*cnp + n*pnp, the length of p */
+  size_t nparams;    /* m*cnp + n*pnp + ng*gnp, the length of p */
+  /* shared blocks (sba_ext.h; shared.c): ng blocks of gnp parameters at
+     p + goff; cam_group[j] the block of camera j or -1; gfix NULL or ng
+     flags of blocks held fixed.  The C_ij blocks (mnp x gnp) follow the
+     nvis (A_ij, B_ij) blocks in jac, at jac + coff.  ng == 0: none. */
+  int ng, gnp;
+  const int *cam_group;
+  const char *gfix;
+  size_t goff, coff;
 
   struct sba_crsm idx; /* point-major: row i = cameras seeing point i,
                           val = measurement index (0..nvis-1) */
@@ -242,7 +250,11 @@ struct sbai_normal {
                        W_ij = A_ij^T B_ij is computed from them where
                        needed, never stored */
   double *g;  /* nparams: (eps_a, eps_b) = J^T W e, zero at fixed params */
-  double diagmax; /* max diagonal element of U and V (free blocks) */
+  double diagmax; /* max diagonal element of U and V (free blocks), and
+                     of G */
+  /* shared blocks (pb->ng > 0, shared.c), else NULL: */
+  double *G;  /* ng blocks gnp x gnp: sum of C_ij^T C_ij of the block */
+  double *Y;  /* m blocks cnp x gnp: sum_i A_ij^T C_ij of camera j */
 };
 int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne);
 void sbai_normal_free(struct sbai_normal *ne);
@@ -266,6 +278,37 @@ struct sbai_linear {
 int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
                    double *p, struct sbai_linear *lin);
 void sbai_linear_free(struct sbai_linear *lin);
+
+/* ---- shared blocks (shared.c) ---- */
+/* G, Y and the shared part of g from the whitened jac and e (called by
+   sbai_normal_build when pb->ng > 0); G's diagonal into ne->diagmax */
+void sbai_shared_normal(const struct sbai_problem *pb, const double *jac,
+                        const double *e, struct sbai_normal *ne);
+/* The border of the reduced system of the free cameras: with V*_i =
+   V_i + mu I and Z_ih = sum_{j in block h} B_ij^T C_ij,
+     E = Y - W V*^-1 Z   (rows: the camera parameters, placed by rowof),
+     F0 = G + mu I - Z^T V*^-1 Z,   rg = eps_g - Z^T V*^-1 eps_b,
+   the border of S (Triggs et al. section 6.1's arrowhead).  nr rows;
+   rowof[j] the first row of camera j or -1 (not in S), pos[a] the row
+   offset of its parameter a or -1 (inactive).  E: nr x ncols column by
+   column (ncols = ng*gnp), F0 ncols x ncols (full), rg ncols.  Without
+   points (pnp == 0) Z is 0.  0, 1 when a V*_i is not positive definite,
+   SBA_ERROR when out of memory. */
+int sbai_border_form(const struct sbai_problem *pb,
+                     const struct sbai_normal *ne, double mu, size_t nr,
+                     const int *rowof, const int *pos, double *E,
+                     double *F0, double *rg);
+/* The border eliminated last: given X = S^-1 E (nr x ncols) and y = S^-1
+   ra, F = F0 - E^T X, dg = F^-1 (rg - E^T y), y -= X dg (then da).  dg
+   (ncols) is zero for fixed blocks.  0, or 1 when F is not positive
+   definite; F0 and rg are overwritten. */
+int sbai_border_finish(const struct sbai_problem *pb, size_t nr,
+                       const double *E, const double *X, double *F0,
+                       double *rg, double *y, double *dg);
+/* gb := gb - Z dg: the points' right-hand sides with the shared step
+   (sum over each point's measurements of B_ij^T C_ij dg_h) */
+void sbai_shared_point_rhs(const struct sbai_problem *pb, const double *jac,
+                           const double *dg, double *gb);
 
 /* ---- the reduced camera system ----
    solver.h: the interface of its solvers; schur.h: the elimination of the

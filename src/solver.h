@@ -120,8 +120,9 @@ struct sbai_direct_ops {
   int (*layout)(void *fs, int bs);
   /* the storage S is formed in (as laid out) */
   const struct sbai_store *(*store)(void *fs);
-  /* factor S and solve S x = rhs in place of rhs: enum sbai_status */
-  int (*factor_solve)(void *fs, double *rhs, int nthreads);
+  /* factor S and solve S x = rhs in place of rhs, for nrhs right-hand
+     sides one after the other (S's order apart): enum sbai_status */
+  int (*factor_solve)(void *fs, double *rhs, int nrhs, int nthreads);
 };
 /* A whole step of a Cholesky solver: active parameters, elimination,
    factor_solve, back substitution, dL = dp^T (mu dp + g). */

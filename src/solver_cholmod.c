@@ -178,7 +178,7 @@ static const struct sbai_store *chm_store(void *fs)
   return &((struct chm *)fs)->st;
 }
 
-static int chm_factor_solve(void *fs, double *rhs, int nthreads)
+static int chm_factor_solve(void *fs, double *rhs, int nrhs, int nthreads)
 {
   struct chm *c = fs;
   const struct sbai_store *st = &c->st;
@@ -201,14 +201,14 @@ static int chm_factor_solve(void *fs, double *rhs, int nthreads)
   if (c->cm.status == CHOLMOD_NOT_POSDEF) return SBAI_NOT_PD;
   memset(&bd, 0, sizeof bd);
   bd.nrow = bd.d = n;
-  bd.ncol = 1;
-  bd.nzmax = n;
+  bd.ncol = (size_t)nrhs;
+  bd.nzmax = n * (size_t)nrhs;
   bd.x = rhs;
   bd.xtype = CHOLMOD_REAL;
   bd.dtype = CHOLMOD_DOUBLE;
   x = cholmod_solve(CHOLMOD_A, c->L, &bd, &c->cm);
   if (!x) return SBAI_FATAL;
-  memcpy(rhs, x->x, n * sizeof(double));
+  memcpy(rhs, x->x, n * (size_t)nrhs * sizeof(double));
   cholmod_free_dense(&x, &c->cm);
   return SBAI_OK;
 }

@@ -50,15 +50,15 @@ static const struct sbai_store *dense_store(void *fs)
   return &((struct dense *)fs)->st;
 }
 
-static int dense_factor_solve(void *fs, double *rhs, int nthreads)
+static int dense_factor_solve(void *fs, double *rhs, int nrhs, int nthreads)
 {
   struct dense *d = fs;
-  const int n = d->st.nb * d->st.bs, one = 1;
+  const int n = d->st.nb * d->st.bs;
   int info = 0;
   (void)nthreads; /* LAPACK's own */
   dpotrf_("L", &n, d->st.val, &n, &info, 1);
   if (info != 0) return info > 0 ? SBAI_NOT_PD : SBAI_FATAL;
-  dpotrs_("L", &n, &one, d->st.val, &n, rhs, &n, &info, 1);
+  dpotrs_("L", &n, &nrhs, d->st.val, &n, rhs, &n, &info, 1);
   return info == 0 ? SBAI_OK : SBAI_FATAL;
 }
 

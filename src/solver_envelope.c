@@ -81,15 +81,18 @@ static const struct sbai_store *env_store(void *fs)
   return &((struct envsolver *)fs)->st;
 }
 
-static int env_factor_solve(void *fs, double *rhs, int nthreads)
+static int env_factor_solve(void *fs, double *rhs, int nrhs, int nthreads)
 {
   struct envsolver *e = fs;
   const int bs = e->st.bs;
+  const size_t n = (size_t)e->st.nb * bs;
+  int r;
   const double work = sbai_env_work(&e->st.env) * bs * bs * bs;
   if (sbai_env_factor(&e->st.env, bs, e->st.val,
                       work >= ENV_MIN_PARALLEL_FACTOR ? nthreads : 1))
     return SBAI_NOT_PD;
-  sbai_env_solve(&e->st.env, bs, e->st.val, rhs);
+  for (r = 0; r < nrhs; ++r)
+    sbai_env_solve(&e->st.env, bs, e->st.val, rhs + (size_t)r * n);
   return SBAI_OK;
 }
 

@@ -23,6 +23,11 @@
  * fixed chunks of points and added in chunk order; the per-camera and
  * per-point loops write each output from one thread: results do not depend
  * on the thread count.
+ *
+ * With shared blocks (shared.c) CG runs on the bordered system [S E; E^T
+ * F0] of the cameras and the shared blocks: E (nc x ng gnp) and F0 are
+ * formed (small), S stays implicit, and F0, factored, is one more block of
+ * the preconditioner.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -42,6 +47,10 @@ struct sbai_pcg {
   double *part; /* nchunk partial sums of camera vectors or blocks */
   int nchunk;   /* fixed ranges of points accumulated separately */
   int nt;       /* OpenMP threads */
+  size_t ncols;  /* ng*gnp: the border's columns (0: none) */
+  double *E;     /* the border: nc x ncols, column by column, then F0
+                    (ncols^2), its factor (ncols^2), rg (ncols), dg */
+  int *rowof;    /* m + cnp: rows of the cameras, positions (identity) */
   double eta_max; /* the forcing sequence's largest relative residual */
   int maxit;    /* most CG iterations per solve */
 };
@@ -61,6 +70,8 @@ static void pcg_free(void *state)
   free(w->t);
   free(w->vec);
   free(w->part);
+  free(w->E);
+  free(w->rowof);
   free(w);
 }
 
@@ -78,7 +89,22 @@ static int pcg_alloc(void **state, const struct sbai_problem *pb,
   w->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
   w->M = malloc(((size_t)pb->m * cnp * cnp + 1) * sizeof(double));
   w->t = malloc(((size_t)pb->n * pnp + 1) * sizeof(double));
-  w->vec = malloc((5 * nc + 1) * sizeof(double));
+  w->ncols = (size_t)pb->ng * pb->gnp;
+  w->vec = malloc((5 * (nc + w->ncols) + 1) * sizeof(double));
+  if (w->ncols) {
+    const size_t nb = w->ncols;
+    size_t j;
+    w->E = malloc(((nc + 2 * nb + 2) * nb + 1) * sizeof(double));
+    w->rowof = malloc(((size_t)pb->m + cnp + 1) * sizeof(int));
+    if (!w->E || !w->rowof) {
+      pcg_free(w);
+      *state = NULL;
+      return SBA_ERROR;
+    }
+    for (j = 0; j < (size_t)pb->m; ++j)
+      w->rowof[j] = (int)j < pb->mcon ? -1 : (int)(j * cnp);
+    for (j = 0; j < cnp; ++j) w->rowof[pb->m + j] = (int)j;
+  }
   /* as many chunks as fit 4M doubles of partial sums, at most PCG_NCHUNK */
   w->nchunk = PCG_NCHUNK;
   while (w->nchunk > 1 && (double)w->nchunk * pb->m * cnp * cnp > 4194304.0)
@@ -314,15 +340,40 @@ static int precond_build(const struct sbai_problem *pb, const double *jac,
   return fail;
 }
 
-/* z = M^-1 r, M block diagonal with Cholesky factors L_j (lower) */
+/* z = M^-1 r, M block diagonal with Cholesky factors L_j (lower), and
+   the border's F0 */
 static void precondition(const struct sbai_problem *pb,
                          const struct sbai_pcg *w, const double *r, double *z)
 {
   const int cnp = pb->cnp;
+  const size_t nc = (size_t)pb->m * cnp, nb = w->ncols;
   int j;
   for (j = pb->mcon; j < pb->m; ++j)
     sbai_chol_solve(w->M + (size_t)j * cnp * cnp, r + (size_t)j * cnp,
                     z + (size_t)j * cnp, cnp);
+  if (nb)
+    sbai_chol_solve(w->E + nc * nb + nb * nb, r + nc, z + nc, (int)nb);
+}
+
+/* the border's share of the bordered product: y_a += E x_g, y_g = E^T x_a
+   + F0 x_g (x, y: nc + ncols) */
+static void border_apply(const struct sbai_problem *pb,
+                         const struct sbai_pcg *w, const double *x,
+                         double *y)
+{
+  const size_t nc = (size_t)pb->m * pb->cnp, nb = w->ncols;
+  const double *E = w->E, *F0 = E + nc * nb;
+  size_t a, b, q;
+  for (b = 0; b < nb; ++b) {
+    const double *eb = E + b * nc, xb = x[nc + b];
+    double v = 0.0;
+    for (q = 0; q < nc; ++q) {
+      y[q] += eb[q] * xb;
+      v += eb[q] * x[q];
+    }
+    for (a = 0; a < nb; ++a) v += F0[b * nb + a] * x[nc + a];
+    y[nc + b] = v;
+  }
 }
 
 static double dot(const double *a, const double *b, size_t lo, size_t hi)
@@ -344,14 +395,18 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
   const size_t jstride = (size_t)mnp * (cnp + pnp);
   const size_t nc = (size_t)pb->m * cnp, lo = (size_t)pb->mcon * cnp;
+  const size_t nb = w->ncols, nt = nc + nb; /* cameras, then the border */
   const double *ga = ne->g, *gb = ne->g + nc;
-  double *b = w->vec, *r = b + nc, *z = r + nc, *d = z + nc, *q = d + nc;
+  double *b = w->vec, *r = b + nt, *z = r + nt, *d = z + nt, *q = d + nt;
   double *da = dp, *db = dp + nc, rz, bnorm, alpha, beta, dq, jj = 0.0;
+  double *F0 = nb ? w->E + nc * nb : NULL, *Fc = F0 ? F0 + nb * nb : NULL;
+  double *rg = Fc ? Fc + nb * nb : NULL, *dg = rg ? rg + nb : NULL;
   int i, it, fail = 0;
   size_t s;
 
   memset(dp, 0, pb->nparams * sizeof(double));
-  memset(w->vec, 0, 5 * nc * sizeof(double));
+  memset(w->vec, 0, 5 * nt * sizeof(double));
+  if (nb) memset(dg, 0, nb * sizeof(double));
   *iters = 0;
 
   /* V*_i^-1 */
@@ -366,19 +421,28 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
   /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */
   fail = precond_build(pb, jac, ne, mu, w);
   if (fail) return 1;
+  if (nb) { /* the border, and F0 factored as a preconditioner block */
+    fail = sbai_border_form(pb, ne, mu, nc, w->rowof, w->rowof + pb->m, w->E,
+                            F0, rg);
+    if (fail) return fail; /* 1, or SBA_ERROR */
+    memcpy(Fc, F0, nb * nb * sizeof(double));
+    if (sbai_chol_lower(Fc, (int)nb)) return 1;
+  }
 
-  /* b = eps_a - W V*^-1 eps_b */
+  /* b = eps_a - W V*^-1 eps_b (and rg) */
   apply_S(pb, jac, ne, mu, w, NULL, ga, gb, b);
-  bnorm = sqrt(dot(b, b, lo, nc));
+  if (nb) memcpy(b + nc, rg, nb * sizeof(double));
+  bnorm = sqrt(dot(b, b, lo, nt));
   if (bnorm == 0.0) goto backsub;
 
-  memcpy(r, b, nc * sizeof(double));
+  memcpy(r, b, nt * sizeof(double));
   precondition(pb, w, r, z);
-  memcpy(d, z, nc * sizeof(double));
-  rz = dot(r, z, lo, nc);
+  memcpy(d, z, nt * sizeof(double));
+  rz = dot(r, z, lo, nt);
   for (it = 1; it <= maxit; ++it) {
     apply_S(pb, jac, ne, mu, w, d, NULL, NULL, q);
-    dq = dot(d, q, lo, nc);
+    if (nb) border_apply(pb, w, d, q);
+    dq = dot(d, q, lo, nt);
     if (!(dq > 0.0)) { /* S not numerically positive definite */
       if (it == 1) return 1;
       break;
@@ -388,17 +452,30 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
       da[s] += alpha * d[s];
       r[s] -= alpha * q[s];
     }
+    for (s = nc; s < nt; ++s) {
+      dg[s - nc] += alpha * d[s];
+      r[s] -= alpha * q[s];
+    }
     *iters = it;
-    if (sqrt(dot(r, r, lo, nc)) <= eta * bnorm) break;
+    if (sqrt(dot(r, r, lo, nt)) <= eta * bnorm) break;
     precondition(pb, w, r, z);
-    beta = dot(r, z, lo, nc);
+    beta = dot(r, z, lo, nt);
     beta /= rz;
     rz = beta * rz;
-    for (s = lo; s < nc; ++s) d[s] = z[s] + beta * d[s];
+    for (s = lo; s < nt; ++s) d[s] = z[s] + beta * d[s];
   }
 
-backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j), eq. 23 */
-  for (s = 0; s < (size_t)pb->n * pnp; ++s) w->t[s] = -gb[s];
+backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j - Z_i dg), eq. 23 */
+  if (nb) {
+    for (s = 0; s < nb; ++s)
+      if (pb->gfix && pb->gfix[s / (size_t)pb->gnp]) dg[s] = 0.0;
+    memcpy(dp + pb->goff, dg, nb * sizeof(double));
+    memcpy(w->t, gb, (size_t)pb->n * pnp * sizeof(double));
+    sbai_shared_point_rhs(pb, jac, dg, w->t);
+    for (s = 0; s < (size_t)pb->n * pnp; ++s) w->t[s] = -w->t[s];
+  } else {
+    for (s = 0; s < (size_t)pb->n * pnp; ++s) w->t[s] = -gb[s];
+  }
   points_apply(pb, jac, w, da, w->t, w->t);
   for (s = 0; s < (size_t)pb->n * pnp; ++s) db[s] = -w->t[s];
   for (i = 0; i < pb->ncon; ++i)
@@ -411,10 +488,14 @@ backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j), eq. 23 */
       const double *A = jac + (size_t)k * jstride, *B = A + mnp * cnp;
       const double *daj = da + (size_t)pb->idx.colidx[k] * cnp;
       const double *dbi = db + (size_t)i * pnp;
+      const int h = nb ? pb->cam_group[pb->idx.colidx[k]] : -1;
+      const double *C = jac + pb->coff + (size_t)k * mnp * pb->gnp;
       for (rr = 0; rr < mnp; ++rr) {
         double v = 0.0;
         for (c = 0; c < cnp; ++c) v += A[rr * cnp + c] * daj[c];
         for (c = 0; c < pnp; ++c) v += B[rr * pnp + c] * dbi[c];
+        for (c = 0; h >= 0 && c < pb->gnp; ++c)
+          v += C[rr * pb->gnp + c] * dg[(size_t)h * pb->gnp + c];
         jj += v * v;
       }
     }
@@ -438,6 +519,7 @@ static int pcg_solve(void *state, const struct sbai_problem *pb,
   if (eta > w->eta_max || !isfinite(eta)) eta = w->eta_max;
   fail = pcg_run(pb, ne->jac, ne, in->mu, eta, w->maxit, w, dp, &jdp2,
                  &out->iters);
+  if (fail == SBA_ERROR) return SBAI_FATAL;
   /* the model's actual reduction, the solve being inexact */
   for (dL = -jdp2, q = 0; q < pb->nparams; ++q) dL += 2.0 * dp[q] * ne->g[q];
   out->dL = dL;

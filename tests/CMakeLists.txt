@@ -109,6 +109,7 @@ sba_add_test(test_ext test_ext.c synth_scene.c)
 # The default stagnation stop: degenerate, slow but steady, well posed.
 sba_add_test(test_stagnation test_stagnation.c synth_scene.c)
 sba_add_test(test_solvers test_solvers.c synth_scene.c)
+sba_add_test(test_shared test_shared.c synth_scene.c)
 # Results independent of the camera numbering, and CHOLMOD out of memory
 # an error, never a rejected step.
 sba_add_test(test_solver_order test_solver_order.c synth_scene.c)

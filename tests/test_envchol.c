@@ -522,9 +522,10 @@ static const struct sbai_store *t_store(void *fs)
   return &((struct tsolver *)fs)->st;
 }
 
-static int t_factor_solve(void *fs, double *rhs, int nt)
+static int t_factor_solve(void *fs, double *rhs, int nrhs, int nt)
 {
   struct tsolver *t = fs;
+  (void)nrhs; /* the engine's steps without shared blocks pass 1 */
   if (t->st.kind == SBAI_STORE_ENVELOPE) {
     if (sbai_env_factor(&t->st.env, t->st.bs, t->st.val, nt))
       return SBAI_NOT_PD;
