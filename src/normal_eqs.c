@@ -33,10 +33,9 @@ int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne)
   if (pb->ng) {
     const size_t gnp = (size_t)pb->gnp;
     ne->G = malloc(((size_t)pb->ng * gnp * gnp + 1) * sizeof(double));
-    ne->Y = malloc(((size_t)pb->m * cnp * gnp + 1) * sizeof(double));
   }
   if ((cnp && !ne->U) || (pnp && !ne->V) || !ne->g ||
-      (pb->ng && (!ne->G || !ne->Y))) {
+      (pb->ng && !ne->G)) {
     sbai_normal_free(ne);
     return SBA_ERROR;
   }
@@ -49,7 +48,6 @@ void sbai_normal_free(struct sbai_normal *ne)
   free(ne->V);
   free(ne->g);
   free(ne->G);
-  free(ne->Y);
   memset(ne, 0, sizeof *ne);
 }
 

@@ -254,7 +254,6 @@ struct sbai_normal {
                      of G */
   /* shared blocks (pb->ng > 0, shared.c), else NULL: */
   double *G;  /* ng blocks gnp x gnp: sum of C_ij^T C_ij of the block */
-  double *Y;  /* m blocks cnp x gnp: sum_i A_ij^T C_ij of camera j */
 };
 int sbai_normal_alloc(const struct sbai_problem *pb, struct sbai_normal *ne);
 void sbai_normal_free(struct sbai_normal *ne);
@@ -280,7 +279,7 @@ int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
 void sbai_linear_free(struct sbai_linear *lin);
 
 /* ---- shared blocks (shared.c) ---- */
-/* G, Y and the shared part of g from the whitened jac and e (called by
+/* G and the shared part of g from the whitened jac and e (called by
    sbai_normal_build when pb->ng > 0); G's diagonal into ne->diagmax */
 void sbai_shared_normal(const struct sbai_problem *pb, const double *jac,
                         const double *e, struct sbai_normal *ne);
