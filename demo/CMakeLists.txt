@@ -1,7 +1,8 @@
 # The Euclidean demo: camera models, file readers and writers, eucsbademo.
 
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
-add_executable(eucsbademo eucsbademo.c sparsity_svg.c covariance_out.c)
+add_executable(eucsbademo eucsbademo.c sparsity_svg.c covariance_out.c
+               shared_model.c)
 target_link_libraries(eucsbademo PRIVATE sba_models_static)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
