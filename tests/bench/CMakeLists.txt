@@ -49,3 +49,10 @@ endif()
 add_executable(stall_scenes stall_scenes.c ${PROJECT_SOURCE_DIR}/tests/synth_scene.c)
 target_include_directories(stall_scenes PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(stall_scenes PRIVATE sba_static m)
+
+# shared_cost: the per-iteration cost of one shared intrinsics block
+# (issue 14), by hand: build/tests/bench/shared_cost FILE.bal
+add_executable(shared_cost shared_cost.c
+               ${PROJECT_SOURCE_DIR}/demo/shared_model.c)
+target_include_directories(shared_cost PRIVATE ${PROJECT_SOURCE_DIR}/demo)
+target_link_libraries(shared_cost PRIVATE sba_models_static)

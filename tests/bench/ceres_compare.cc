@@ -205,6 +205,59 @@ class BalAnalyticCost : public ceres::SizedCostFunction<2, 9, 3> {
   double u_, v_;
 };
 
+// --shared-intrinsics: the pose (6), one (f, k1, k2) block for all cameras
+// (3), the point (3), as sba_ext.h's shared blocks (issue 14)
+struct BalSharedResidual {
+  BalSharedResidual(double u, double v) : u_(u), v_(v) {}
+
+  template <typename T>
+  bool operator()(const T *pose, const T *K, const T *X, T *r) const {
+    T P[3];
+    ceres::AngleAxisRotatePoint(pose, X, P);
+    P[0] += pose[3];
+    P[1] += pose[4];
+    P[2] += pose[5];
+    const T px = -P[0] / P[2], py = -P[1] / P[2];
+    const T r2 = px * px + py * py;
+    const T d = T(1.0) + r2 * (K[1] + K[2] * r2);
+    r[0] = K[0] * d * px - u_;
+    r[1] = K[0] * d * py - v_;
+    return true;
+  }
+
+  double u_, v_;
+};
+
+class BalSharedAnalyticCost : public ceres::SizedCostFunction<2, 6, 3, 3> {
+ public:
+  BalSharedAnalyticCost(double u, double v) : u_(u), v_(v) {}
+
+  bool Evaluate(double const *const *parameters, double *residuals,
+                double **jacobians) const override {
+    double a[9], pix[2], A[18], B[6];
+    const bool jac = jacobians != nullptr;
+    for (int c = 0; c < 6; ++c) a[c] = parameters[0][c];
+    for (int c = 0; c < 3; ++c) a[6 + c] = parameters[1][c];
+    sba_bal_project(a, parameters[2], pix, jac ? A : nullptr, jac ? B : nullptr);
+    residuals[0] = pix[0] - u_;
+    residuals[1] = pix[1] - v_;
+    if (jac) {
+      for (int r = 0; r < 2; ++r) {
+        if (jacobians[0])
+          for (int c = 0; c < 6; ++c) jacobians[0][r * 6 + c] = A[r * 9 + c];
+        if (jacobians[1])
+          for (int c = 0; c < 3; ++c) jacobians[1][r * 3 + c] = A[r * 9 + 6 + c];
+        if (jacobians[2])
+          for (int c = 0; c < 3; ++c) jacobians[2][r * 3 + c] = B[r * 3 + c];
+      }
+    }
+    return std::isfinite(residuals[0]) && std::isfinite(residuals[1]);
+  }
+
+ private:
+  double u_, v_;
+};
+
 // ---- BAL reader ----
 
 struct BalProblem {
@@ -251,6 +304,7 @@ struct Options {
   const char *files[3] = {nullptr, nullptr, nullptr};
   int nfiles = 0;
   const char *bal = nullptr;
+  bool shared = false; // --shared-intrinsics
   double ftol = 1e-6, gtol = 1e-10, ptol = 1e-8;
   int itmax = 150;
   int threads = 1;
@@ -284,6 +338,9 @@ void usage(FILE *f) {
       "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
       "      --iterative      ITERATIVE_SCHUR with SCHUR_JACOBI instead of\n"
       "                       DENSE_SCHUR\n"
+      "      --shared-intrinsics  BAL: one (f, k1, k2) block for all cameras,\n"
+      "                       started at the mean of the file's (as\n"
+      "                       eucsbademo --shared-intrinsics)\n"
       "      --analytic       analytic Jacobians (sba_bal_project(), or the demo's\n"
       "                       sba_euc_projac_motstr()) instead\n"
       "                       of automatic differentiation\n"
@@ -330,6 +387,8 @@ void parse_args(int argc, char **argv, Options *o) {
       o->lapack = true;
     } else if (arg == "--iterative") {
       o->iterative = true;
+    } else if (arg == "--shared-intrinsics") {
+      o->shared = true;
     } else if (arg == "--analytic") {
       o->analytic = true;
     } else if (arg == "--bal" || arg == "--ftol" || arg == "--gtol" ||
@@ -475,6 +534,33 @@ int build_bal(const Options &o, ceres::Problem *problem,
               int *cnp_out) {
   BalProblem b;
   if (!read_bal(o.bal, &b)) return -1;
+  if (o.shared) { // poses, points, then one (f, k1, k2): their mean
+    const size_t m = static_cast<size_t>(b.m), n = static_cast<size_t>(b.n);
+    params->assign(6 * m + 3 * n + 3, 0.0);
+    double *pose = params->data(), *ptp = pose + 6 * m, *K = ptp + 3 * n;
+    for (size_t j = 0; j < m; ++j)
+      for (int c = 0; c < 9; ++c) {
+        const double v = b.params[9 * j + c];
+        if (c < 6) pose[6 * j + c] = v;
+        else K[c - 6] += v / static_cast<double>(m);
+      }
+    std::memcpy(ptp, b.params.data() + 9 * m, 3 * n * sizeof(double));
+    for (int k = 0; k < b.nobs; ++k) {
+      ceres::CostFunction *cf;
+      if (o.analytic)
+        cf = new BalSharedAnalyticCost(b.obs[2 * k], b.obs[2 * k + 1]);
+      else
+        cf = new ceres::AutoDiffCostFunction<BalSharedResidual, 2, 6, 3, 3>(
+            new BalSharedResidual(b.obs[2 * k], b.obs[2 * k + 1]));
+      problem->AddResidualBlock(cf, nullptr,
+                                pose + 6 * static_cast<size_t>(b.cam[k]), K,
+                                ptp + 3 * static_cast<size_t>(b.pt[k]));
+    }
+    *m_out = b.m;
+    *n_out = b.n;
+    *cnp_out = 6;
+    return b.nobs;
+  }
   params->swap(b.params);
   double *camp = params->data(), *ptp = camp + 9 * static_cast<size_t>(b.m);
   for (int k = 0; k < b.nobs; ++k) {
@@ -529,6 +615,11 @@ int main(int argc, char **argv) {
   for (int j = 0; j < m; ++j) {
     double *a = params.data() + static_cast<size_t>(j) * cnp;
     if (problem.HasParameterBlock(a)) ordering->AddElementToGroup(a, 1);
+  }
+  double *shared_K = nullptr; // --shared-intrinsics: eliminated with the cameras
+  if (o.bal && o.shared) {
+    shared_K = params.data() + static_cast<size_t>(m) * cnp + 3 * static_cast<size_t>(n);
+    ordering->AddElementToGroup(shared_K, 1);
   }
 
   ceres::Solver::Options sopts;
@@ -620,6 +711,9 @@ int main(int argc, char **argv) {
               nls > 0 ? (t1 - t0) / nls : 0.0, nls,
               steps > 0 ? step_time / steps : 0.0, steps,
               steps > 0 ? static_cast<double>(cg) / steps : 0.0);
+  if (shared_K)
+    std::printf("Shared intrinsics 0 (%d cameras): f %.10g k1 %.10g k2 %.10g\n",
+                m, shared_K[0], shared_K[1], shared_K[2]);
   std::printf("Peak memory: %ld kB (max RSS)\n", ru.ru_maxrss);
   return 0;
 }
