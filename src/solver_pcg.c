@@ -26,8 +26,13 @@
  *
  * With shared blocks (shared.c) CG runs on the bordered system [S E; E^T
  * F0] of the cameras and the shared blocks: E (nc x ng gnp) and F0 are
- * formed (small), S stays implicit, and F0, factored, is one more block of
- * the preconditioner.
+ * formed (small), S stays implicit.  The preconditioner is the arrowhead
+ * [M E; E^T F0], M the block-Jacobi camera blocks, applied exactly by
+ * block elimination (X = M^-1 E and the factor of F0 - E^T X made once per
+ * solve, two products with E or X per application), which keeps the
+ * border's coupling to every camera; F0 alone as one more block would
+ * leave it out (and on a city of 1000 cameras took twice the CG
+ * iterations).  Should F0 - E^T X not be positive definite, F0 alone.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -49,7 +54,11 @@ struct sbai_pcg {
   int nt;       /* OpenMP threads */
   size_t ncols;  /* ng*gnp: the border's columns (0: none) */
   double *E;     /* the border: nc x ncols, column by column, then F0
-                    (ncols^2), its factor (ncols^2), rg (ncols), dg */
+                    (ncols^2), the factor of the preconditioner's border
+                    block (ncols^2), rg (ncols), dg, X = M^-1 E (nc x
+                    ncols) */
+  int arrow;     /* the preconditioner is the arrowhead [M E; E^T F0]
+                    (else blockdiag(M, F0)) */
   int *rowof;    /* m + cnp: rows of the cameras, positions (identity) */
   double eta_max; /* the forcing sequence's largest relative residual */
   int maxit;    /* most CG iterations per solve */
@@ -94,7 +103,7 @@ static int pcg_alloc(void **state, const struct sbai_problem *pb,
   if (w->ncols) {
     const size_t nb = w->ncols;
     size_t j;
-    w->E = malloc(((nc + 2 * nb + 2) * nb + 1) * sizeof(double));
+    w->E = malloc(((2 * nc + 2 * nb + 2) * nb + 1) * sizeof(double));
     w->rowof = malloc(((size_t)pb->m + cnp + 1) * sizeof(int));
     if (!w->E || !w->rowof) {
       pcg_free(w);
@@ -351,8 +360,20 @@ static void precondition(const struct sbai_problem *pb,
   for (j = pb->mcon; j < pb->m; ++j)
     sbai_chol_solve(w->M + (size_t)j * cnp * cnp, r + (size_t)j * cnp,
                     z + (size_t)j * cnp, cnp);
-  if (nb)
-    sbai_chol_solve(w->E + nc * nb + nb * nb, r + nc, z + nc, (int)nb);
+  if (nb) {
+    const double *E = w->E, *Fc = E + nc * nb + nb * nb;
+    const double *X = Fc + nb * nb + 2 * nb;
+    double *zg = z + nc;
+    size_t a, q;
+    for (a = 0; a < nb; ++a) { /* zg = r_g - E^T M^-1 r_a */
+      double v = r[nc + a];
+      for (q = 0; w->arrow && q < nc; ++q) v -= E[a * nc + q] * z[q];
+      zg[a] = v;
+    }
+    sbai_chol_solve(Fc, zg, zg, (int)nb);
+    for (a = 0; w->arrow && a < nb; ++a) /* z_a -= X zg */
+      for (q = 0; q < nc; ++q) z[q] -= X[a * nc + q] * zg[a];
+  }
 }
 
 /* the border's share of the bordered product: y_a += E x_g, y_g = E^T x_a
@@ -421,12 +442,32 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
   /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */
   fail = precond_build(pb, jac, ne, mu, w);
   if (fail) return 1;
-  if (nb) { /* the border, and F0 factored as a preconditioner block */
+  if (nb) { /* the border */
     fail = sbai_border_form(pb, ne, mu, nc, w->rowof, w->rowof + pb->m, w->E,
                             F0, rg);
     if (fail) return fail; /* 1, or SBA_ERROR */
-    memcpy(Fc, F0, nb * nb * sizeof(double));
-    if (sbai_chol_lower(Fc, (int)nb)) return 1;
+  }
+  if (nb) { /* X = M^-1 E, the arrowhead's border block F0 - E^T X */
+    double *X = dg + nb;
+    size_t a, c2, q;
+    int j;
+    memset(X, 0, nc * nb * sizeof(double));
+    for (a = 0; a < nb; ++a) /* X = M^-1 E */
+      for (j = pb->mcon; j < pb->m; ++j)
+        sbai_chol_solve(w->M + (size_t)j * cnp * cnp,
+                        w->E + a * nc + (size_t)j * cnp,
+                        X + a * nc + (size_t)j * cnp, cnp);
+    for (a = 0; a < nb; ++a) /* F0 - E^T X, lower triangle */
+      for (c2 = 0; c2 <= a; ++c2) {
+        double v = F0[a * nb + c2];
+        for (q = lo; q < nc; ++q) v -= w->E[a * nc + q] * X[c2 * nc + q];
+        Fc[a * nb + c2] = v;
+      }
+    w->arrow = sbai_chol_lower(Fc, (int)nb) == 0;
+    if (!w->arrow) {
+      memcpy(Fc, F0, nb * nb * sizeof(double));
+      if (sbai_chol_lower(Fc, (int)nb)) return 1;
+    }
   }
 
   /* b = eps_a - W V*^-1 eps_b (and rg) */

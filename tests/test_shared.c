@@ -16,6 +16,7 @@
  * - From a wrong K (f 8% off, the principal point 15 pixels off) the
  *   adjustment of noiseless measurements recovers the true K of each
  *   group, for each solver.
+ * - One thread and two give the same iterates, bit for bit.
  * - Bad shared-block arguments are refused with a message naming them.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
@@ -487,6 +488,39 @@ static void recover_case(struct setup *s, const char *tag, int analytic)
   free(p);
 }
 
+/* one thread and two: the same iterates, bit for bit (the border's point
+   chunks are fixed and summed in order) */
+static void threads_case(struct setup *s)
+{
+  const size_t np = s->plen;
+  double *p1 = malloc(np * sizeof(double)), *p2 = malloc(np * sizeof(double));
+  struct sba_problem pr;
+  struct sba_options o;
+  int v, t;
+  if (!p1 || !p2) {
+    CHECK(0, "out of memory in the test");
+    free(p1);
+    free(p2);
+    return;
+  }
+  problem(s, &pr, 1);
+  for (v = 0; v < 4; ++v) {
+    for (t = 1; t <= 2; ++t) {
+      double *p = t == 1 ? p1 : p2;
+      sba_options_default(&o);
+      o.itmax = 5;
+      o.nthreads = t;
+      o.linear_solver = solvers[v];
+      memcpy(p, s->pstart, np * sizeof(double));
+      sba_ext_levmar(&pr, p, &o, NULL);
+    }
+    CHECK(memcmp(p1, p2, np * sizeof(double)) == 0,
+          "%s: 1 and 2 threads give different iterates", solver_names[v]);
+  }
+  free(p1);
+  free(p2);
+}
+
 /* bad arguments: a message naming the problem, SBA_ERROR */
 static char last_msg[512];
 static void grab(int level, const char *text, void *data)
@@ -561,6 +595,7 @@ int main(void)
   check_jacobian(&s);
   step_case(&s, "3 groups", 1, 1, 0, 0);
   step_case(&s, "3 groups, first fixed", 1, 0, 1, 0);
+  threads_case(&s);
   setup_free(&s);
   if (setup_make(&s, 70, 12, 3, 1, 0, 0.0, 11)) return 1;
   recover_case(&s, "3 groups recovered", 1);
