@@ -5,7 +5,7 @@
  * ../shared/data/README.md for the format and the camera model).
  *
  *   gen_city NCAMS NPOINTS [--seed S] [--noise PX] [--outliers FRACTION]
- *            [--out FILE]
+ *            [--one-camera] [--out FILE]
  *
  * Scene (world frame: x, y horizontal, z up, metres):
  * - a winding street: a smooth 2D path whose curvature is a random
@@ -13,7 +13,8 @@
  * - NCAMS cameras along it, ~1 m apart (0.9..1.1), at eye height 1.6 m,
  *   each looking ahead along the street with a small random yaw (0.05 rad)
  *   and pitch (0.03 rad); per camera focal f uniform in [500, 1000] px,
- *   k1 in [-0.05, 0.05], k2 in [-0.01, 0.01]; images 1000 x 750 px with the
+ *   k1 in [-0.05, 0.05], k2 in [-0.01, 0.01] (--one-camera: camera 0's
+ *   for all, as from one physical camera; the other numbers unchanged); images 1000 x 750 px with the
  *   origin at the centre;
  * - NPOINTS points on the facades on both sides: vertical surfaces at a
  *   lateral offset from the path that is constant over 15 m "buildings" and
@@ -293,6 +294,8 @@ static int gen_point(const scene_t *sc, rng_t *r, double X[3], int *track)
   return T;
 }
 
+static int one_camera; /* --one-camera: every camera camera 0's f, k1, k2 */
+
 static int build_scene(scene_t *sc, uint64_t seed, int ncams)
 {
   rng_t r = stream(seed, UINT64_C(0xC0FFEE) << 32);
@@ -354,6 +357,11 @@ static int build_scene(scene_t *sc, uint64_t seed, int ncams)
     c->f = unif2(&r, 500.0, 1000.0);
     c->k1 = unif2(&r, -0.05, 0.05);
     c->k2 = unif2(&r, -0.01, 0.01);
+    if (one_camera && i > 0) { /* drawn all the same: the rest unchanged */
+      c->f = sc->cams[0].f;
+      c->k1 = sc->cams[0].k1;
+      c->k2 = sc->cams[0].k2;
+    }
     /* initial estimate */
     for (j = 0; j < 3; j++) w[j] = ROT_SIGMA * gauss(&r);
     aa_to_R(w, dR);
@@ -377,7 +385,7 @@ static void usage(void)
 {
   fprintf(stderr,
           "usage: gen_city NCAMS NPOINTS [--seed S] [--noise PX] "
-          "[--outliers FRACTION] [--out FILE]\n");
+          "[--outliers FRACTION] [--one-camera] [--out FILE]\n");
   exit(2);
 }
 
@@ -426,6 +434,11 @@ int main(int argc, char **argv)
   ncams = (int)parse_long(argv[1], 2, 100000000L);
   npoints = (int)parse_long(argv[2], 1, 1000000000L);
   for (i = 3; i < argc; i += 2) {
+    if (!strcmp(argv[i], "--one-camera")) {
+      one_camera = 1;
+      --i; /* no value */
+      continue;
+    }
     if (i + 1 >= argc) usage();
     if (!strcmp(argv[i], "--seed")) {
       char *e;
