@@ -51,6 +51,25 @@ if(SBA_BUILD_TESTS)
     add_test(NAME eucsbademo_bal_ladybug COMMAND eucsbademo --bal ${EUCDEMO_BAL})
     set_tests_properties(eucsbademo_bal_ladybug PROPERTIES TIMEOUT 300
       PASS_REGULAR_EXPRESSION "in [23][0-9] iter, reason (4|9|10), error 0\\.8381[0-3][0-9]* \\[initial 53\\.4442\\]")
+    # one (f, k1, k2) for all 49 cameras: Ceres' optimum with one shared
+    # intrinsics block (ceres_compare --shared-intrinsics: error 1.02144, f
+    # 402.67868), by --shared-intrinsics and by a groups file of zeros
+    string(REPEAT "0\n" 49 _zeros)
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/ladybug-one-group.txt" "# one group\n${_zeros}")
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/ladybug-short-groups.txt" "0 0 0\n")
+    add_test(NAME eucsbademo_bal_ladybug_shared
+             COMMAND eucsbademo --bal ${EUCDEMO_BAL} --shared-intrinsics)
+    add_test(NAME eucsbademo_bal_ladybug_groups
+             COMMAND eucsbademo --bal ${EUCDEMO_BAL} --intrinsics-groups
+                     ${CMAKE_CURRENT_BINARY_DIR}/ladybug-one-group.txt)
+    set_tests_properties(eucsbademo_bal_ladybug_shared
+      eucsbademo_bal_ladybug_groups PROPERTIES TIMEOUT 300
+      PASS_REGULAR_EXPRESSION "Shared intrinsics 0 \\(49 cameras\\): f 402\\.678[0-9]*.*\nSBA returned [0-9]+ in [0-9]+ iter, reason (2|4|9|10), error 1\\.0214[0-9]* \\[initial 75\\.7877\\]")
+    add_test(NAME eucsbademo_bal_short_groups
+             COMMAND eucsbademo --bal ${EUCDEMO_BAL} --intrinsics-groups
+                     ${CMAKE_CURRENT_BINARY_DIR}/ladybug-short-groups.txt)
+    set_tests_properties(eucsbademo_bal_short_groups PROPERTIES
+      PASS_REGULAR_EXPRESSION "ladybug-short-groups.txt: 3 group numbers for 49 cameras")
   endif()
   add_test(NAME eucsbademo_bad_usage COMMAND eucsbademo --no-such-option a b)
   set_tests_properties(eucsbademo_bad_usage PROPERTIES WILL_FAIL TRUE)
