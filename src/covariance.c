@@ -1616,6 +1616,11 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
     return SBA_ERROR;
   }
   if (check_cov_options(&lg, prob, co)) return SBA_ERROR;
+  if (prob->ng != 0) { /* sba_ext.h's shared blocks (version 5) */
+    sbai_error(&lg, "ng = %d shared blocks: the covariance does not take "
+               "shared parameters yet", prob->ng);
+    return SBA_ERROR;
+  }
   if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16) {
     sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d: the covariance "
                "handles at most 16 parameters or numbers a block",

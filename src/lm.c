@@ -746,7 +746,8 @@ int sbai_linearize(const struct sbai_problem *pb, const struct sba_options *o,
   memset(lin, 0, sizeof *lin);
   memset(&w, 0, sizeof w);
   w.e = malloc((nx + 1) * sizeof(double));
-  w.jac = sbai_big_alloc(((size_t)pb->nvis * pb->mnp * (pb->cnp + pb->pnp) +
+  w.jac = sbai_big_alloc(((size_t)pb->nvis * pb->mnp *
+                              (pb->cnp + pb->pnp + pb->gnp) +
                           1) * sizeof(double));
   if (!pb->fjac) {
     w.fdp = malloc((nx + 1) * sizeof(double));

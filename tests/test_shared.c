@@ -26,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sba_covariance.h"
 #include "sba_ext.h"
 #include "synth_scene.h"
 
@@ -563,6 +564,15 @@ static void bad_case(struct setup *s)
             strstr(last_msg, "ng = -2"),
         "ng < 0: message '%s'", last_msg);
   problem(s, &pr, 1);
+  {
+    struct sba_covariance cov;
+    memset(&cov, 0, sizeof cov);
+    CHECK(sba_covariance(&pr, p, &o, NULL, &cov) == SBA_ERROR &&
+              strstr(last_msg, "shared"),
+          "sba_covariance with shared blocks: refused, message '%s'",
+          last_msg);
+    sba_covariance_free(&cov);
+  }
   p[s->plen - 1] = NAN;
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "shared block"),
