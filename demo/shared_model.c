@@ -91,13 +91,15 @@ static void layout(const struct shared_model *s, const double *p, double *pf)
 {
   const int cnp = s->cf - s->gk, gk = s->gk;
   const size_t goff = (size_t)s->m * cnp + (size_t)s->n * s->pnp;
+  /* held (shared_model_hold): the problem's p ends with the points */
+  const double *g = (s->jfull ? s->p : p) + goff;
   int j;
   for (j = 0; j < s->m; ++j) {
     double *a = pf + (size_t)j * s->cf;
     const int h = s->group[j];
     memcpy(a + s->pose_at, p + (size_t)j * cnp, (size_t)cnp * sizeof(double));
     memcpy(a + s->intr_at,
-           h < 0 ? s->own + (size_t)j * gk : p + goff + (size_t)h * gk,
+           h < 0 ? s->own + (size_t)j * gk : g + (size_t)h * gk,
            (size_t)gk * sizeof(double));
   }
   memcpy(pf + (size_t)s->m * s->cf, p + (size_t)s->m * cnp,

@@ -59,9 +59,11 @@ void shared_model_free(struct shared_model *s);
 /* pfull := s->p in the per-camera layout (each camera with its group's
    intrinsics) */
 void shared_model_store(const struct shared_model *s, double *pfull);
-/* For a problem of ng = 0 on s->p (the groups' intrinsics held where
-   they are: a benchmark's baseline): fjac writes no C blocks, the
-   per-camera blocks going to scratch first.  0 or -1 (out of memory). */
+/* For a problem of ng = 0 on s->p's first m*cnp + n*pnp numbers (the
+   groups' intrinsics held at their values in s->p: a benchmark's
+   baseline): the callbacks read the intrinsics from s->p, and fjac writes
+   no C blocks, the per-camera blocks going to scratch first.  0 or -1
+   (out of memory). */
 int shared_model_hold(struct shared_model *s);
 /* cnp for sba_problem: cf - gk */
 int shared_model_cnp(const struct shared_model *s);
