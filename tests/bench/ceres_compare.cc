@@ -305,6 +305,7 @@ struct Options {
   int nfiles = 0;
   const char *bal = nullptr;
   bool shared = false; // --shared-intrinsics
+  bool sparse = false; // --sparse: SPARSE_SCHUR
   double ftol = 1e-6, gtol = 1e-10, ptol = 1e-8;
   int itmax = 150;
   int threads = 1;
@@ -337,6 +338,8 @@ void usage(FILE *f) {
       "                       local rotation\n"
       "      --lapack         dense linear algebra by LAPACK (default Eigen)\n"
       "      --iterative      ITERATIVE_SCHUR with SCHUR_JACOBI instead of\n"
+      "                       DENSE_SCHUR\n"
+      "      --sparse         SPARSE_SCHUR (SuiteSparse) instead of\n"
       "                       DENSE_SCHUR\n"
       "      --shared-intrinsics  BAL: one (f, k1, k2) block for all cameras,\n"
       "                       started at the mean of the file's (as\n"
@@ -385,6 +388,8 @@ void parse_args(int argc, char **argv, Options *o) {
       o->manifold = true;
     } else if (arg == "--lapack") {
       o->lapack = true;
+    } else if (arg == "--sparse") {
+      o->sparse = true;
     } else if (arg == "--iterative") {
       o->iterative = true;
     } else if (arg == "--shared-intrinsics") {
@@ -625,8 +630,9 @@ int main(int argc, char **argv) {
   ceres::Solver::Options sopts;
   sopts.minimizer_type = ceres::TRUST_REGION;
   sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  sopts.linear_solver_type =
-      o.iterative ? ceres::ITERATIVE_SCHUR : ceres::DENSE_SCHUR;
+  sopts.linear_solver_type = o.iterative ? ceres::ITERATIVE_SCHUR
+                              : o.sparse  ? ceres::SPARSE_SCHUR
+                                          : ceres::DENSE_SCHUR;
   if (o.iterative) sopts.preconditioner_type = ceres::SCHUR_JACOBI;
   sopts.dense_linear_algebra_library_type =
       o.lapack ? ceres::LAPACK : ceres::EIGEN;
@@ -655,6 +661,7 @@ int main(int argc, char **argv) {
                     : (o.manifold ? "fixed intrinsics, quaternion manifold"
                                   : "fixed intrinsics, local rotation"),
               o.iterative ? "ITERATIVE_SCHUR (SCHUR_JACOBI)"
+              : o.sparse  ? "SPARSE_SCHUR"
                           : (o.lapack ? "DENSE_SCHUR (LAPACK)"
                                       : "DENSE_SCHUR (Eigen)"),
               o.threads, o.threads == 1 ? "" : "s",
