@@ -123,35 +123,67 @@ typedef struct {
               linear solver ext - 1 (SBA_SOLVER_*), mcon cameras fixed by
               mask */
   int lists; /* ext: the observations as sparse lists, not the mask */
+  int shared; /* ext: one shared block, a shift of every projection (gnp
+                 2, C_ij = I) */
 } scenario;
 
 static const scenario scen[] = {
-    {"motstr expert analytic cov", SYNTH_MOTSTR, 1, 1, 1, 1, 2, 100, 0, 0},
-    {"motstr simple analytic cov", SYNTH_MOTSTR, 0, 1, 1, 1, 2, 100, 0, 0},
-    {"motstr expert fd cov", SYNTH_MOTSTR, 1, 0, 1, 1, 0, 100, 0, 0},
-    {"motstr simple fd", SYNTH_MOTSTR, 0, 0, 0, 2, 0, 100, 0, 0},
-    {"motstr expert analytic free gauge", SYNTH_MOTSTR, 1, 1, 0, 0, 0, 100, 0, 0},
-    {"mot expert analytic cov", SYNTH_MOT, 1, 1, 1, 1, 0, 100, 0, 0},
-    {"mot simple fd", SYNTH_MOT, 0, 0, 0, 0, 0, 100, 0, 0},
-    {"str expert analytic cov", SYNTH_STR, 1, 1, 1, 0, 1, 100, 0, 0},
-    {"str simple fd cov", SYNTH_STR, 0, 0, 1, 0, 0, 100, 0, 0},
-    {"motstr expert itmax=0 (Jacobian check)", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 0, 0, 0},
-    {"str simple itmax=0 (Jacobian check)", SYNTH_STR, 0, 1, 0, 0, 0, 0, 0, 0},
+    {"motstr expert analytic cov", SYNTH_MOTSTR, 1, 1, 1, 1, 2, 100, 0, 0, 0},
+    {"motstr simple analytic cov", SYNTH_MOTSTR, 0, 1, 1, 1, 2, 100, 0, 0, 0},
+    {"motstr expert fd cov", SYNTH_MOTSTR, 1, 0, 1, 1, 0, 100, 0, 0, 0},
+    {"motstr simple fd", SYNTH_MOTSTR, 0, 0, 0, 2, 0, 100, 0, 0, 0},
+    {"motstr expert analytic free gauge", SYNTH_MOTSTR, 1, 1, 0, 0, 0, 100, 0, 0, 0},
+    {"mot expert analytic cov", SYNTH_MOT, 1, 1, 1, 1, 0, 100, 0, 0, 0},
+    {"mot simple fd", SYNTH_MOT, 0, 0, 0, 0, 0, 100, 0, 0, 0},
+    {"str expert analytic cov", SYNTH_STR, 1, 1, 1, 0, 1, 100, 0, 0, 0},
+    {"str simple fd cov", SYNTH_STR, 0, 0, 1, 0, 0, 100, 0, 0, 0},
+    {"motstr expert itmax=0 (Jacobian check)", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 0, 0, 0, 0},
+    {"str simple itmax=0 (Jacobian check)", SYNTH_STR, 0, 1, 0, 0, 0, 0, 0, 0, 0},
     /* the extended driver, every solver, mask and sparse lists */
-    {"ext dense", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_DENSE, 0},
-    {"ext envelope", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_SPARSE, 0},
+    {"ext dense", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_DENSE, 0, 0},
+    {"ext envelope", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_SPARSE, 0, 0},
     {"ext envelope, lists", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 100,
-     1 + SBA_SOLVER_SPARSE, 1},
-    {"ext PCG", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_PCG, 0},
+     1 + SBA_SOLVER_SPARSE, 1, 0},
+    {"ext PCG", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_PCG, 0, 0},
     {"ext PCG, lists, fd", SYNTH_MOTSTR, 1, 0, 0, 1, 0, 100,
-     1 + SBA_SOLVER_PCG, 1},
-    {"ext CHOLMOD", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_CHOLMOD, 0},
+     1 + SBA_SOLVER_PCG, 1, 0},
+    {"ext CHOLMOD", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100, 1 + SBA_SOLVER_CHOLMOD, 0, 0},
     {"ext CHOLMOD, lists", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 100,
-     1 + SBA_SOLVER_CHOLMOD, 1},
+     1 + SBA_SOLVER_CHOLMOD, 1, 0},
+    /* a shared block (sba_ext.h's ng, gnp, cam_group) */
+    {"ext shared, envelope", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100,
+     1 + SBA_SOLVER_SPARSE, 0, 1},
+    {"ext shared, dense, lists, fd", SYNTH_MOTSTR, 1, 0, 0, 1, 0, 100,
+     1 + SBA_SOLVER_DENSE, 1, 1},
+    {"ext shared, PCG", SYNTH_MOTSTR, 1, 1, 1, 1, 0, 100,
+     1 + SBA_SOLVER_PCG, 0, 1},
+    {"ext shared, CHOLMOD", SYNTH_MOTSTR, 1, 1, 0, 1, 0, 100,
+     1 + SBA_SOLVER_CHOLMOD, 0, 1},
 };
 
+/* the shared scenarios' model: synth's projections shifted by the block
+   (p's last 2 numbers), the same for every camera */
+static void shift_func(double *p, struct sba_crsm *idx, int *ri, int *rs,
+                       double *hx, void *adata)
+{
+  const double *g = p + (size_t)idx->nc * 6 + (size_t)idx->nr * 3;
+  int k;
+  synth_func_motstr(p, idx, ri, rs, hx, adata);
+  for (k = 0; k < idx->nnz; ++k) hx[2 * k] += g[0], hx[2 * k + 1] += g[1];
+}
+
+static void shift_fjac(double *p, struct sba_crsm *idx, int *ri, int *rs,
+                       double *jac, void *adata)
+{
+  double *C = jac + (size_t)idx->nnz * 18;
+  int k;
+  synth_fjac_motstr(p, idx, ri, rs, jac, adata);
+  for (k = 0; k < idx->nnz; ++k)
+    C[4 * k] = C[4 * k + 3] = 1.0, C[4 * k + 1] = C[4 * k + 2] = 0.0;
+}
+
 /* the sparse lists of sc's mask (made before arming: the test's own) */
-static int *g_obs_ptr, *g_obs_cam;
+static int *g_obs_ptr, *g_obs_cam, *g_group;
 static char *g_cam_fixed;
 
 static int ext_run(const synth_scene *sc, const scenario *s, double *p,
@@ -172,6 +204,11 @@ static int ext_run(const synth_scene *sc, const scenario *s, double *p,
   pr.func = synth_func_motstr;
   pr.fjac = s->analytic ? synth_fjac_motstr : NULL;
   pr.adata = ad;
+  if (s->shared) {
+    pr.ng = 1, pr.gnp = 2, pr.cam_group = g_group;
+    pr.func = shift_func;
+    pr.fjac = s->analytic ? shift_fjac : NULL;
+  }
   sba_options_default(&o);
   o.linear_solver = s->ext - 1;
   o.itmax = s->itmax;
@@ -221,7 +258,7 @@ static int armed_run(const synth_scene *sc, const scenario *s, double *p,
 
 static void run_scenario(const synth_scene *sc, const scenario *s)
 {
-  size_t plen = synth_plen(sc, s->mode);
+  size_t plen = synth_plen(sc, s->mode) + (s->shared ? 2 : 0);
   double *p0 = malloc(plen * sizeof(double));
   double *pref = malloc(plen * sizeof(double));
   double *p = malloc(plen * sizeof(double));
@@ -233,6 +270,7 @@ static void run_scenario(const synth_scene *sc, const scenario *s)
     goto done;
   }
   synth_start(sc, s->mode, s->mcon, s->ncon, 1, p0);
+  if (s->shared) p0[plen - 2] = 0.5, p0[plen - 1] = -0.25; /* pixels */
   memcpy(pref, p0, plen * sizeof(double));
   ref = armed_run(sc, s, pref, iref, 0, 0);
   nref = g_nalloc;
@@ -473,7 +511,8 @@ int main(void)
     g_obs_ptr = malloc(((size_t)sc.n + 1) * sizeof(int));
     g_obs_cam = malloc(((size_t)sc.nvis + 1) * sizeof(int));
     g_cam_fixed = malloc((size_t)sc.m);
-    if (!g_obs_ptr || !g_obs_cam || !g_cam_fixed) return 1;
+    g_group = calloc((size_t)sc.m, sizeof(int)); /* all in block 0 */
+    if (!g_obs_ptr || !g_obs_cam || !g_cam_fixed || !g_group) return 1;
     for (i = 0; i < sc.n; ++i) {
       g_obs_ptr[i] = k;
       for (j = 0; j < sc.m; ++j)
@@ -494,6 +533,7 @@ int main(void)
   free(g_obs_ptr);
   free(g_obs_cam);
   free(g_cam_fixed);
+  free(g_group);
   synth_free_scene(&sc);
   return synth_finish("test_alloc_fail");
 }
