@@ -329,7 +329,8 @@ static int normal_ok(const struct sbai_problem *pb,
         return 0;
   for (i = 0; i < pb->ng; ++i)
     for (c = 0; c < pb->gnp; ++c)
-      if (!isfinite(ne->G[((size_t)i * pb->gnp + c) * (pb->gnp + 1)]))
+      if (!isfinite(ne->G[(size_t)i * pb->gnp * pb->gnp +
+                          (size_t)c * (pb->gnp + 1)]))
         return 0;
   return all_finite(ne->g, pb->nparams);
 }

@@ -39,6 +39,7 @@ struct model {
   const int *group;  /* m */
   int ng;
   int nvis;
+  int nan_c;         /* fjac: a NaN in a C block of the last group */
 };
 
 /* x = f q + (cx, cy), q the normalized projection of synth_proj */
@@ -103,6 +104,11 @@ static void fjac(double *p, struct sba_crsm *idx, int *ri, int *rs,
       double *J = jac + (size_t)v * stride;
       project(p + 6 * j, b, shared_of(md, p, j), x, J, md->mot ? NULL : J + 12,
               jac + coff + (size_t)v * 6);
+    }
+  for (k = 0; md->nan_c && k < idx->nnz; ++k)
+    if (md->group[idx->colidx[k]] == md->ng - 1) {
+      jac[coff + (size_t)idx->val[k] * 6 + 5] = NAN;
+      break;
     }
 }
 
@@ -522,6 +528,25 @@ static void threads_case(struct setup *s)
   free(p2);
 }
 
+/* a NaN in a C block (of the last group): stopped with reason 7 */
+static void nan_case(struct setup *s)
+{
+  struct sba_problem pr;
+  struct sba_result res;
+  double *p = malloc(s->plen * sizeof(double));
+  if (!p) return;
+  memset(&res, 0, sizeof res);
+  memcpy(p, s->pstart, s->plen * sizeof(double));
+  problem(s, &pr, 1);
+  s->md.nan_c = 1;
+  CHECK(sba_ext_levmar(&pr, p, NULL, &res) == 0 &&
+            res.stop_reason == SBA_STOP_NONFINITE,
+        "%d groups, a NaN in C_ij: stop reason %d, expected 7", s->ng,
+        res.stop_reason);
+  s->md.nan_c = 0;
+  free(p);
+}
+
 /* bad arguments: a message naming the problem, SBA_ERROR */
 static char last_msg[512];
 static void grab(int level, const char *text, void *data)
@@ -594,6 +619,7 @@ int main(void)
   step_case(&s, "one K fixed", 1, 1, 1, 0);
   step_case(&s, "one K, Marquardt", 1, 0, 0, 1);
   bad_case(&s);
+  nan_case(&s);
   setup_free(&s);
   if (setup_make(&s, 60, 10, 1, 0, 0, 0.0, 7)) return 1;
   recover_case(&s, "one K recovered", 1);
@@ -606,6 +632,7 @@ int main(void)
   step_case(&s, "3 groups", 1, 1, 0, 0);
   step_case(&s, "3 groups, first fixed", 1, 0, 1, 0);
   threads_case(&s);
+  nan_case(&s);
   setup_free(&s);
   if (setup_make(&s, 70, 12, 3, 1, 0, 0.0, 11)) return 1;
   recover_case(&s, "3 groups recovered", 1);
