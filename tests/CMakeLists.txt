@@ -240,6 +240,17 @@ if(TARGET eucsbademo)
             ${CMAKE_CURRENT_BINARY_DIR}/demo_covariance)
 endif()
 
+# eucsbademo --shared-intrinsics and --intrinsics-groups on sba's 7camsvarK
+# (the K written for every camera of a group, refusals); skipped without
+# the shared data
+if(TARGET eucsbademo)
+  add_test(NAME shared_demo
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/shared_demo.sh
+            $<TARGET_FILE:eucsbademo> ${SBA_SHARED_DATA}/sba-demo
+            ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/shared_demo)
+  set_tests_properties(shared_demo PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 # eucsbademo --sparsity: a well-formed SVG of S's pattern, on sba 1.6's
 # 7-camera sequence (motion and structure, motion only), 54 cameras with
 # CHOLMOD, and Ladybug (--bal); skipped (77) without the data or python3.

@@ -1,0 +1,56 @@
+#!/bin/sh
+# eucsbademo's shared intrinsics (issue 14) on sba's 7camsvarK sequence:
+#  - --shared-intrinsics: every camera of --out-cams has the same K (fu u0
+#    v0 ar s), the one printed on the "Shared intrinsics 0 (7 cameras)"
+#    line;
+#  - --intrinsics-groups with groups 0 0 0 1 1 1 -1: cameras 0-2 share one
+#    K, 3-5 another, and camera 6 (no group) keeps the K it was read with;
+#  - a bad group number, too few numbers, fixed-intrinsics files and
+#    --simple are refused with a message naming what is wrong.
+# Skipped (77) without the shared data.
+#   shared_demo.sh EUCSBADEMO SBA_DEMO_DIR REPO_DATA_DIR WORK_DIR
+set -u
+demo=$1 seq=$2 rdata=$3 work=$4
+[ -f "$seq/7camsvarK.txt" ] || { echo "shared_demo.sh: no $seq/7camsvarK.txt: skipped"; exit 77; }
+mkdir -p "$work" || exit 1
+fail() { echo "shared_demo.sh: $*" >&2; exit 1; }
+# the first five numbers of each camera line of a camera file, one line each
+ks() { awk '!/^#/ && NF >= 12 { printf "%.6g %.6g %.6g %.6g %.6g\n", $1, $2, $3, $4, $5 }' "$1"; }
+
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --shared-intrinsics \
+  --out-cams "$work/one.txt" > "$work/one.out" || fail "--shared-intrinsics: run failed"
+grep -q "^SBA returned [0-9]* in" "$work/one.out" || fail "--shared-intrinsics: no summary line"
+[ "$(ks "$work/one.txt" | wc -l)" = 7 ] || fail "--out-cams: not 7 cameras"
+[ "$(ks "$work/one.txt" | sort -u | wc -l)" = 1 ] || fail "--shared-intrinsics: the cameras' K differ"
+printed=$(awk '/^Shared intrinsics 0 \(7 cameras\):/ { printf "%.6g %.6g %.6g %.6g %.6g\n", $7, $9, $11, $13, $15 }' "$work/one.out")
+[ "$printed" = "$(ks "$work/one.txt" | head -n 1)" ] ||
+  fail "printed K '$printed' is not the written one '$(ks "$work/one.txt" | head -n 1)'"
+
+printf '# cameras 0-2, 3-5, and 6 alone\n0 0 0\n1 1 1\n-1\n' > "$work/groups.txt"
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/groups.txt" \
+  --out-cams "$work/two.txt" > "$work/two.out" || fail "--intrinsics-groups: run failed"
+grep -q "^Shared intrinsics 1 (3 cameras):" "$work/two.out" || fail "--intrinsics-groups: no group 1 line"
+ks "$work/two.txt" > "$work/two.k"
+[ "$(sed -n 1,3p "$work/two.k" | sort -u | wc -l)" = 1 ] || fail "group 0: the K differ"
+[ "$(sed -n 4,6p "$work/two.k" | sort -u | wc -l)" = 1 ] || fail "group 1: the K differ"
+[ "$(sed -n 1p "$work/two.k")" != "$(sed -n 4p "$work/two.k")" ] || fail "groups 0 and 1: the same K"
+[ "$(sed -n 7p "$work/two.k")" = "$(ks "$seq/7camsvarK.txt" | sed -n 7p)" ] ||
+  fail "camera 6 (no group): its K changed"
+
+printf '0 0 x\n' > "$work/bad.txt"
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/bad.txt" \
+  > /dev/null 2> "$work/bad.err" && fail "a bad group number accepted"
+grep -q "bad.txt:1: expected a group number >= -1, found 'x'" "$work/bad.err" ||
+  fail "bad group number: message '$(cat "$work/bad.err")'"
+printf '0 0\n' > "$work/short.txt"
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/short.txt" \
+  > /dev/null 2> "$work/short.err" && fail "too few group numbers accepted"
+grep -q "short.txt: 2 group numbers for 7 cameras" "$work/short.err" ||
+  fail "too few group numbers: message '$(cat "$work/short.err")'"
+"$demo" "$rdata/synth-cams.txt" "$rdata/synth-pts.txt" "$rdata/synth-calib.txt" \
+  --shared-intrinsics > /dev/null 2> "$work/fixed.err" && fail "fixed intrinsics accepted"
+grep -q "12 or 17 numbers" "$work/fixed.err" || fail "fixed intrinsics: message '$(cat "$work/fixed.err")'"
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --shared-intrinsics --simple \
+  > /dev/null 2> "$work/simple.err" && fail "--simple accepted"
+grep -q "simple" "$work/simple.err" || fail "--simple: message '$(cat "$work/simple.err")'"
+echo "shared_demo.sh: all checks passed"
