@@ -3,6 +3,8 @@
 #  - --shared-intrinsics: every camera of --out-cams has the same K (fu u0
 #    v0 ar s), the one printed on the "Shared intrinsics 0 (7 cameras)"
 #    line;
+#  - motion only, analytic and finite-difference Jacobians reach the same
+#    error (the held intrinsics held under differences too);
 #  - --intrinsics-groups with groups 0 0 0 1 1 1 -1: cameras 0-2 share one
 #    K, 3-5 another, and camera 6 (no group) keeps the K it was read with;
 #  - a bad group number, too few numbers, fixed-intrinsics files and
@@ -25,6 +27,16 @@ grep -q "^SBA returned [0-9]* in" "$work/one.out" || fail "--shared-intrinsics: 
 printed=$(awk '/^Shared intrinsics 0 \(7 cameras\):/ { printf "%.6g %.6g %.6g %.6g %.6g\n", $7, $9, $11, $13, $15 }' "$work/one.out")
 [ "$printed" = "$(ks "$work/one.txt" | head -n 1)" ] ||
   fail "printed K '$printed' is not the written one '$(ks "$work/one.txt" | head -n 1)'"
+
+# motion only, analytic and finite-difference Jacobians: the same optimum
+# (the held ar and s held under differences too)
+for j in "" --fd; do
+  # shellcheck disable=SC2086
+  "$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" -m mot --shared-intrinsics $j |
+    sed -n 's/.*\(error [0-9.]*\) .*/\1/p' > "$work/mot$j.err" || fail "-m mot $j: run failed"
+done
+[ -s "$work/mot.err" ] && cmp -s "$work/mot.err" "$work/mot--fd.err" ||
+  fail "-m mot: analytic $(cat "$work/mot.err"), --fd $(cat "$work/mot--fd.err")"
 
 printf '# cameras 0-2, 3-5, and 6 alone\n0 0 0\n1 1 1\n-1\n' > "$work/groups.txt"
 "$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/groups.txt" \
