@@ -101,6 +101,10 @@ struct ctx {
   unsigned rate;
   /* ext's iteration callback */
   int stop_after, last_iter;
+  /* ext's shared blocks (flags & 64): fjac_x writes C_ij after the (A, B)
+     blocks, from q (func_x does not read the blocks: the library must
+     cope with a Jacobian that is not the model's) */
+  int ng, gnp;
 };
 
 static void die(const char *what) { fuzz_die("fuzz_drivers", what); }
@@ -232,6 +236,12 @@ static void fjac_x(double *p, struct sba_crsm *idx, int *rcidxs, int *rcsubs,
       j = idx->colidx[k];
       model_jac(c, j, i, p + j * c->cnp, pts + i * c->pnp, A, A + asz);
     }
+  if (c->ng) {
+    double *C = jac + (size_t)c->nvis * (asz + bsz);
+    const size_t len = (size_t)c->nvis * c->mnp * c->gnp;
+    size_t t;
+    for (t = 0; t < len; ++t) C[t] = garble(c, c->q[t % MAXP] * (1.0 + t % 3));
+  }
 }
 
 static int iter_cb(const struct sba_iteration *it, void *d)
@@ -260,7 +270,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   int n, m, cnp, pnp, mnp, ncon, mcon, itmax, verbose, flags, ret = 0;
   int i, j, k, nvis, mode, cnpe, pnpe;
   char vis[MAXN * MAXM];
-  char cam_fixed[MAXM], pt_fixed[MAXN];
+  char cam_fixed[MAXM], pt_fixed[MAXN], shared_fixed[2];
+  int group[MAXM];
+  size_t nsh = 0; /* shared parameters after the points (ext, flags & 64) */
   int obs_ptr[MAXN + 1], obs_cam[MAXN * MAXM];
   double opts[SBA_OPTSSZ], info[SBA_INFOSZ];
   double *p = NULL, *p0 = NULL, *x = NULL, *covx = NULL, *rscales = NULL;
@@ -268,7 +280,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   struct sba_options o;
   struct sba_problem prob;
   struct sba_result res;
-  int use_cam_fixed = 0, use_pt_fixed = 0;
+  int use_cam_fixed = 0, use_pt_fixed = 0, use_shared_fixed = 0;
 
   memset(&c, 0, sizeof c);
   c.last_iter = -1; /* the callback sees iteration 0 (the start) first */
@@ -408,11 +420,34 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       }
       break;
     }
+    if (flags & 64) { /* shared blocks (sba_ext.h, version 5) */
+      unsigned sh = u8(&in);
+      const int ng = 1 + (int)(sh & 1), gnp = 1 + (int)(sh >> 1 & 1);
+      double *t;
+      nsh = (size_t)ng * gnp;
+      if (!(t = realloc(p, (np + nsh + 1) * sizeof *p))) goto out;
+      p = t;
+      if (!(t = realloc(p0, (np + nsh + 1) * sizeof *p0))) goto out;
+      p0 = t;
+      for (q = np; q < np + nsh; ++q) p[q] = num(&in);
+      p[np + nsh] = 0.0;
+      for (j = 0; j < m; ++j)
+        group[j] = (int)(u8(&in) % (unsigned)(ng + 1)) - 1;
+      if ((sh & 4) && m > 0) group[0] = ng; /* out of range: refused */
+      if (sh & 8) {
+        unsigned bits = u8(&in);
+        shared_fixed[0] = (char)(bits & 1u), shared_fixed[1] = (char)(bits >> 1 & 1u);
+        o.shared_fixed = shared_fixed;
+        use_shared_fixed = 1;
+      }
+      prob.ng = ng, prob.gnp = gnp, prob.cam_group = group;
+      c.ng = ng, c.gnp = gnp;
+    }
   }
 
   /* the rest of the input: garbage for the callbacks */
   c.g.d = data + in.pos, c.g.n = size - in.pos, c.g.pos = 0;
-  memcpy(p0, p, (np + 1) * sizeof *p);
+  memcpy(p0, p, (np + nsh + 1) * sizeof *p);
   memset(info, 0, sizeof info);
   {
     double *op = flags & 4 ? opts : NULL;
@@ -490,6 +525,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
           q = (size_t)m * cnpe + (size_t)i * pnpe + k;
           if (!same(p[q], p0[q])) die("a fixed point was changed");
         }
+    for (q = 0; use_shared_fixed && q < nsh; ++q)
+      if (shared_fixed[q / (size_t)prob.gnp] && !same(p[np + q], p0[np + q]))
+        die("a fixed shared block was changed");
   }
 
   /* the covariance of what came out (or of the start, after an error):
