@@ -26,6 +26,7 @@
 #include "sba.h"
 #include "sba_ext.h"
 #include "sba_models.h"
+#include "shared_model.h"
 #include "sparsity_svg.h"
 #include "covariance_out.h"
 
@@ -57,6 +58,8 @@ struct options {
   double stall_tol;    /* --stall TOL[:WINDOW] */
   int stall_window;
   const char *sparsity; /* --sparsity: the SVG of S's pattern */
+  int shared;          /* --shared-intrinsics, --intrinsics-groups */
+  const char *groups;  /* --intrinsics-groups FILE */
   const char *covariance, *outliers; /* --covariance, --outliers FILE */
   int variance_factor;  /* --variance-factor */
 };
@@ -128,6 +131,13 @@ static void usage(FILE *f)
       "      --bal FILE       adjust the Bundle Adjustment in the Large\n"
       "                       problem in FILE instead (motstr only)\n"
       "      --out-bal FILE   write the refined BAL problem to FILE\n"
+      "      --shared-intrinsics  adjust one set of intrinsics for all\n"
+      "                       cameras (--bal: f, k1, k2; varying-intrinsics\n"
+      "                       files: K and distortion), starting at the\n"
+      "                       mean of the cameras' values\n"
+      "      --intrinsics-groups FILE  one group number per camera in FILE\n"
+      "                       (-1: the camera keeps its own, held): one set\n"
+      "                       of intrinsics per group\n"
       "      --sparsity FILE  first write an SVG picture of the block\n"
       "                       pattern of the reduced camera system, as\n"
       "                       sba_ext_levmar with --solver would factor it\n"
@@ -241,6 +251,8 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->stall_tol = -1.0; /* not given */
   o->stall_window = 10;
   o->sparsity = NULL;
+  o->shared = 0;
+  o->groups = NULL;
   o->covariance = o->outliers = NULL;
   o->variance_factor = 0;
 
@@ -300,6 +312,11 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->ext = 1;
       continue;
     }
+    if (!strcmp(name, "--shared-intrinsics")) {
+      if (val) bad_usage("option '%s' takes no value", name);
+      o->shared = o->ext = 1;
+      continue;
+    }
     if (!strcmp(name, "--simple") || !strcmp(name, "--fd")) {
       if (val)
         bad_usage("option '%s' takes no value", name);
@@ -319,7 +336,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--damping") || !strcmp(name, "--solver") ||
         !strcmp(name, "--covariance") || !strcmp(name, "--outliers") ||
         !strcmp(name, "--threads") || !strcmp(name, "--trace") ||
-        !strcmp(name, "--stall") ||
+        !strcmp(name, "--stall") || !strcmp(name, "--intrinsics-groups") ||
         !strcmp(name, "--sparsity")) {
       if (!val) {
         if (a + 1 >= argc)
@@ -357,6 +374,9 @@ static void parse_args(int argc, char **argv, struct options *o)
       o->outbal = val;
     } else if (!strcmp(name, "--sparsity")) {
       o->sparsity = val;
+    } else if (!strcmp(name, "--intrinsics-groups")) {
+      o->groups = val;
+      o->shared = o->ext = 1;
     } else if (!strcmp(name, "--robust")) {
       const char *c = strchr(val, ':');
       size_t len = c ? (size_t)(c - val) : strlen(val);
@@ -446,6 +466,15 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!(o->opts_given & 1)) o->opts[0] = 1e-4;
     if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
+  if (o->shared && (o->mode == MODE_STR || o->simple || o->itmax == 0 ||
+                    o->trace || o->covariance || o->outliers))
+    bad_usage("--shared-intrinsics and --intrinsics-groups adjust motion "
+              "(and structure) with the expert driver: not with %s",
+              o->mode == MODE_STR ? "-m str"
+              : o->simple ? "--simple"
+              : o->itmax == 0 ? "--itmax 0"
+              : o->trace ? "--trace (not yet)"
+                         : "--covariance or --outliers (not yet)");
   if (o->ext && o->simple)
     bad_usage("--robust, --damping, --solver, --threads, --stall, --trace, "
               "--covariance, --outliers and --variance-factor go with the "
@@ -640,6 +669,187 @@ static const char *kind_text(int model)
   }
 }
 
+/* --bal --shared-intrinsics / --intrinsics-groups: the BAL cameras' poses
+   with one (f, k1, k2) per group (demo/shared_model.h over the BAL
+   model's callbacks), each group from the mean of its cameras, adjusted by
+   sba_ext_levmar with the command line's options; the groups printed, and
+   every camera of bp given its group's.  The return value of
+   sba_ext_levmar, info as sba's drivers fill it. */
+static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
+                         double info[SBA_INFOSZ])
+{
+  static const char *const names[3] = {"f", "k1", "k2"};
+  struct sba_bal_globs g;
+  struct shared_model sh;
+  struct sba_problem pr;
+  struct sba_options so;
+  struct sba_result res;
+  char err[512], *fixed;
+  int *groups = NULL, ng = 1, nomem, ret, h, c, j, cnt;
+  size_t goff;
+
+  if (o->groups &&
+      shared_groups_read(o->groups, bp->m, &groups, &ng, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    return SBA_ERROR;
+  }
+  if (sba_bal_globs_init(&g, bp->m) != 0) {
+    free(groups);
+    fprintf(stderr, "%s: out of memory\n", progname);
+    return SBA_ERROR;
+  }
+  if (shared_model_init(&sh, bp->n, bp->m, bp->nvis, SBA_BAL_MNP,
+                        SBA_BAL_CNP, 3, 0, 6, SBA_BAL_PNP, bp->p, groups, ng,
+                        sba_bal_func, sba_bal_fjac, &g)) {
+    free(groups);
+    sba_bal_globs_free(&g);
+    fprintf(stderr, "%s: out of memory\n", progname);
+    return SBA_ERROR;
+  }
+  memset(&pr, 0, sizeof pr);
+  pr.n = bp->n, pr.m = bp->m, pr.mnp = SBA_BAL_MNP;
+  pr.cnp = shared_model_cnp(&sh), pr.pnp = SBA_BAL_PNP;
+  pr.obs_ptr = bp->rowptr, pr.obs_cam = bp->colidx, pr.x = bp->x;
+  pr.func = shared_model_func;
+  pr.fjac = o->fd ? NULL : shared_model_fjac;
+  pr.adata = &sh;
+  pr.ng = sh.ng, pr.gnp = sh.gk, pr.cam_group = sh.group;
+  ext_options(o, &so);
+  so.verbose = o->verbose > 2 ? 2 : o->verbose;
+  fixed = held_cameras(bp->m, 1, o->mcon, &nomem);
+  so.cam_fixed = fixed;
+  ret = nomem ? SBA_ERROR : sba_ext_levmar(&pr, sh.p, &so, &res);
+  if (nomem) fprintf(stderr, "%s: out of memory\n", progname);
+  if (ret != SBA_ERROR) {
+    memcpy(info, res.info, sizeof res.info);
+    if (o->verbose) {
+      char text[4096];
+      sba_report(&res, 1, text, sizeof text);
+      fputs(text, stdout);
+    }
+    goff = (size_t)bp->m * pr.cnp + (size_t)bp->n * pr.pnp;
+    for (h = 0; h < sh.ng; ++h) {
+      for (cnt = 0, j = 0; j < bp->m; ++j) cnt += sh.group[j] == h;
+      printf("Shared intrinsics %d (%d cameras):", h, cnt);
+      for (c = 0; c < sh.gk; ++c)
+        printf(" %s %.10g", names[c], sh.p[goff + (size_t)h * sh.gk + c]);
+      printf("\n");
+    }
+    shared_model_store(&sh, bp->p);
+  }
+  free(fixed);
+  shared_model_free(&sh);
+  sba_bal_globs_free(&g);
+  free(groups);
+  return ret;
+}
+
+/* sba's text files of varying intrinsics with --shared-intrinsics /
+   --intrinsics-groups: one K (and distortion) per group over the
+   Euclidean model's callbacks, as adjust_shared does for BAL; cams (file
+   layout, nparams numbers a camera) and X (motion and structure) refined
+   in place.  The held intrinsics (--nccalib, --ncdist) come from cam0, set
+   to the group's starting values, so that finite differences hold them
+   too. */
+static int adjust_shared_euc(const struct options *o, int model, int m,
+                             int n, int nvis, double *cams, int nparams,
+                             double *X, const char *vmask, const double *x,
+                             const double *covx, double info[SBA_INFOSZ])
+{
+  static const char *const names[10] = {"fu", "u0", "v0", "ar", "s",
+                                        "kc0", "kc1", "kc2", "kc3", "kc4"};
+  const int kind = model == SBA_MODEL_EUC_VAR_K ? SBA_EUC_VAR_K
+                                                : SBA_EUC_VAR_KD;
+  const int cf = sba_euc_cnp(kind), gk = cf - 6;
+  const int pnp = o->mode == MODE_MOT ? 0 : 3;
+  struct sba_euc_globs g;
+  struct shared_model sh;
+  struct sba_problem pr;
+  struct sba_options so;
+  struct sba_result res;
+  char err[512], *fixed = NULL;
+  int *groups = NULL, ng = 1, nomem = 0, ret = SBA_ERROR, h, c, j, cnt;
+  double *pf = NULL, *cam0 = NULL;
+  size_t goff;
+
+  memset(&g, 0, sizeof g);
+  memset(&sh, 0, sizeof sh);
+  if (o->groups &&
+      shared_groups_read(o->groups, m, &groups, &ng, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", progname, err);
+    return SBA_ERROR;
+  }
+  pf = malloc(((size_t)m * cf + (size_t)n * 3) * sizeof(double));
+  cam0 = malloc((size_t)m * cf * sizeof(double));
+  if (!pf || !cam0 ||
+      sba_euc_globs_init(&g, kind, m, n, o->nccalib, o->ncdist, NULL) != 0)
+    goto nomem;
+  for (j = 0; j < m; ++j)
+    if (sba_euc_cam_from_file(kind, cams + (size_t)j * nparams,
+                              pf + (size_t)j * cf, g.q0 + 4 * (size_t)j)) {
+      fprintf(stderr, "%s: camera %d has a zero quaternion\n", progname, j);
+      goto done;
+    }
+  memcpy(pf + (size_t)m * cf, X, (size_t)n * 3 * sizeof(double));
+  g.p = pf;
+  if (shared_model_init(&sh, n, m, nvis, 2, cf, gk, gk, 0, pnp, pf, groups,
+                        ng, pnp ? sba_euc_func_motstr : sba_euc_func_mot,
+                        pnp ? sba_euc_fjac_motstr : sba_euc_fjac_mot, &g))
+    goto nomem;
+  goff = (size_t)m * (cf - gk) + (size_t)n * pnp;
+  memcpy(cam0, pf, (size_t)m * cf * sizeof(double));
+  for (j = 0; j < m; ++j)
+    if (sh.group[j] >= 0)
+      memcpy(cam0 + (size_t)j * cf, sh.p + goff + (size_t)sh.group[j] * gk,
+             (size_t)gk * sizeof(double));
+  g.cam0 = cam0;
+  memset(&pr, 0, sizeof pr);
+  pr.n = n, pr.m = m, pr.mnp = 2, pr.cnp = cf - gk, pr.pnp = pnp;
+  pr.vmask = vmask, pr.x = x, pr.covx = covx;
+  pr.func = shared_model_func;
+  pr.fjac = o->fd ? NULL : shared_model_fjac;
+  pr.adata = &sh;
+  pr.ng = sh.ng, pr.gnp = gk, pr.cam_group = sh.group;
+  ext_options(o, &so);
+  so.verbose = o->verbose > 2 ? 2 : o->verbose;
+  fixed = held_cameras(m, 1, o->mcon, &nomem);
+  if (nomem) goto nomem;
+  so.cam_fixed = fixed;
+  ret = sba_ext_levmar(&pr, sh.p, &so, &res);
+  if (ret != SBA_ERROR) {
+    memcpy(info, res.info, sizeof res.info);
+    if (o->verbose) {
+      char text[4096];
+      sba_report(&res, 1, text, sizeof text);
+      fputs(text, stdout);
+    }
+    for (h = 0; h < sh.ng; ++h) {
+      for (cnt = 0, j = 0; j < m; ++j) cnt += sh.group[j] == h;
+      printf("Shared intrinsics %d (%d cameras):", h, cnt);
+      for (c = 0; c < gk; ++c)
+        printf(" %s %.10g", names[c], sh.p[goff + (size_t)h * gk + c]);
+      printf("\n");
+    }
+    shared_model_store(&sh, pf);
+    for (j = 0; j < m; ++j)
+      sba_euc_cam_to_file(kind, pf + (size_t)j * cf, g.q0 + 4 * (size_t)j,
+                          cams + (size_t)j * nparams);
+    if (pnp) memcpy(X, pf + (size_t)m * cf, (size_t)n * 3 * sizeof(double));
+  }
+  goto done;
+nomem:
+  fprintf(stderr, "%s: out of memory\n", progname);
+  ret = SBA_ERROR;
+done:
+  free(fixed);
+  shared_model_free(&sh);
+  sba_euc_globs_free(&g);
+  free(pf);
+  free(cam0);
+  free(groups);
+  return ret;
+}
+
 /* --bal: read, adjust motion and structure with the BAL camera model,
  * print the summary, write --out-bal.  Returns the exit status. */
 static int run_bal(const struct options *o)
@@ -688,7 +898,9 @@ static int run_bal(const struct options *o)
   memset(info, 0, sizeof info);
   memset(&st, 0, sizeof st);
   t0 = now_seconds();
-  if (use_ext)
+  if (o->shared)
+    ret = adjust_shared(o, &bp, info);
+  else if (use_ext)
     ret = adjust_ext(o, &mp, bp.nvis, o->mcon, info, &status, &st);
   else
     ret = sba_model_levmar(&mp, o->mcon, o->simple, o->itmax, o->verbose,
@@ -840,7 +1052,15 @@ int main(int argc, char **argv)
   /* ---- adjust ---- */
   memset(info, 0, sizeof info);
   t0 = now_seconds();
-  if (o.ext)
+  if (o.shared && model == SBA_MODEL_EUC_FIXED_K) {
+    fprintf(stderr, "%s: --shared-intrinsics: %s has the fixed intrinsics of "
+            "a calibration file; give cameras of 12 or 17 numbers a line\n",
+            progname, o.files[0]);
+    ret = SBA_ERROR;
+  } else if (o.shared)
+    ret = adjust_shared_euc(&o, model, m, n, nvis, cams.params, cams.nparams,
+                            pts.X, pts.vmask, pts.x, pts.covx, info);
+  else if (o.ext)
     ret = adjust_ext(&o, &mp, nvis, o.mode == MODE_STR ? 0 : o.mcon, info,
                      &status, &st);
   else
