@@ -633,7 +633,7 @@ static int fix_gauge(struct cov *c)
     return SBA_ERROR;
   }
   for (q = 0, a = 0; q < c->mc; ++q) a += c->freep[q];
-  if (k > a) {
+  if (k < 0 || k > a) { /* (k >= 0: GCC -O2 -fsanitize=thread cannot tell) */
     sbai_error(lg, "a gauge of %d dimensions cannot be fixed on %d free "
                "camera parameters", k, a);
     return SBA_ERROR;
