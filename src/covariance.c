@@ -1773,8 +1773,8 @@ SBA_PUBLIC size_t sba_covariance_report(const struct sba_covariance *cov,
       "sigma^2 a posteriori %.6g (%s), redundancy %ld, largest variance "
       "inflation %.3g\n"
       "chi^2 test: %.6g against [%.6g, %.6g]: %s\n"
-      "outliers: %ld of %ld measurements (statistic above %.4g; %ld "
-      "untested, without redundancy)\n",
+      "outliers: %ld of %ld measurements (statistic above its chi^2(dof) "
+      "quantile, %.4g for dof %d; %ld untested, without redundancy)\n",
       cov->parameters, cov->nullity,
       cov->method == SBA_COV_SPARSE ? "selected" : "dense", cov->time,
       cov->ndeficient, cov->ndeficient ? ", the first point " : "", first,
@@ -1783,6 +1783,7 @@ SBA_PUBLIC size_t sba_covariance_report(const struct sba_covariance *cov,
       cov->redundancy, cov->inflation, cov->chi2, cov->chi2_low,
       cov->chi2_high, cov->statistic ? (cov->chi2_pass ? "passed" : "failed")
                                      : "not made",
-      cov->noutliers, cov->measurements, cov->threshold, cov->nuntested);
+      cov->noutliers, cov->measurements, cov->threshold, cov->mnp,
+      cov->nuntested);
   return len < 0 ? 0 : (size_t)len;
 }

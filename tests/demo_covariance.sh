@@ -11,7 +11,7 @@
 #  - --variance-factor scales every block by the report's sigma^2 (to
 #    its 6 printed digits);
 #  - the outliers file has one "I J t" line per flagged measurement, as
-#    many as the report counts, each t above the threshold;
+#    many as the report counts, each t above chi^2(1)'s 0.999 quantile;
 #  - --covariance with --simple or --itmax 0, or an unwritable file, is
 #    refused with a message naming the option.
 #   demo_covariance.sh EUCSBADEMO GEN_CITY DATA_DIR WORK_DIR
@@ -47,7 +47,9 @@ npts=$(sed -n '/^[^#]/p' "$data/synth-pts.txt" | grep -c .)
 check "$work/c0.txt" 6 "$ncams" "$npts" || fail "--covariance: bad file"
 grep -q "gauge nullity 7," "$work/c0.out" || fail "nullity with nothing held"
 nout=$(sed -n 's/^outliers: \([0-9]*\) of .*/\1/p' "$work/c0.out")
-thr=$(sed -n 's/^outliers: .*above \([0-9.]*\);.*/\1/p' "$work/c0.out")
+# a measurement is flagged above the chi^2 quantile of its degrees of
+# freedom (2, or 1 for a point seen twice): at least chi^2(1)'s 10.83
+thr=10.8275
 [ "$(grep -c . "$work/o0.txt")" = "$nout" ] || fail "--outliers: count"
 awk -v t="$thr" 'NF != 3 || !($3 > t) { exit 1 }' "$work/o0.txt" ||
   fail "--outliers: a line below the threshold"
