@@ -142,6 +142,26 @@ static void phase(struct cov *c, const char *what)
   c->tphase = t;
 }
 
+/* a list of n indices of kind ("camera", "point"), each in 0 .. lim-1:
+   0 or SBA_ERROR with a message naming the entry */
+static int check_list(const struct sbai_log *lg, const char *kind,
+                      const int *list, int n, int lim)
+{
+  int k;
+  if (n < 0 || (n && !list)) {
+    sbai_error(lg, "%s_list: %d %ss and %s", kind, n, kind,
+               list ? "a list" : "no list");
+    return SBA_ERROR;
+  }
+  for (k = 0; k < n; ++k)
+    if (list[k] < 0 || list[k] >= lim) {
+      sbai_error(lg, "%s_list[%d] = %d is not a %s (0 .. %d)", kind, k,
+                 list[k], kind, lim - 1);
+      return SBA_ERROR;
+    }
+  return 0;
+}
+
 /* the options of the covariance, checked: 0 or SBA_ERROR with a message */
 static int check_cov_options(const struct sbai_log *lg,
                              const struct sba_problem *prob,
@@ -154,30 +174,11 @@ static int check_cov_options(const struct sbai_log *lg,
                "ALL or LIST", co->cameras, co->points);
     return SBA_ERROR;
   }
-  if (co->cameras == SBA_COV_LIST &&
-      (co->ncamera_list < 0 || (co->ncamera_list && !co->camera_list))) {
-    sbai_error(lg, "camera_list: %d cameras and %s", co->ncamera_list,
-               co->camera_list ? "a list" : "no list");
+  if ((co->cameras == SBA_COV_LIST &&
+       check_list(lg, "camera", co->camera_list, co->ncamera_list, prob->m)) ||
+      (co->points == SBA_COV_LIST &&
+       check_list(lg, "point", co->point_list, co->npoint_list, prob->n)))
     return SBA_ERROR;
-  }
-  for (k = 0; co->cameras == SBA_COV_LIST && k < co->ncamera_list; ++k)
-    if (co->camera_list[k] < 0 || co->camera_list[k] >= prob->m) {
-      sbai_error(lg, "camera_list[%d] = %d is not a camera (0 .. %d)", k,
-                 co->camera_list[k], prob->m - 1);
-      return SBA_ERROR;
-    }
-  if (co->points == SBA_COV_LIST &&
-      (co->npoint_list < 0 || (co->npoint_list && !co->point_list))) {
-    sbai_error(lg, "point_list: %d points and %s", co->npoint_list,
-               co->point_list ? "a list" : "no list");
-    return SBA_ERROR;
-  }
-  for (k = 0; co->points == SBA_COV_LIST && k < co->npoint_list; ++k)
-    if (co->point_list[k] < 0 || co->point_list[k] >= prob->n) {
-      sbai_error(lg, "point_list[%d] = %d is not a point (0 .. %d)", k,
-                 co->point_list[k], prob->n - 1);
-      return SBA_ERROR;
-    }
   if (co->ncross < 0 || (co->ncross && (!co->cross_cam || !co->cross_pt))) {
     sbai_error(lg, "ncross = %d needs cross_cam and cross_pt", co->ncross);
     return SBA_ERROR;
