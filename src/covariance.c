@@ -419,11 +419,31 @@ static void extend_to_points(struct cov *c, double *v)
   }
 }
 
-/* X (n x b, column-major) orthonormal by Gram-Schmidt twice; a column
-   that vanishes is replaced by a unit vector */
-static void orth_columns(double *X, int n, int b)
+/* The eigenvalues w (increasing) and eigenvectors (into a's columns) of
+   the symmetric n x n a (lower triangle, column-major) by LAPACK dsyev,
+   its workspace asked for first.  0, -1 when out of memory, or dsyev's
+   info. */
+static int lapack_eigen(int n, double *a, double *w)
 {
-  int a, e, pass, q;
+  const int lwq = -1;
+  double wq = 0.0, *work;
+  int info = 0, lwork;
+  dsyev_("V", "L", &n, a, &n, w, &wq, &lwq, &info, 1, 1);
+  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * n;
+  work = malloc(((size_t)lwork + 1) * sizeof(double));
+  if (!work) return -1;
+  dsyev_("V", "L", &n, a, &n, w, work, &lwork, &info, 1, 1);
+  free(work);
+  return info;
+}
+
+/* X (n x b, column-major) orthonormal by Gram-Schmidt twice; a column
+   that vanishes is replaced by a unit vector.  Returns 0, or the index +
+   1 of the first column that vanished */
+static int orth_columns(double *X, size_t n, int b)
+{
+  int a, e, pass, first = 0;
+  size_t q;
   for (a = 0; a < b; ++a) {
     double *x = X + (size_t)a * n, nn = 0.0;
     for (pass = 0; pass < 2; ++pass)
@@ -435,12 +455,14 @@ static void orth_columns(double *X, int n, int b)
       }
     for (q = 0; q < n; ++q) nn += x[q] * x[q];
     if (!(nn > 0.0)) {
-      x[a % n] = 1.0;
+      x[(size_t)a % n] = 1.0;
       nn = 1.0;
+      if (!first) first = a + 1;
     }
     nn = 1.0 / sqrt(nn);
     for (q = 0; q < n; ++q) x[q] *= nn;
   }
+  return first;
 }
 
 /* the numeric null space where S is sparse: subspace iteration with the
@@ -458,9 +480,9 @@ static int numeric_nullspace_sparse(struct cov *c)
   double *X = malloc(((size_t)n * b + 1) * sizeof(double));
   double *Y = malloc(((size_t)n * b + 1) * sizeof(double));
   double *T = malloc(((size_t)b * b + 1) * sizeof(double));
-  double *w = malloc(((size_t)b + 1) * sizeof(double)), *work = NULL, wq;
+  double *w = malloc(((size_t)b + 1) * sizeof(double));
   unsigned long long r = 0x9e3779b97f4a7c15ULL;
-  int J, a, e, it, st, bad, kk, info = 0, lwork, lwq = -1, ret = SBA_ERROR;
+  int J, a, e, it, st, bad, kk, info = 0, ret = SBA_ERROR;
   size_t q;
   if (!d || !X || !Y || !T || !w) goto nomem;
   for (J = 0; J < nb; ++J) { /* S + sigma D: the diagonal times 1 + sigma */
@@ -489,7 +511,7 @@ static int numeric_nullspace_sparse(struct cov *c)
     r ^= r << 13, r ^= r >> 7, r ^= r << 17;
     X[q] = (double)(r >> 11) / 9007199254740992.0 - 0.5;
   }
-  orth_columns(X, n, b);
+  orth_columns(X, (size_t)n, b);
   for (it = 0; it <= 12; ++it) {
     /* Y = (S^ + sigma I)^-1 X = D^1/2 (S + sigma D)^-1 D^1/2 X */
     for (q = 0; q < (size_t)n * b; ++q) Y[q] = X[q] * d[q % n];
@@ -500,7 +522,7 @@ static int numeric_nullspace_sparse(struct cov *c)
     for (q = 0; q < (size_t)n * b; ++q) Y[q] *= d[q % n];
     if (it == 12) break;
     memcpy(X, Y, (size_t)n * b * sizeof(double));
-    orth_columns(X, n, b);
+    orth_columns(X, (size_t)n, b);
   }
   sbai_selinv_free(&si);
   for (a = 0; a < b; ++a) /* T = X^T Y, Ritz values 1 / (lambda + sigma) */
@@ -509,11 +531,7 @@ static int numeric_nullspace_sparse(struct cov *c)
       for (q = 0; q < (size_t)n; ++q) s += X[(size_t)a * n + q] * Y[(size_t)e * n + q];
       T[(size_t)e * b + a] = s;
     }
-  dsyev_("V", "L", &b, T, &b, w, &wq, &lwq, &info, 1, 1);
-  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * b;
-  work = malloc(((size_t)lwork + 1) * sizeof(double));
-  if (!work) goto nomem;
-  dsyev_("V", "L", &b, T, &b, w, work, &lwork, &info, 1, 1);
+  if ((info = lapack_eigen(b, T, w)) < 0) goto nomem;
   if (info) {
     sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
     goto done;
@@ -552,7 +570,6 @@ done:
   free(Y);
   free(T);
   free(w);
-  free(work);
   return ret;
 }
 
@@ -560,10 +577,10 @@ done:
    (unit diagonal) with eigenvalues below null_tol.  0 or SBA_ERROR. */
 static int numeric_nullspace(struct cov *c)
 {
-  const int n = c->st.nb * c->st.bs, lwq = -1;
+  const int n = c->st.nb * c->st.bs;
   const struct sbai_log *lg = &c->pb.log;
-  double *A = NULL, *w = NULL, *work = NULL, *d = NULL, wq = 0.0;
-  int a, b, info = 0, lwork, ret = SBA_ERROR, kk;
+  double *A = NULL, *w = NULL, *d = NULL;
+  int a, b, info = 0, ret = SBA_ERROR, kk;
   if (c->st.kind != SBAI_STORE_DENSE) return numeric_nullspace_sparse(c);
   A = malloc(((size_t)n * n + 1) * sizeof(double));
   w = malloc(((size_t)n + 1) * sizeof(double));
@@ -576,11 +593,7 @@ static int numeric_nullspace(struct cov *c)
   for (b = 0; b < n; ++b) /* column-major lower = S's row-major upper */
     for (a = b; a < n; ++a)
       A[(size_t)b * n + a] = c->st.val[(size_t)b * n + a] * d[a] * d[b];
-  dsyev_("V", "L", &n, A, &n, w, &wq, &lwq, &info, 1, 1);
-  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * n;
-  work = malloc(((size_t)lwork + 1) * sizeof(double));
-  if (!work) goto nomem;
-  dsyev_("V", "L", &n, A, &n, w, work, &lwork, &info, 1, 1);
+  if ((info = lapack_eigen(n, A, w)) < 0) goto nomem;
   if (info) {
     sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
     goto done;
@@ -613,7 +626,6 @@ done:
   free(A);
   free(w);
   free(d);
-  free(work);
   return ret;
 }
 
@@ -1305,11 +1317,11 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
 static int restrict_to_free(struct cov *c)
 {
   const size_t np = c->np;
-  const int k = c->k, lwq = -1;
+  const int k = c->k;
   double *F = malloc(((size_t)k * k + 1) * sizeof(double));
   double *w = malloc(((size_t)k + 1) * sizeof(double));
-  double *Qn = NULL, *work = NULL, wq = 0.0;
-  int a, b, info = 0, lwork, kk, ret = SBA_ERROR, held = 0, pass;
+  double *Qn = NULL;
+  int a, b, kk, ret = SBA_ERROR, held = 0;
   size_t q;
   if (!F || !w) goto done;
   for (q = 0; q < np && !held; ++q) held = !c->freep[q];
@@ -1317,23 +1329,11 @@ static int restrict_to_free(struct cov *c)
     ret = 0;
     goto done;
   }
-  for (a = 0; a < k; ++a) { /* orthonormal over all the parameters */
-    double *qa = c->Q + (size_t)a * np, nn = 0.0;
-    for (pass = 0; pass < 2; ++pass)
-      for (b = 0; b < a; ++b) {
-        const double *qb = c->Q + (size_t)b * np;
-        double d = 0.0;
-        for (q = 0; q < np; ++q) d += qa[q] * qb[q];
-        for (q = 0; q < np; ++q) qa[q] -= d * qb[q];
-      }
-    for (q = 0; q < np; ++q) nn += qa[q] * qa[q];
-    if (!(nn > 0.0)) {
-      sbai_error(&c->pb.log, "null space vector %d is zero or a "
-                 "combination of the previous ones", a);
-      ret = SBAI_NOT_PD;
-      goto done;
-    }
-    for (q = 0, nn = 1.0 / sqrt(nn); q < np; ++q) qa[q] *= nn;
+  if ((a = orth_columns(c->Q, np, k))) { /* over all the parameters */
+    sbai_error(&c->pb.log, "null space vector %d is zero or a "
+               "combination of the previous ones", a - 1);
+    ret = SBAI_NOT_PD;
+    goto done;
   }
   for (a = 0; a < k; ++a)
     for (b = 0; b < k; ++b) {
@@ -1342,12 +1342,7 @@ static int restrict_to_free(struct cov *c)
         if (!c->freep[q]) d += c->Q[a * np + q] * c->Q[b * np + q];
       F[b * k + a] = d;
     }
-  dsyev_("V", "L", &k, F, &k, w, &wq, &lwq, &info, 1, 1);
-  lwork = info == 0 && wq > 0.0 && wq < 1e9 ? (int)wq : 3 * k;
-  work = malloc(((size_t)lwork + 1) * sizeof(double));
-  if (!work) goto done;
-  dsyev_("V", "L", &k, F, &k, w, work, &lwork, &info, 1, 1);
-  if (info) goto done;
+  if (lapack_eigen(k, F, w)) goto done;
   for (kk = 0; kk < k && w[kk] <= 1e-12; ++kk) {}
   Qn = malloc((np * kk + 1) * sizeof(double));
   if (!Qn) goto done;
@@ -1364,7 +1359,6 @@ static int restrict_to_free(struct cov *c)
 done:
   free(F);
   free(w);
-  free(work);
   return ret;
 }
 
