@@ -35,6 +35,8 @@
 //
 // Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
 
+#include "ceres_bal.h"
+
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -156,26 +158,7 @@ class DemoAnalyticCost : public ceres::SizedCostFunction<2, 6, 3> {
 
 // ---- BAL model ----
 
-struct BalResidual {
-  BalResidual(double u, double v) : u_(u), v_(v) {}
-
-  template <typename T>
-  bool operator()(const T *cam, const T *X, T *r) const {
-    T P[3];
-    ceres::AngleAxisRotatePoint(cam, X, P);
-    P[0] += cam[3];
-    P[1] += cam[4];
-    P[2] += cam[5];
-    const T px = -P[0] / P[2], py = -P[1] / P[2];
-    const T r2 = px * px + py * py;
-    const T d = T(1.0) + r2 * (cam[7] + cam[8] * r2);
-    r[0] = cam[6] * d * px - u_;
-    r[1] = cam[6] * d * py - v_;
-    return true;
-  }
-
-  double u_, v_;
-};
+using sba_bench::BalResidual;
 
 // The same residual with the analytic Jacobians of models/bal_camera.c:
 // sba_bal_project() returns the pixel and d pixel / d a (2x9), d pixel / d X
@@ -585,11 +568,7 @@ int build_bal(const Options &o, ceres::Problem *problem,
   return b.nobs;
 }
 
-double now_seconds() {
-  return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
+using sba_bench::now_seconds;
 
 }  // namespace
 

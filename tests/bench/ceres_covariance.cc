@@ -13,9 +13,7 @@
 //
 // Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,34 +23,14 @@
 
 #include <sys/resource.h>
 
+#include "ceres_bal.h"
 #include "sba_bal_io.h"
 
 namespace {
 
 const char *progname = "ceres_covariance";
 
-struct Residual {
-  Residual(double u, double v) : u_(u), v_(v) {}
-  template <typename T>
-  bool operator()(const T *cam, const T *X, T *r) const {
-    T P[3];
-    ceres::AngleAxisRotatePoint(cam, X, P);
-    for (int k = 0; k < 3; ++k) P[k] += cam[3 + k];
-    const T px = -P[0] / P[2], py = -P[1] / P[2];
-    const T r2 = px * px + py * py;
-    const T d = T(1.0) + r2 * (cam[7] + cam[8] * r2);
-    r[0] = cam[6] * d * px - u_;
-    r[1] = cam[6] * d * py - v_;
-    return true;
-  }
-  double u_, v_;
-};
 
-double now() {
-  return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 }  // namespace
 
@@ -93,8 +71,8 @@ int main(int argc, char **argv) {
   for (int i = 0; i < bp.n; ++i)
     for (int k = bp.rowptr[i]; k < bp.rowptr[i + 1]; ++k)
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<Residual, 2, 9, 3>(
-              new Residual(bp.x[2 * k], bp.x[2 * k + 1])),
+          new ceres::AutoDiffCostFunction<sba_bench::BalResidual, 2, 9, 3>(
+              new sba_bench::BalResidual(bp.x[2 * k], bp.x[2 * k + 1])),
           nullptr, cams + 9 * static_cast<size_t>(bp.colidx[k]),
           pts + 3 * static_cast<size_t>(i));
   for (int j = 0; j < fix && j < bp.m; ++j)
@@ -113,9 +91,9 @@ int main(int argc, char **argv) {
   copts.algorithm_type = ceres::SPARSE_QR;
   copts.num_threads = 1;
   ceres::Covariance covariance(copts);
-  const double t0 = now();
+  const double t0 = sba_bench::now_seconds();
   const bool ok = covariance.Compute(pairs, &problem);
-  const double t1 = now();
+  const double t1 = sba_bench::now_seconds();
   if (!ok) {
     std::fprintf(stderr, "%s: Covariance::Compute failed\n", progname);
     return 1;
@@ -140,7 +118,7 @@ int main(int argc, char **argv) {
       std::fputc('\n', f);
     }
   }
-  const double t2 = now();
+  const double t2 = sba_bench::now_seconds();
   if (f) std::fclose(f);
   struct rusage ru;
   std::memset(&ru, 0, sizeof ru);
