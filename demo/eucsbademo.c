@@ -603,6 +603,19 @@ static int covariance(const struct options *o, const struct sba_problem *pr,
 /* Runs sba_model_adjust (sba_ext_levmar) on mp with the options of the
    command line (the first mcon cameras fixed), and fills info as sba's
    drivers do; with st, keeps what the covariance needs in it. */
+/* a finished adjustment's info[] as sba's drivers fill it, and with -v
+   its report */
+static void took_result(const struct options *o, const struct sba_result *res,
+                        double info[SBA_INFOSZ])
+{
+  memcpy(info, res->info, sizeof res->info);
+  if (o->verbose) {
+    char text[4096];
+    sba_report(res, 1, text, sizeof text);
+    fputs(text, stdout);
+  }
+}
+
 static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
                       long nvis, int mcon, double info[SBA_INFOSZ],
                       int *trace_bad, struct sba_model_state *st)
@@ -641,12 +654,7 @@ static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
     *trace_bad = 1;
   }
   if (ret != SBA_ERROR) {
-    memcpy(info, res.info, sizeof res.info);
-    if (o->verbose) {
-      char text[4096];
-      sba_report(&res, 1, text, sizeof text);
-      fputs(text, stdout);
-    }
+    took_result(o, &res, info);
   }
   free(fixed);
   return ret;
@@ -721,12 +729,7 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
   ret = nomem ? SBA_ERROR : sba_ext_levmar(&pr, sh.p, &so, &res);
   if (nomem) fprintf(stderr, "%s: out of memory\n", progname);
   if (ret != SBA_ERROR) {
-    memcpy(info, res.info, sizeof res.info);
-    if (o->verbose) {
-      char text[4096];
-      sba_report(&res, 1, text, sizeof text);
-      fputs(text, stdout);
-    }
+    took_result(o, &res, info);
     goff = (size_t)bp->m * pr.cnp + (size_t)bp->n * pr.pnp;
     for (h = 0; h < sh.ng; ++h) {
       for (cnt = 0, j = 0; j < bp->m; ++j) cnt += sh.group[j] == h;
@@ -817,12 +820,7 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   so.cam_fixed = fixed;
   ret = sba_ext_levmar(&pr, sh.p, &so, &res);
   if (ret != SBA_ERROR) {
-    memcpy(info, res.info, sizeof res.info);
-    if (o->verbose) {
-      char text[4096];
-      sba_report(&res, 1, text, sizeof text);
-      fputs(text, stdout);
-    }
+    took_result(o, &res, info);
     for (h = 0; h < sh.ng; ++h) {
       for (cnt = 0, j = 0; j < m; ++j) cnt += sh.group[j] == h;
       printf("Shared intrinsics %d (%d cameras):", h, cnt);
