@@ -12,12 +12,13 @@
  * numerically, and with one camera held and the similarity's null space
  * given (one dimension, the scale about that camera, remains), and with
  * the inner constraints on the cameras only (the pseudo-inverse projected
- * obliquely along the null space, P C P^T).  The quality control's statistic of each measurement must
- * equal r^T (Sigma - J_k C J_k^T)^-1 r computed from the dense C, its
- * chi-square quantiles known values.  Every block symmetric and positive
- * semidefinite.  Also: the result is the same bytes
- * on one and two threads; a singular problem (free gauge, none given) and
- * a wrong null space are refused with a message.
+ * obliquely along the null space, P C P^T).  The quality control's
+ * statistic of each measurement must equal r^T (Sigma - J_k C J_k^T)^-1 r
+ * computed from the dense C, its chi-square quantiles known values.
+ * Every block symmetric and positive semidefinite.  Also: the result is
+ * the same bytes on one and two threads; a singular problem (free gauge,
+ * none given), a wrong null space and each bad covariance option are
+ * refused with a message naming it.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -531,6 +532,34 @@ static void refusals(const double *p)
   ret = sba_covariance(&pr, p, &o, &co, &cov);
   CHECK(ret == SBA_ERROR && strstr(lastmsg, "point_list[0]"),
         "a point out of range: %d, \"%s\"", ret, lastmsg);
+  { /* each bad covariance option is refused, its message naming it */
+    static const struct { int what; const char *name; } bad[] = {
+        {0, "outlier_level"}, {1, "max_nullity"}, {2, "max_nullity"},
+        {3, "nullity"},       {4, "gauge_metric"}, {5, "method"},
+        {6, "variance_factor"}, {7, "ncross"},    {8, "rank_tol"},
+        {9, "camera_list"}};
+    size_t b;
+    for (b = 0; b < sizeof bad / sizeof bad[0]; ++b) {
+      sba_cov_options_default(&co);
+      switch (bad[b].what) {
+      case 0: co.outlier_level = 1e-20; break;
+      case 1: co.gauge = SBA_GAUGE_NUMERIC, co.max_nullity = 0; break;
+      case 2: co.gauge = SBA_GAUGE_NUMERIC, co.max_nullity = 2000000000; break;
+      case 3: co.gauge = SBA_GAUGE_NULLSPACE, co.nullspace = N; break;
+      case 4: co.gauge_metric = 5; break;
+      case 5: co.method = 9; break;
+      case 6: co.variance_factor = 2; break;
+      case 7: co.ncross = 3; break;
+      case 8: co.rank_tol = 0.0; break;
+      default: co.cameras = SBA_COV_LIST, co.ncamera_list = -1; break;
+      }
+      lastmsg[0] = 0;
+      ret = sba_covariance(&pr, p, &o, &co, &cov);
+      CHECK(ret == SBA_ERROR && strstr(lastmsg, bad[b].name) &&
+                !cov.camera_block,
+            "bad option %s: %d, \"%s\"", bad[b].name, ret, lastmsg);
+    }
+  }
   free(N);
 }
 
