@@ -297,6 +297,13 @@ struct Options {
   bool iterative = false;
   bool analytic = false;
   bool verbose = false;
+  // --robust KIND:C: 0 none, 1 Huber, 2 Cauchy (eucsbademo's rho, whose sum
+  // is twice Ceres' cost; the scale C in pixels)
+  int robust = 0;
+  double robust_scale = 1.0;
+  // --preconditioner for --iterative
+  ceres::PreconditionerType preconditioner = ceres::SCHUR_JACOBI;
+  const char *trace = nullptr; // --trace FILE
 };
 
 void usage(FILE *f) {
@@ -330,6 +337,15 @@ void usage(FILE *f) {
       "      --analytic       analytic Jacobians (sba_bal_project(), or the demo's\n"
       "                       sba_euc_projac_motstr()) instead\n"
       "                       of automatic differentiation\n"
+      "      --robust KIND[:C] robust loss huber or cauchy with scale C in\n"
+      "                       pixels (default 1): Ceres' HuberLoss(C) or\n"
+      "                       CauchyLoss(C), the rho of eucsbademo --robust\n"
+      "      --preconditioner P  with --iterative: schur_jacobi (default),\n"
+      "                       cluster_jacobi or cluster_tridiagonal\n"
+      "      --trace FILE     write one CSV row per iteration to FILE, the\n"
+      "                       columns of eucsbademo --trace that Ceres has\n"
+      "                       (cost as eucsbademo's: twice Ceres'; the\n"
+      "                       others empty), for demo/plot_trace.py\n"
       "  -v, --verbose        print Ceres' progress and full report\n"
       "  -h, --help           print this help and exit\n",
       progname, progname);
@@ -359,6 +375,25 @@ int parse_int(const char *s, const char *opt) {
   return static_cast<int>(v);
 }
 
+// KIND[:C], KIND one of none, huber, cauchy
+void parse_robust(const char *val, Options *o) {
+  const std::string v = val;
+  const size_t colon = v.find(':');
+  const std::string kind = v.substr(0, colon);
+  if (kind == "none")
+    o->robust = 0;
+  else if (kind == "huber")
+    o->robust = 1;
+  else if (kind == "cauchy")
+    o->robust = 2;
+  else
+    bad_usage("--robust: unknown kind '" + kind + "'");
+  if (colon != std::string::npos) {
+    o->robust_scale = parse_double(v.c_str() + colon + 1, "--robust");
+    if (!(o->robust_scale > 0.0)) bad_usage("--robust: the scale must be > 0");
+  }
+}
+
 void parse_args(int argc, char **argv, Options *o) {
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -380,11 +415,28 @@ void parse_args(int argc, char **argv, Options *o) {
     } else if (arg == "--analytic") {
       o->analytic = true;
     } else if (arg == "--bal" || arg == "--ftol" || arg == "--gtol" ||
-               arg == "--ptol" || arg == "--itmax" || arg == "--threads") {
+               arg == "--ptol" || arg == "--itmax" || arg == "--threads" ||
+               arg == "--robust" || arg == "--preconditioner" ||
+               arg == "--trace") {
       if (a + 1 >= argc) bad_usage("option '" + arg + "' needs a value");
       const char *val = argv[++a];
       if (arg == "--bal")
         o->bal = val;
+      else if (arg == "--trace")
+        o->trace = val;
+      else if (arg == "--robust")
+        parse_robust(val, o);
+      else if (arg == "--preconditioner") {
+        const std::string v = val;
+        if (v == "schur_jacobi")
+          o->preconditioner = ceres::SCHUR_JACOBI;
+        else if (v == "cluster_jacobi")
+          o->preconditioner = ceres::CLUSTER_JACOBI;
+        else if (v == "cluster_tridiagonal")
+          o->preconditioner = ceres::CLUSTER_TRIDIAGONAL;
+        else
+          bad_usage("--preconditioner: unknown '" + v + "'");
+      }
       else if (arg == "--ftol")
         o->ftol = parse_double(val, "--ftol");
       else if (arg == "--gtol")
@@ -415,6 +467,10 @@ void parse_args(int argc, char **argv, Options *o) {
 // The demo's camera records for --analytic (q0 and K of each camera), kept
 // for the life of the program.
 struct sba_euc_globs g_demo;
+
+// --robust: the loss of every residual block (nullptr: squared error), owned
+// by main, not by the problem
+ceres::LossFunction *g_loss = nullptr;
 
 // Builds the demo problem into *problem; the parameter storage lives in
 // *params and must outlive the problem.  Returns the number of
@@ -495,7 +551,7 @@ int build_demo(const Options &o, ceres::Manifold *camera_manifold,
         cf = new ceres::AutoDiffCostFunction<DemoLocalResidual, 2, 6, 3>(
             new DemoLocalResidual(K, cams.params + 7 * static_cast<size_t>(j),
                                   u, v));
-      problem->AddResidualBlock(cf, nullptr,
+      problem->AddResidualBlock(cf, g_loss,
                                 camp + static_cast<size_t>(j) * cnp,
                                 ptp + 3 * static_cast<size_t>(i));
       ++k;
@@ -540,7 +596,7 @@ int build_bal(const Options &o, ceres::Problem *problem,
       else
         cf = new ceres::AutoDiffCostFunction<BalSharedResidual, 2, 6, 3, 3>(
             new BalSharedResidual(b.obs[2 * k], b.obs[2 * k + 1]));
-      problem->AddResidualBlock(cf, nullptr,
+      problem->AddResidualBlock(cf, g_loss,
                                 pose + 6 * static_cast<size_t>(b.cam[k]), K,
                                 ptp + 3 * static_cast<size_t>(b.pt[k]));
     }
@@ -558,7 +614,7 @@ int build_bal(const Options &o, ceres::Problem *problem,
     else
       cf = new ceres::AutoDiffCostFunction<BalResidual, 2, 9, 3>(
           new BalResidual(b.obs[2 * k], b.obs[2 * k + 1]));
-    problem->AddResidualBlock(cf, nullptr,
+    problem->AddResidualBlock(cf, g_loss,
                               camp + 9 * static_cast<size_t>(b.cam[k]),
                               ptp + 3 * static_cast<size_t>(b.pt[k]));
   }
@@ -570,6 +626,34 @@ int build_bal(const Options &o, ceres::Problem *problem,
 
 using sba_bench::now_seconds;
 
+// --trace: eucsbademo's CSV columns (docs/formats.md) from Ceres' iteration
+// summaries.  Row 0 is the start; cost is eucsbademo's (2 x Ceres' cost);
+// sqerror (the plain sum of squares) and mu (Ceres' radius is 1/mu) stay
+// empty; seconds are Ceres' cumulative time since Solve() began.
+bool write_trace(const char *path, const ceres::Solver::Summary &s, int nobs) {
+  FILE *f = std::fopen(path, "w");
+  if (!f) {
+    std::fprintf(stderr, "%s: --trace %s: %s\n", progname, path,
+                 std::strerror(errno));
+    return false;
+  }
+  std::fprintf(f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
+                  "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,"
+                  "stop_reason\n");
+  for (const ceres::IterationSummary &it : s.iterations) {
+    // Ceres reports the cost of the last accepted point on a rejected step
+    const double cost = 2.0 * it.cost;
+    std::fprintf(f, "%d,%.6f,%.17g,,%.17g,%.17g,%.17g,,%d,%d,%d,0\n",
+                 it.iteration, it.cumulative_time_in_seconds, cost,
+                 cost / nobs, it.gradient_max_norm, it.step_norm,
+                 it.iteration == 0 ? 1 : (it.step_is_successful ? 1 : 0),
+                 it.iteration == 0 ? 0 : 1, it.linear_solver_iterations);
+  }
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) std::fprintf(stderr, "%s: --trace %s: write error\n", progname, path);
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -580,6 +664,11 @@ int main(int argc, char **argv) {
   // One manifold object is shared by all camera blocks of the demo problem:
   // the problem must not delete it once per block.
   popts.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (o.robust == 1) loss.reset(new ceres::HuberLoss(o.robust_scale));
+  if (o.robust == 2) loss.reset(new ceres::CauchyLoss(o.robust_scale));
+  g_loss = loss.get();
   ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>
       camera_manifold;
   ceres::Problem problem(popts);
@@ -612,7 +701,11 @@ int main(int argc, char **argv) {
   sopts.linear_solver_type = o.iterative ? ceres::ITERATIVE_SCHUR
                               : o.sparse  ? ceres::SPARSE_SCHUR
                                           : ceres::DENSE_SCHUR;
-  if (o.iterative) sopts.preconditioner_type = ceres::SCHUR_JACOBI;
+  if (o.iterative) {
+    sopts.preconditioner_type = o.preconditioner;
+    // the cameras' visibility clusters for CLUSTER_*: Ceres' default
+    sopts.visibility_clustering_type = ceres::CANONICAL_VIEWS;
+  }
   sopts.dense_linear_algebra_library_type =
       o.lapack ? ceres::LAPACK : ceres::EIGEN;
   sopts.linear_solver_ordering.reset(ordering);
@@ -632,6 +725,15 @@ int main(int argc, char **argv) {
   std::printf("Ceres using %d 3D pts, %d frames and %d image projections, %d "
               "variables\n",
               n, m, nobs, nvars);
+  std::string solver_name =
+      o.sparse ? "SPARSE_SCHUR"
+               : (o.lapack ? "DENSE_SCHUR (LAPACK)" : "DENSE_SCHUR (Eigen)");
+  if (o.iterative)
+    solver_name = std::string("ITERATIVE_SCHUR (") +
+                  ceres::PreconditionerTypeToString(o.preconditioner) + ")";
+  if (o.robust)
+    solver_name += std::string(o.robust == 1 ? ", HuberLoss(" : ", CauchyLoss(") +
+                   std::to_string(o.robust_scale) + ")";
   std::printf("Ceres Solver %s, %s, Levenberg-Marquardt, %s, "
               "%d thread%s, %s, function_tolerance %g, "
               "gradient_tolerance %g, parameter_tolerance %g\n",
@@ -639,10 +741,7 @@ int main(int argc, char **argv) {
               o.bal ? "BAL problem"
                     : (o.manifold ? "fixed intrinsics, quaternion manifold"
                                   : "fixed intrinsics, local rotation"),
-              o.iterative ? "ITERATIVE_SCHUR (SCHUR_JACOBI)"
-              : o.sparse  ? "SPARSE_SCHUR"
-                          : (o.lapack ? "DENSE_SCHUR (LAPACK)"
-                                      : "DENSE_SCHUR (Eigen)"),
+              solver_name.c_str(),
               o.threads, o.threads == 1 ? "" : "s",
               o.analytic ? "analytic Jacobians" : "autodiff", o.ftol, o.gtol,
               o.ptol);
@@ -653,6 +752,7 @@ int main(int argc, char **argv) {
   ceres::Solve(sopts, &problem, &summary);
   const double t1 = now_seconds();
   if (o.verbose) std::printf("%s\n", summary.FullReport().c_str());
+  if (o.trace && !write_trace(o.trace, summary, nobs)) return 1;
 
   if (summary.termination_type == ceres::FAILURE) {
     std::fprintf(stderr, "%s: Ceres failed: %s\n", progname,
