@@ -38,8 +38,11 @@ extern "C" {
 #define SBA_ROBUST_CAUCHY 2 /* c^2 log(1 + s / c^2) */
 
 /* how the reduced camera system S da = rhs is solved */
-#define SBA_SOLVER_AUTO 0   /* by size: Cholesky up to ~3000 camera
-                               parameters, PCG beyond */
+#define SBA_SOLVER_AUTO 0   /* by predicted work: Cholesky up to ~3000
+                               camera parameters, and beyond where an
+                               exact solve costs about what 20 CG
+                               iterations do (a sequence's banded S);
+                               PCG else (docs/algorithm.md) */
 #define SBA_SOLVER_DENSE 1  /* S formed, dense Cholesky (LAPACK) */
 #define SBA_SOLVER_SPARSE 2 /* S formed on the block pattern of camera
                                pairs sharing points, envelope Cholesky */

@@ -109,6 +109,7 @@ static int solver_of(const struct sbai_problem *pb,
 {
   int want = sbai_solver_want(pb, o), *perm = NULL, *first = NULL, dense;
   struct sbai_env env;
+  if (want == SBA_ERROR) return RCS_NOMEM;
   if (want != SBA_SOLVER_AUTO) return want;
   /* AUTO among the Cholesky solvers: by the envelope solver's fill */
   if (sbai_camera_order(pb, &perm, &first)) return RCS_NOMEM;

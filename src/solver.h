@@ -93,7 +93,8 @@ void sbai_solver_close(struct sbai_solver *s);
    resolves to by the problem's size and what applies, SBA_SOLVER_DENSE,
    SPARSE, PCG or CHOLMOD, or SBA_SOLVER_AUTO for "a Cholesky solver by
    its envelope's fill"; then, for that case, whether the dense one is
-   taken for the envelope solver's fill (sbai_envelope_fill). */
+   taken for the envelope solver's fill (sbai_envelope_fill).
+   sbai_solver_want returns SBA_ERROR when out of memory. */
 int sbai_solver_want(const struct sbai_problem *pb,
                      const struct sba_options *o);
 int sbai_solver_auto_dense(const struct sbai_problem *pb, double fill);

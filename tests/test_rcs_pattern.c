@@ -12,7 +12,8 @@
  *   envelope of that S (a superset of the symbolic factor), for CHOLMOD
  *   exactly the symbolic factor, for dense the full triangle, for PCG none;
  * - the solver is the one sba_ext_levmar reports on a real scene, AUTO
- *   included, and AUTO's size rule (PCG beyond 3000 camera parameters);
+ *   included, and AUTO's rule beyond 3000 camera parameters (the envelope
+ *   for a sequence, whose S is banded; PCG for a scattered collection);
  * - motion only and structure only; bad input: SBA_ERROR with a message,
  *   the pattern left empty; nothing is said on success.
  *
@@ -363,9 +364,9 @@ static void test_graphs(void)
   }
 }
 
-/* AUTO's size rule: PCG above 3000 camera parameters, with its order the
-   camera order and no factor; and a shuffled sequence's envelope far from
-   full */
+/* AUTO above 3000 camera parameters: the envelope for a (shuffled)
+   sequence, whose envelope is far from full; PCG, with its order the
+   camera order and no factor, for a scattered collection */
 static void test_large(void)
 {
   struct graph g;
@@ -383,8 +384,9 @@ static void test_large(void)
   pr.n = g.n, pr.m = g.m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
   pr.obs_ptr = g.ptr, pr.obs_cam = g.cam;
   ret = sba_rcs_pattern(&pr, NULL, &pat);
-  CHECK(ret == 0 && pat.solver == SBA_SOLVER_PCG && pat.ncams == 501,
-        "501 cameras of 6: AUTO is PCG (got %d, solver %d)", ret, pat.solver);
+  CHECK(ret == 0 && pat.solver == SBA_SOLVER_SPARSE && pat.ncams == 501,
+        "a sequence of 501 cameras of 6: AUTO is the envelope (got %d, "
+        "solver %d)", ret, pat.solver);
   sba_rcs_pattern_free(&pat);
   sba_options_default(&o);
   o.linear_solver = SBA_SOLVER_SPARSE;
@@ -395,6 +397,21 @@ static void test_large(void)
   sba_rcs_pattern_free(&pat);
   check_one("501 cameras", &g, 0, SBA_SOLVER_SPARSE, NULL, NULL);
   check_one("501 cameras", &g, 1, SBA_SOLVER_CHOLMOD, NULL, NULL);
+  graph_free(&g);
+  if (graph_make(&g, 1, 501, 3000, 78ULL)) {
+    CHECK(0, "out of memory in the test");
+    graph_free(&g);
+    return;
+  }
+  check_one("501 scattered cameras", &g, 1, SBA_SOLVER_AUTO, NULL, NULL);
+  pr.n = g.n, pr.obs_ptr = g.ptr, pr.obs_cam = g.cam;
+  ret = sba_rcs_pattern(&pr, NULL, &pat);
+  CHECK(ret == 0 && pat.solver == SBA_SOLVER_PCG && pat.ncams == 501 &&
+            pat.l_blocks == 0,
+        "a scattered collection of 501 cameras of 6: AUTO is PCG (got %d, "
+        "solver %d, %lu blocks of L)", ret, pat.solver,
+        (unsigned long)pat.l_blocks);
+  sba_rcs_pattern_free(&pat);
   graph_free(&g);
 }
 
