@@ -27,7 +27,15 @@
  *   ratio compares the actual change of F with this model's prediction.
  * - Marquardt damping J^T J + mu D, D = diag(J^T J): the same as sba's
  *   additive damping on the Jacobian with unit-norm columns, J' = J D^-1/2,
- *   dp = D^-1/2 dp'; so it is done by scaling the columns.
+ *   dp = D^-1/2 dp'; so it is done by scaling the columns.  D_qq is
+ *   floored at MARQ_FLOOR times the largest value it had in the run (Moré
+ *   1978 keeps the running maximum itself, which on Ladybug slows the far
+ *   points): a point drifting away, whose column norm falls as 1/depth,
+ *   would otherwise get ever less damping and a step proportional to its
+ *   depth (on a city with outliers, 2-view points of one outlier went to
+ *   1e90 in 100 iterations, the norm of dp with them, issue 15); with the
+ *   floor such a point stops being scale-free once it has moved ~1000
+ *   times farther than it was.
  * - Fixed cameras and points by mask: their Jacobian blocks are zeroed,
  *   which decouples them exactly (their dp is 0).
  */
@@ -49,6 +57,10 @@
 
 #define NU_MAX 1073741824.0 /* 2^30: ~30 consecutive rejections */
 
+/* Marquardt damping: D_qq never below MARQ_FLOOR times the largest
+   diag(J^T J)_qq of the run (see the header comment) */
+#define MARQ_FLOOR 1e-6
+
 /* The verbose levels of the progress lines.  The extended interface: 1 a
    line at the start and per iteration, 2 also each step tried and the
    thread choices.  The compatible drivers print at verbose 1 only the
@@ -65,6 +77,7 @@ struct lm_work {
   double *fdp, *fdm; /* finite differences' scratch, or NULL */
   double *sw, *swnew; /* robust: sqrt(rho'(s)) per measurement, or NULL */
   double *dscale;     /* Marquardt: D^-1/2 per parameter, or NULL */
+  double *dmax;       /* Marquardt: the largest column norm^2 so far */
   double *costs;      /* stall_tol > 0: rings over the last nstall + 1
                          accepted steps of the cost after each, or NULL */
   char *nullstep;     /* and whether each lay in J's null space (stalled) */
@@ -84,6 +97,7 @@ static void work_free(struct lm_work *w)
   free(w->sw);
   free(w->swnew);
   free(w->dscale);
+  free(w->dmax);
   free(w->costs);
   free(w->nullstep);
   sbai_normal_free(&w->ne);
@@ -109,8 +123,10 @@ static int work_alloc(const struct sbai_problem *pb,
     w->sw = malloc(((size_t)pb->nvis + 1) * sizeof(double));
     w->swnew = malloc(((size_t)pb->nvis + 1) * sizeof(double));
   }
-  if (o->damping == SBA_DAMP_MARQUARDT)
+  if (o->damping == SBA_DAMP_MARQUARDT) {
     w->dscale = malloc((pb->nparams + 1) * sizeof(double));
+    w->dmax = calloc(pb->nparams + 1, sizeof(double));
+  }
   if (o->stall_tol > 0.0) { /* a window beyond itmax never closes */
     w->nstall = o->stall_window < o->itmax ? o->stall_window : o->itmax;
     w->costs = malloc(((size_t)w->nstall + 1) * sizeof(double));
@@ -119,7 +135,7 @@ static int work_alloc(const struct sbai_problem *pb,
   if (!w->e || !w->jac || !w->pnew || !w->dp ||
       (!pb->fjac && (!w->fdp || !w->fdm)) ||
       (o->robust != SBA_ROBUST_NONE && (!w->sw || !w->swnew)) ||
-      (o->damping == SBA_DAMP_MARQUARDT && !w->dscale) ||
+      (o->damping == SBA_DAMP_MARQUARDT && (!w->dscale || !w->dmax)) ||
       (o->stall_tol > 0.0 && (!w->costs || !w->nullstep)) ||
       sbai_normal_alloc(pb, &w->ne) || sbai_solver_open(&w->solver, pb, o)) {
     work_free(w);
@@ -282,6 +298,10 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
       if (h < 0) continue;
       for (r = 0; r < mnp; ++r)
         for (c = 0; c < gnp; ++c) dg[c] += C[r * gnp + c] * C[r * gnp + c];
+    }
+    for (q = 0; q < pb->nparams; ++q) { /* the floor of D */
+      if (ds[q] > w->dmax[q]) w->dmax[q] = ds[q];
+      if (ds[q] < MARQ_FLOOR * w->dmax[q]) ds[q] = MARQ_FLOOR * w->dmax[q];
     }
     for (q = 0; q < pb->nparams; ++q)
       ds[q] = ds[q] > 0.0 ? 1.0 / sqrt(ds[q]) : 1.0;
