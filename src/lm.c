@@ -38,6 +38,21 @@
  *   times farther than it was.
  * - Fixed cameras and points by mask: their Jacobian blocks are zeroed,
  *   which decouples them exactly (their dp is 0).
+ * - A rejected step is first backtracked (not by the compatible drivers,
+ *   whose steps stay sba 1.6's): the cost along dp is modelled by the
+ *   quadratic through F(p), its slope -2 g^T dp and F(p + dp), and
+ *   p + alpha dp tried at its minimum, alpha clamped to [0.1, 0.5]; it is
+ *   accepted when it lowers the cost by more than its rounding noise, with
+ *   the gain ratio of the model's prediction for alpha dp,
+ *   2 alpha g^T dp - alpha^2 ||J dp||^2.  mu then stays, unless the
+ *   previous step was backtracked too: then mu /= alpha (keeping mu after
+ *   every backtrack took 2.3 times the iterations to the minimum of
+ *   test_stagnation's slow scene).  A backtrack costs one projection
+ *   instead of another linear system: on the 500-camera city with a Huber
+ *   cost, where the exact steps hovered about the largest mu the
+ *   problem's nonlinearity allows and 72 of 172 systems were rejected in
+ *   100 iterations, it reached a cost within 1% of the best with 79
+ *   systems instead of 120 (issue 15, docs/performance.md).
  */
 #define _POSIX_C_SOURCE 199309L
 #include <float.h>
@@ -522,7 +537,7 @@ static int levmar(struct sbai_problem *pb, double *p,
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
   double gnorm = 0.0, gnorm0 = 1.0, dmax;
   int stop = 0, k = 0, nfev = 0, njev = 0, nlss = 0, rc, fail, st;
-  int nacc = 0;
+  int nacc = 0, prevback = 0;
   long cgits = 0;
   struct sba_iteration it;
   struct sbai_solve_in in;
@@ -581,7 +596,8 @@ static int levmar(struct sbai_problem *pb, double *p,
   if (w.costs) w.costs[0] = e2;
 
   while (!stop) {
-    int accepted = 0;
+    int accepted = 0, backtracked = 0;
+    double alpha = 1.0;
     const int nlss0 = nlss;
     const long cg0 = cgits;
     ++k;
@@ -628,6 +644,38 @@ static int levmar(struct sbai_problem *pb, double *p,
            stops here (sba 1.6 stops such runs with this reason too)
            instead of raising mu until dp is small.  Only for the exact
            (direct) solves: an inexact PCG step's dL need not decrease so. */
+        if (!accepted && !pb->direct_only && dL > noise * e2) {
+          /* backtrack along dp (see the header comment) */
+          double gtd = 0.0, cq, ea, sqa, dLa;
+          for (q = 0; q < np; ++q)
+            gtd += w.ne.g[q] * (w.dscale ? w.dp[q] / w.dscale[q] : w.dp[q]);
+          cq = enew2 - e2 + 2.0 * gtd;
+          if (gtd > 0.0 && cq > 0.0) {
+            const double jdp2 = 2.0 * gtd - dL;
+            alpha = gtd / cq;
+            if (alpha < 0.1) alpha = 0.1;
+            if (alpha > 0.5) alpha = 0.5;
+            for (q = 0; q < np; ++q) w.pnew[q] = p[q] + alpha * w.dp[q];
+            TUNED(PH_FUNC, tf,
+                  pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.e,
+                           pb->adata));
+            ++nfev;
+            if (all_finite(w.e, nx)) {
+              ea = residuals(pb, o, w.e, w.e, w.swnew, &sqa);
+              dLa = 2.0 * alpha * gtd - alpha * alpha * jdp2;
+              sbai_say(&pb->log, SAY_STEP(pb),
+                       "sba:   backtrack %.3g: actual gain %.3g, predicted %.3g",
+                       alpha, e2 - ea, dLa);
+              if (dLa > noise * e2 && ea < e2) {
+                rho = (e2 - ea) / dLa;
+                accepted = 1, backtracked = 1;
+                enew2 = ea, sqnew = sqa, dL = dLa;
+                for (q = 0; q < np; ++q) w.dp[q] *= alpha;
+                dp2 = sq_norm(w.dp, np);
+              }
+            }
+          }
+        }
         if (!accepted && dL <= noise * e2 && !w.solver.type->iterative) {
           sbai_say(&pb->log, SAY_STEP(pb),
                    "sba:   try mu %.6g: predicted gain %.3g below the "
@@ -664,7 +712,9 @@ static int levmar(struct sbai_problem *pb, double *p,
         p2 = sq_norm(p, np);
         t = 2.0 * rho - 1.0;
         t = 1.0 - t * t * t;
-        mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
+        if (!backtracked) mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
+        else if (prevback) mu /= alpha; /* overshooting persists */
+        prevback = backtracked;
         nu = 2.0;
         if (!stop) {
           TUNED(PH_JAC, tj, rc = jacobian(pb, o, p, &w, &nfev));
