@@ -409,9 +409,9 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
       CHECK(g_hit == (k <= nref), "pattern %d/%d: failure %ld %s", solver,
             held, k, g_hit ? "hit past the last allocation" : "not reached");
     }
-  printf("sba_rcs_pattern, solver %d%s: %ld allocations; failures gave %d "
-         "SBA_ERROR\n", solver, held ? ", held camera and point" : "", nref,
-         nerr);
+  printf("sba_rcs_pattern, solver %d, %d cameras%s: %ld allocations; "
+         "failures gave %d SBA_ERROR\n", solver, sc->m,
+         held ? ", held camera and point" : "", nref, nerr);
   CHECK(nerr > 0, "pattern %d/%d: no failure observed", solver, held);
   sba_rcs_pattern_free(&ref);
   free(pf);
@@ -492,6 +492,32 @@ static void run_covariance(const synth_scene *sc, int method, int gauge)
   g_armed = 0;
 }
 
+/* the sparse lists of sc's mask, point-major, into the globals (NULL: just
+   free them); 0, or -1 when out of memory */
+static int make_lists(const synth_scene *sc)
+{
+  int i, j, k = 0;
+  free(g_obs_ptr);
+  free(g_obs_cam);
+  free(g_cam_fixed);
+  free(g_group);
+  g_obs_ptr = g_obs_cam = g_group = NULL;
+  g_cam_fixed = NULL;
+  if (!sc) return 0;
+  g_obs_ptr = malloc(((size_t)sc->n + 1) * sizeof(int));
+  g_obs_cam = malloc(((size_t)sc->nvis + 1) * sizeof(int));
+  g_cam_fixed = malloc((size_t)sc->m);
+  g_group = calloc((size_t)sc->m, sizeof(int)); /* all in block 0 */
+  if (!g_obs_ptr || !g_obs_cam || !g_cam_fixed || !g_group) return -1;
+  for (i = 0; i < sc->n; ++i) {
+    g_obs_ptr[i] = k;
+    for (j = 0; j < sc->m; ++j)
+      if (sc->vmask[(size_t)i * sc->m + j]) g_obs_cam[k++] = j;
+  }
+  g_obs_ptr[sc->n] = k;
+  return 0;
+}
+
 int main(void)
 {
   synth_params sp;
@@ -506,20 +532,7 @@ int main(void)
     printf("test_alloc_fail: cannot make the scene\n");
     return 1;
   }
-  { /* the sparse lists of the mask, point-major */
-    int i, j, k = 0;
-    g_obs_ptr = malloc(((size_t)sc.n + 1) * sizeof(int));
-    g_obs_cam = malloc(((size_t)sc.nvis + 1) * sizeof(int));
-    g_cam_fixed = malloc((size_t)sc.m);
-    g_group = calloc((size_t)sc.m, sizeof(int)); /* all in block 0 */
-    if (!g_obs_ptr || !g_obs_cam || !g_cam_fixed || !g_group) return 1;
-    for (i = 0; i < sc.n; ++i) {
-      g_obs_ptr[i] = k;
-      for (j = 0; j < sc.m; ++j)
-        if (sc.vmask[(size_t)i * sc.m + j]) g_obs_cam[k++] = j;
-    }
-    g_obs_ptr[sc.n] = k;
-  }
+  if (make_lists(&sc)) return 1;
   for (s = 0; s < sizeof scen / sizeof scen[0]; s++)
     run_scenario(&sc, &scen[s]);
   for (s = SBA_SOLVER_AUTO; s <= SBA_SOLVER_CHOLMOD; s++) {
@@ -530,10 +543,20 @@ int main(void)
     run_covariance(&sc, (int)s, 0);
     run_covariance(&sc, (int)s, 1);
   }
-  free(g_obs_ptr);
-  free(g_obs_cam);
-  free(g_cam_fixed);
-  free(g_group);
+  synth_free_scene(&sc);
+  /* beyond 3000 camera parameters AUTO first predicts the envelope's work
+     (solver.c): a scattered collection of 501 cameras, where it then takes
+     PCG */
+  synth_default_params(&sp, 700, 501, 1718ULL);
+  sp.vis_prob = 0.008;
+  sp.min_views = 2;
+  sp.min_pts = 3;
+  if (synth_make_scene(&sc, &sp) != 0 || make_lists(&sc)) {
+    printf("test_alloc_fail: cannot make the 501-camera scene\n");
+    return 1;
+  }
+  run_pattern(&sc, SBA_SOLVER_AUTO, 0);
+  make_lists(NULL);
   synth_free_scene(&sc);
   return synth_finish("test_alloc_fail");
 }
