@@ -116,5 +116,5 @@ fi
 cat "$dir/runs.log"
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
 "$py" "$here/converge_report.py" --within "$within" \
-  --best-its "$itmax" --title "$(basename "$bal"), $robust, one thread" \
+  --best-its "$itmax" --cpu-axis --title "$(basename "$bal"), $robust, one thread" \
   ${plot:+--plot "$plot"} "${traces[@]}"

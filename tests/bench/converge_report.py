@@ -3,7 +3,8 @@
 eucsbademo and ceres_compare (tests/bench/converge.sh, issue 15).
 
     converge_report.py [--within F] [--best-its N] [--title T]
-                       [--plot OUT.svg|png] TRACE.csv[=NAME] ...
+                       [--plot OUT.svg|png] [--cpu-axis]
+                       TRACE.csv[=NAME] ...
 
 For each trace, the best cost reached so far (the start and the accepted
 steps only: Ceres' rows of rejected steps carry the rejected candidate's
@@ -16,7 +17,8 @@ from sba_bench_rusage, when there), and the ratio of each trace's time to
 that of the fastest trace whose name starts with "ceres", in wall time
 and scaled by each process's CPU / wall time (a loaded machine stretches
 the wall times).  A trace that never reached the threshold shows "> T"
-(its last row's time).
+(its last row's time).  --cpu-axis plots the times scaled by CPU / wall
+too.
 """
 import csv
 import os
@@ -49,6 +51,8 @@ def rusage(path):
 
 def main(argv):
     within, title, plot, args, best_its = 0.01, "", None, [], None
+    cpu_axis = "--cpu-axis" in argv
+    argv = [a for a in argv if a != "--cpu-axis"]
     i = 1
     while i < len(argv):
         if (argv[i] in ("--within", "--title", "--plot", "--best-its")
@@ -124,12 +128,14 @@ def main(argv):
 
         fig, ax = plt.subplots(figsize=(7, 4.5))
         for name, path, (t, b, its, nls) in runs:
-            ax.plot(t, b, label=name, drawstyle="steps-post")
+            f = frac[name] if cpu_axis else 1.0
+            ax.plot([x * f for x in t], b, label=name, drawstyle="steps-post")
         ax.axhline(thr, color="gray", linestyle=":",
                    label=f"best + {100 * within:g} %")
         ax.set_yscale("log")
         ax.set_ylim(best / 1.003, best * 1.15)
-        ax.set_xlabel("seconds since the adjustment began (one thread)")
+        ax.set_xlabel("seconds since the adjustment began (one thread)"
+                      + (", x CPU / wall of the run" if cpu_axis else ""))
         ax.set_ylabel("best cost per measurement so far")
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
