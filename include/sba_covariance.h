@@ -136,6 +136,11 @@ struct sba_cov_options {
   int method;        /* SBA_COV_AUTO, DENSE or SPARSE; default AUTO */
   double outlier_level; /* the quality control's level alpha, in (0, 1);
                            default 0.001.  0: no quality control */
+  /* added in version 6: the shared blocks (sba_problem.ng > 0) wanted,
+     SBA_COV_*; default SBA_COV_ALL (ignored when ng == 0) */
+  int shared;
+  const int *shared_list; /* SBA_COV_LIST: nshared_list block indices */
+  int nshared_list;
 };
 
 /* Fills co with the defaults above. */
@@ -199,6 +204,16 @@ struct sba_covariance {
      are their measurements' statistics */
   int ndeficient;
   int *deficient;       /* ndeficient point indices, increasing */
+
+  /* added in version 6: shared blocks (sba_problem.ng > 0; else 0 and
+     NULL), zero where a block is held (shared_fixed) */
+  int gnp;
+  int nshared;
+  int *shared;           /* nshared block indices */
+  double *shared_block;  /* nshared blocks gnp x gnp */
+  double *camera_shared; /* ncameras blocks cnp x gnp: the cross block of
+                            camera camera[x] with its own shared block
+                            (zero for a camera of none) */
 };
 
 /* The covariance of p for the problem and options (opt NULL: defaults;

@@ -60,6 +60,7 @@ SBA_PUBLIC void sba_cov_options_default(struct sba_cov_options *co)
   co->point_tol = 1e-8;
   co->method = SBA_COV_AUTO;
   co->outlier_level = 1e-3;
+  co->shared = SBA_COV_ALL;
 }
 
 SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
@@ -77,6 +78,9 @@ SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
   free(cov->outlier);
   free(cov->dof);
   free(cov->deficient);
+  free(cov->shared);
+  free(cov->shared_block);
+  free(cov->camera_shared);
   memset(cov, 0, sizeof *cov);
 }
 
@@ -111,6 +115,14 @@ struct cov {
   double *Q, *X, *M;      /* np x k, np x k, k x k */
   double *cblk;           /* m blocks cnp x cnp: the cameras' C (sigma 1) */
   double *pblk;           /* n blocks pnp x pnp: the points' C */
+  /* shared blocks (ns = ng gnp > 0, else NULL): the border of S, K =
+     [S E; E^T F0] (shared.c), E and Xs = S^-1 E mc x ns column by
+     column, XF = Xs F^-1 likewise, F = F0 - E^T Xs by its Cholesky
+     factor Fl and its inverse Fi (ns x ns) */
+  size_t ns, goff;
+  double *E, *F0, *Xs, *XF, *Fl, *Fi;
+  double *sblk;           /* ng blocks gnp x gnp: the shared blocks' C */
+  double *csblk;          /* m blocks cnp x gnp: C(camera, its block) */
 };
 
 static void cov_free(struct cov *c)
@@ -130,6 +142,14 @@ static void cov_free(struct cov *c)
   free(c->M);
   free(c->cblk);
   free(c->pblk);
+  free(c->E);
+  free(c->F0);
+  free(c->Xs);
+  free(c->XF);
+  free(c->Fl);
+  free(c->Fi);
+  free(c->sblk);
+  free(c->csblk);
   sbai_front_close(&c->pb);
 }
 
@@ -147,16 +167,17 @@ static void phase(struct cov *c, const char *what)
 static int check_list(const struct sbai_log *lg, const char *kind,
                       const int *list, int n, int lim)
 {
+  const char *noun = strcmp(kind, "shared") ? kind : "shared block";
   int k;
   if (n < 0 || (n && !list)) {
-    sbai_error(lg, "%s_list: %d %ss and %s", kind, n, kind,
+    sbai_error(lg, "%s_list: %d %ss and %s", kind, n, noun,
                list ? "a list" : "no list");
     return SBA_ERROR;
   }
   for (k = 0; k < n; ++k)
     if (list[k] < 0 || list[k] >= lim) {
       sbai_error(lg, "%s_list[%d] = %d is not a %s (0 .. %d)", kind, k,
-                 list[k], kind, lim - 1);
+                 list[k], noun, lim - 1);
       return SBA_ERROR;
     }
   return 0;
@@ -178,6 +199,14 @@ static int check_cov_options(const struct sbai_log *lg,
        check_list(lg, "camera", co->camera_list, co->ncamera_list, prob->m)) ||
       (co->points == SBA_COV_LIST &&
        check_list(lg, "point", co->point_list, co->npoint_list, prob->n)))
+    return SBA_ERROR;
+  if (prob->ng > 0 &&
+      (co->shared < SBA_COV_NONE || co->shared > SBA_COV_LIST)) {
+    sbai_error(lg, "shared = %d: SBA_COV_NONE, ALL or LIST", co->shared);
+    return SBA_ERROR;
+  }
+  if (prob->ng > 0 && co->shared == SBA_COV_LIST &&
+      check_list(lg, "shared", co->shared_list, co->nshared_list, prob->ng))
     return SBA_ERROR;
   if (co->ncross < 0 || (co->ncross && (!co->cross_cam || !co->cross_pt))) {
     sbai_error(lg, "ncross = %d needs cross_cam and cross_pt", co->ncross);
@@ -256,6 +285,19 @@ static int check_cov_options(const struct sbai_log *lg,
 #define JA(c, k)                                                              \
   ((c)->lin.jac + (size_t)(k) * (c)->pb.mnp * ((c)->pb.cnp + (c)->pb.pnp))
 #define JB(c, k) (JA(c, k) + (size_t)(c)->pb.mnp * (c)->pb.cnp)
+/* its C_k (mnp x gnp; zero for a held block), when mgroup(c, k) >= 0 */
+#define JC(c, k)                                                              \
+  ((c)->lin.jac + (c)->pb.coff + (size_t)(k) * (c)->pb.mnp * (c)->pb.gnp)
+
+static int border_solve(const struct sbai_selinv *si, size_t mc, size_t ns,
+                        const double *E, const double *X, const double *Fl,
+                        double *ya, double *yg, int nrhs);
+
+/* the shared block of measurement k, or -1 */
+static int mgroup(const struct cov *c, int k)
+{
+  return c->pb.ng ? c->pb.cam_group[c->pb.idx.colidx[k]] : -1;
+}
 
 /* step 2: held and unseen parameters decoupled; freep, hdiag */
 static int decouple(struct cov *c)
@@ -306,6 +348,15 @@ static int decouple(struct cov *c)
       }
     }
   }
+  for (i = 0; i < pb->ng; ++i) /* shared: free where held by none and */
+    for (a = 0; a < pb->gnp; ++a) { /* seen (else decoupled in the border) */
+      const double d = c->lin.ne.G[((size_t)i * pb->gnp + a) * pb->gnp + a];
+      const size_t q = pb->goff + (size_t)i * pb->gnp + a;
+      if (!(pb->gfix && pb->gfix[i]) && d > 0.0) {
+        c->freep[q] = 1;
+        c->hdiag[q] = d;
+      }
+    }
   return 0;
 }
 
@@ -316,6 +367,10 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
     snprintf(buf, len, "camera %llu parameter %llu",
              (unsigned long long)(q / c->pb.cnp),
              (unsigned long long)(q % c->pb.cnp));
+  else if (c->pb.ng && q >= c->pb.goff)
+    snprintf(buf, len, "shared block %llu parameter %llu",
+             (unsigned long long)((q - c->pb.goff) / c->pb.gnp),
+             (unsigned long long)((q - c->pb.goff) % c->pb.gnp));
   else
     snprintf(buf, len, "point %llu parameter %llu",
              (unsigned long long)((q - c->mc) / c->pb.pnp),
@@ -323,7 +378,8 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
 }
 
 /* out[v] = ||J q_v||^2 and ref[v] = sum ||A_ij a_j||^2 + ||B_ij b_i||^2
-   (the size of its terms, which cancel for a null vector) for Q's k
+   + ||C_ij g_h||^2 (the size of its terms, which cancel for a null
+   vector) for Q's k
    columns, over the measurements of every point, or of every s-th point
    of a large problem (about 20000 points: each camera sees some, and a
    vector that is not a null vector fails on nearly every measurement) */
@@ -336,28 +392,32 @@ static void jq_norms(const struct cov *c, double *out, double *ref)
   for (v = 0; v < nv; ++v) out[v] = ref[v] = 0.0;
   for (i = 0; i < pb->n; i += step)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = JA(c, k), *B = JB(c, k);
+      const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
+      const int h = mgroup(c, k), gnp = h < 0 ? 0 : pb->gnp;
       for (v = 0; v < nv; ++v) {
         const double *q = c->Q + (size_t)v * c->np;
         const double *va = q + (size_t)pb->idx.colidx[k] * cnp;
         const double *vb = q + c->mc + (size_t)i * pnp;
+        const double *vg = q + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
         for (r = 0; r < mnp; ++r) {
-          double da = 0.0, db = 0.0;
+          double da = 0.0, db = 0.0, dg = 0.0;
           for (t = 0; t < cnp; ++t) da += A[r * cnp + t] * va[t];
           for (t = 0; t < pnp; ++t) db += B[r * pnp + t] * vb[t];
-          out[v] += (da + db) * (da + db);
-          ref[v] += da * da + db * db;
+          for (t = 0; t < gnp; ++t) dg += C[r * gnp + t] * vg[t];
+          out[v] += (da + db + dg) * (da + db + dg);
+          ref[v] += da * da + db * db + dg * dg;
         }
       }
     }
 }
 
 /* parameter q counts in the gauge's metric: every free one, or the free
-   cameras' (SBA_GAUGE_METRIC_CAMERAS) */
+   cameras' and shared blocks' (SBA_GAUGE_METRIC_CAMERAS) */
 static int in_metric(const struct cov *c, size_t q)
 {
   return c->freep[q] &&
-         (c->co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS || q < c->mc);
+         (c->co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS || q < c->mc ||
+          (c->pb.ng && q >= c->pb.goff));
 }
 
 /* Q's columns orthonormal in the gauge's metric (Gram-Schmidt twice),
@@ -391,8 +451,8 @@ static int orthonormalize(struct cov *c)
   return 0;
 }
 
-/* the full null vectors from the cameras' part a of S's null vectors:
-   b_i = -V_i^-1 sum_j W_ij^T a_j */
+/* the full null vectors from the cameras' part a (and the shared part g)
+   of S's (K's) null vectors: b_i = -V_i^-1 (sum_j W_ij^T a_j + Z_i g) */
 static void extend_to_points(struct cov *c, double *v)
 {
   const struct sbai_problem *pb = &c->pb;
@@ -403,11 +463,14 @@ static void extend_to_points(struct cov *c, double *v)
     double w[16], *b = v + c->mc + (size_t)i * pnp;
     for (u = 0; u < pnp; ++u) w[u] = 0.0;
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = JA(c, k), *B = JB(c, k);
+      const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
       const double *a = v + (size_t)pb->idx.colidx[k] * cnp;
+      const int h = mgroup(c, k), gnp = h < 0 ? 0 : pb->gnp;
+      const double *g = v + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
       for (r = 0; r < mnp; ++r) {
         double d = 0.0;
         for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * a[t];
+        for (t = 0; t < gnp; ++t) d += C[r * gnp + t] * g[t];
         for (u = 0; u < pnp; ++u) w[u] += B[r * pnp + u] * d;
       }
     }
@@ -466,12 +529,14 @@ static int orth_columns(double *X, size_t n, int b)
 }
 
 /* the numeric null space where S is sparse: subspace iteration with the
-   factored Jacobi-scaled S + sigma I, sigma = 10 null_tol, on max_nullity
-   + 4 vectors, then Rayleigh-Ritz with the same inverse: Ritz values
-   1 / (lambda + sigma) */
+   factored Jacobi-scaled S + sigma I (K + sigma I with shared blocks, by
+   border_solve), sigma = 10 null_tol, on max_nullity + 4 vectors, then
+   Rayleigh-Ritz with the same inverse: Ritz values 1 / (lambda + sigma) */
 static int numeric_nullspace_sparse(struct cov *c)
 {
-  const int nb = c->st.nb, bs = c->st.bs, n = nb * bs;
+  const int nb = c->st.nb, bs = c->st.bs, nc = nb * bs;
+  const size_t ns = c->ns, nsd = ns ? ns : 1;
+  const int n = nc + (int)ns;
   const int b = c->co->max_nullity + 4 < n ? c->co->max_nullity + 4 : n;
   const double sigma = 10.0 * c->co->null_tol;
   const struct sbai_log *lg = &c->pb.log;
@@ -481,10 +546,14 @@ static int numeric_nullspace_sparse(struct cov *c)
   double *Y = malloc(((size_t)n * b + 1) * sizeof(double));
   double *T = malloc(((size_t)b * b + 1) * sizeof(double));
   double *w = malloc(((size_t)b + 1) * sizeof(double));
+  double *ya = malloc(((size_t)nc * b + 1) * sizeof(double));
+  double *yg = malloc((ns * b + 1) * sizeof(double));
+  double *Xp = malloc((ns * nc + 1) * sizeof(double));
+  double *Fp = malloc((ns * nsd + 1) * sizeof(double));
   unsigned long long r = 0x9e3779b97f4a7c15ULL;
   int J, a, e, it, st, bad, kk, info = 0, ret = SBA_ERROR;
-  size_t q;
-  if (!d || !X || !Y || !T || !w) goto nomem;
+  size_t q, x;
+  if (!d || !X || !Y || !T || !w || !ya || !yg || !Xp || !Fp) goto nomem;
   for (J = 0; J < nb; ++J) { /* S + sigma D: the diagonal times 1 + sigma */
     int ld;
     double *blk = sbai_store_block(&c->st, J, J, &ld);
@@ -506,6 +575,29 @@ static int numeric_nullspace_sparse(struct cov *c)
                "problem is not a least-squares one here", sigma);
     goto done;
   }
+  if (ns) { /* the border: Xp = (S + sigma D)^-1 E, Fp = F0 + sigma D -
+               E^T Xp, factored */
+    memcpy(Xp, c->E, ns * nc * sizeof(double));
+    if (sbai_selinv_solve(&si, Xp, (int)ns) != SBAI_OK) {
+      sbai_selinv_free(&si);
+      goto nomem;
+    }
+    for (q = 0; q < ns; ++q) {
+      d[nc + q] = c->F0[q * (ns + 1)];
+      for (x = 0; x < ns; ++x) {
+        double v = c->F0[q * ns + x];
+        int t;
+        for (t = 0; t < nc; ++t) v -= c->E[q * nc + t] * Xp[x * nc + t];
+        Fp[q * ns + x] = v + (q == x ? sigma * d[nc + q] : 0.0);
+      }
+    }
+    if (sbai_chol_lower(Fp, (int)ns)) {
+      sbai_selinv_free(&si);
+      sbai_error(lg, "the scaled K + %g I is not positive definite: the "
+                 "problem is not a least-squares one here", sigma);
+      goto done;
+    }
+  }
   for (q = 0; q < (size_t)n; ++q) d[q] = d[q] > 0.0 ? sqrt(d[q]) : 1.0;
   for (q = 0; q < (size_t)n * b; ++q) { /* deterministic start */
     r ^= r << 13, r ^= r >> 7, r ^= r << 17;
@@ -514,12 +606,20 @@ static int numeric_nullspace_sparse(struct cov *c)
   orth_columns(X, (size_t)n, b);
   for (it = 0; it <= 12; ++it) {
     /* Y = (S^ + sigma I)^-1 X = D^1/2 (S + sigma D)^-1 D^1/2 X */
-    for (q = 0; q < (size_t)n * b; ++q) Y[q] = X[q] * d[q % n];
-    if (sbai_selinv_solve(&si, Y, b) != SBAI_OK) {
+    for (q = 0; q < (size_t)n * b; ++q) {
+      const size_t v = q / n, t = q % n;
+      if (t < (size_t)nc) ya[v * nc + t] = X[q] * d[t];
+      else yg[v * ns + t - nc] = X[q] * d[t];
+    }
+    if (border_solve(&si, (size_t)nc, ns, c->E, Xp, Fp, ya, yg, b) !=
+        SBAI_OK) {
       sbai_selinv_free(&si);
       goto nomem;
     }
-    for (q = 0; q < (size_t)n * b; ++q) Y[q] *= d[q % n];
+    for (q = 0; q < (size_t)n * b; ++q) {
+      const size_t v = q / n, t = q % n;
+      Y[q] = d[t] * (t < (size_t)nc ? ya[v * nc + t] : yg[v * ns + t - nc]);
+    }
     if (it == 12) break;
     memcpy(X, Y, (size_t)n * b * sizeof(double));
     orth_columns(X, (size_t)n, b);
@@ -555,7 +655,7 @@ static int numeric_nullspace_sparse(struct cov *c)
       for (q = 0; q < (size_t)n; ++q) {
         double s = 0.0;
         for (a = 0; a < b; ++a) s += X[(size_t)a * n + q] * t[a];
-        v[q] = s / d[q];
+        v[q < (size_t)nc ? q : c->goff + q - nc] = s / d[q];
       }
       extend_to_points(c, v);
     }
@@ -570,6 +670,10 @@ done:
   free(Y);
   free(T);
   free(w);
+  free(ya);
+  free(yg);
+  free(Xp);
+  free(Fp);
   return ret;
 }
 
@@ -577,7 +681,7 @@ done:
    (unit diagonal) with eigenvalues below null_tol.  0 or SBA_ERROR. */
 static int numeric_nullspace(struct cov *c)
 {
-  const int n = c->st.nb * c->st.bs;
+  const int nc = c->st.nb * c->st.bs, n = nc + (int)c->ns;
   const struct sbai_log *lg = &c->pb.log;
   double *A = NULL, *w = NULL, *d = NULL;
   int a, b, info = 0, ret = SBA_ERROR, kk;
@@ -586,13 +690,18 @@ static int numeric_nullspace(struct cov *c)
   w = malloc(((size_t)n + 1) * sizeof(double));
   d = malloc(((size_t)n + 1) * sizeof(double));
   if (!A || !w || !d) goto nomem;
-  for (a = 0; a < n; ++a) {
-    const double s = c->st.val[(size_t)a * n + a];
+  for (a = 0; a < n; ++a) { /* K = [S E; E^T F0] (S alone without ns) */
+    const double s = a < nc ? c->st.val[(size_t)a * nc + a]
+                            : c->F0[(size_t)(a - nc) * (c->ns + 1)];
     d[a] = s > 0.0 ? 1.0 / sqrt(s) : 1.0;
   }
-  for (b = 0; b < n; ++b) /* column-major lower = S's row-major upper */
+  for (b = 0; b < n; ++b) /* column-major lower = K's row-major upper */
     for (a = b; a < n; ++a)
-      A[(size_t)b * n + a] = c->st.val[(size_t)b * n + a] * d[a] * d[b];
+      A[(size_t)b * n + a] =
+          d[a] * d[b] *
+          (b >= nc   ? c->F0[(size_t)(b - nc) * c->ns + (size_t)(a - nc)]
+           : a >= nc ? c->E[(size_t)(a - nc) * nc + (size_t)b]
+                     : c->st.val[(size_t)b * nc + a]);
   if ((info = lapack_eigen(n, A, w)) < 0) goto nomem;
   if (info) {
     sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
@@ -601,7 +710,8 @@ static int numeric_nullspace(struct cov *c)
   for (kk = 0; kk < n && w[kk] <= c->co->null_tol; ++kk) {}
   for (a = 0; a < n && a < kk + 3; ++a)
     sbai_say(lg, SBA_MSG_DEBUG, "sba_covariance: eigenvalue %d of the "
-             "scaled S: %.3e%s", a, w[a], a < kk ? " (null)" : "");
+             "scaled %s: %.3e%s", a, c->ns ? "K" : "S", w[a],
+             a < kk ? " (null)" : "");
   if (kk > c->co->max_nullity) {
     sbai_error(lg, "the null space found numerically has %d dimensions, "
                "more than max_nullity = %d: the problem is rank deficient "
@@ -614,7 +724,9 @@ static int numeric_nullspace(struct cov *c)
     if (!c->Q) goto nomem;
     for (b = 0; b < kk; ++b) {
       double *v = c->Q + (size_t)b * c->np;
-      for (a = 0; a < n; ++a) v[a] = A[(size_t)b * n + a] * d[a];
+      for (a = 0; a < n; ++a)
+        v[a < nc ? (size_t)a : c->goff + (size_t)(a - nc)] =
+            A[(size_t)b * n + a] * d[a];
       extend_to_points(c, v);
     }
   }
@@ -727,36 +839,110 @@ static void add_w(const struct cov *c, int i, const double *y, double *ra,
   (void)ld;
 }
 
+/* out (ns) += sign Z_i^T y, Z_i = sum over point i's measurements of
+   B_k^T C_k in the columns of their shared blocks */
+static void add_zt(const struct cov *c, int i, const double *y, double *out,
+                   double sign)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
+  int k, r, t, u;
+  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+    const int h = mgroup(c, k);
+    const double *B = JB(c, k), *C = JC(c, k);
+    double *o = out + (size_t)(h < 0 ? 0 : h) * gnp;
+    if (h < 0) continue;
+    for (r = 0; r < mnp; ++r) {
+      double d = 0.0;
+      for (u = 0; u < pnp; ++u) d += B[r * pnp + u] * y[u];
+      for (t = 0; t < gnp; ++t) o[t] += sign * C[r * gnp + t] * d;
+    }
+  }
+}
+
+/* out (pnp) += sign Z_i g for the shared parameters g (ns) */
+static void add_z(const struct cov *c, int i, const double *g, double *out,
+                  double sign)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
+  int k, r, t, u;
+  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
+    const int h = mgroup(c, k);
+    const double *B = JB(c, k), *C = JC(c, k);
+    const double *gh = g + (size_t)(h < 0 ? 0 : h) * gnp;
+    if (h < 0) continue;
+    for (r = 0; r < mnp; ++r) {
+      double d = 0.0;
+      for (t = 0; t < gnp; ++t) d += C[r * gnp + t] * gh[t];
+      for (u = 0; u < pnp; ++u) out[u] += sign * B[r * pnp + u] * d;
+    }
+  }
+}
+
+/* The bordered solve K [ya; yg] = [ya; yg] with K = [S E; E^T F0], S
+   factored in si, X = S^-1 E and Fl the Cholesky factor of F0 - E^T X
+   (block elimination, as shared.c's): ya := S^-1 ya, yg := F^-1 (yg -
+   E^T ya), ya -= X yg; nrhs vectors, ya of length mc, yg of ns.  SBAI_OK
+   or SBAI_FATAL. */
+static int border_solve(const struct sbai_selinv *si, size_t mc, size_t ns,
+                        const double *E, const double *X, const double *Fl,
+                        double *ya, double *yg, int nrhs)
+{
+  size_t a, q;
+  int v;
+  if (sbai_selinv_solve(si, ya, nrhs) != SBAI_OK) return SBAI_FATAL;
+  for (v = 0; v < nrhs && ns; ++v) {
+    double *x = ya + (size_t)v * mc, *g = yg + (size_t)v * ns;
+    for (a = 0; a < ns; ++a) {
+      const double *ea = E + a * mc;
+      double d = 0.0;
+      for (q = 0; q < mc; ++q) d += ea[q] * x[q];
+      g[a] -= d;
+    }
+    sbai_chol_solve(Fl, g, g, (int)ns);
+    for (a = 0; a < ns; ++a) {
+      const double *xa = X + a * mc;
+      for (q = 0; q < mc; ++q) x[q] -= xa[q] * g[a];
+    }
+  }
+  return SBAI_OK;
+}
+
 /* some of the nrhs vectors x has a point part */
 static int any_point_part(const struct cov *c, const double *x, int nrhs)
 {
   size_t q;
   int v;
   for (v = 0; v < nrhs; ++v)
-    for (q = c->mc; q < c->np; ++q)
+    for (q = c->mc; q < c->goff; ++q)
       if (x[(size_t)v * c->np + q] != 0.0) return 1;
   return 0;
 }
 
 /* x := G x for nrhs vectors of length np (one after the other): the
-   Schur solve with the factored S, each pass over the measurements
-   serving every vector.  0 or SBA_ERROR. */
+   Schur solve with the factored S (and its border), each pass over the
+   measurements serving every vector.  0 or SBA_ERROR. */
 static int g_solve(struct cov *c, double *x, int nrhs, int points)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t np = c->np, mc = c->mc;
+  const size_t np = c->np, mc = c->mc, ns = c->ns, go = c->goff;
   double *ra = malloc((mc * nrhs + 1) * sizeof(double));
+  double *rg = malloc((ns * nrhs + 1) * sizeof(double));
   double *y = malloc(((size_t)pnp * nrhs + 1) * sizeof(double));
   const int has_b = any_point_part(c, x, nrhs);
   int v, i, k, r, t, u;
-  if (!ra || !y) {
+  if (!ra || !rg || !y) {
     free(ra);
+    free(rg);
     free(y);
     return SBA_ERROR;
   }
-  for (v = 0; v < nrhs; ++v) /* a - sum_i W_i V_i^-1 b_i */
+  for (v = 0; v < nrhs; ++v) { /* a - sum_i W_i V_i^-1 b_i, g - Z^T V^-1 b */
     memcpy(ra + (size_t)v * mc, x + (size_t)v * np, mc * sizeof(double));
+    memcpy(rg + (size_t)v * ns, x + (size_t)v * np + go, ns * sizeof(double));
+  }
   for (i = 0; has_b && i < pb->n; ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
     for (v = 0; v < nrhs; ++v) {
@@ -766,6 +952,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
         for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * b[t];
         y[v * pnp + u] = d;
       }
+      if (ns) add_zt(c, i, y + v * pnp, rg + (size_t)v * ns, -1.0);
     }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
@@ -780,16 +967,21 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
       }
     }
   }
-  if (sbai_selinv_solve(&c->si, ra, nrhs) != SBAI_OK) {
+  if (border_solve(&c->si, mc, ns, c->E, c->Xs, c->Fl, ra, rg, nrhs) !=
+      SBAI_OK) {
     free(ra);
+    free(rg);
     free(y);
     return SBA_ERROR;
   }
-  for (i = 0; i < pb->n && points; ++i) { /* b_i := V_i^-1 (b_i - W_i^T a) */
+  /* b_i := V_i^-1 (b_i - W_i^T a - Z_i g) */
+  for (i = 0; i < pb->n && points; ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
-    for (v = 0; v < nrhs; ++v)
+    for (v = 0; v < nrhs; ++v) {
       memcpy(y + v * pnp, x + (size_t)v * np + mc + (size_t)i * pnp,
              (size_t)pnp * sizeof(double));
+      if (ns) add_z(c, i, rg + (size_t)v * ns, y + v * pnp, -1.0);
+    }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
       const size_t off = (size_t)pb->idx.colidx[k] * cnp;
@@ -811,9 +1003,12 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
       }
     }
   }
-  for (v = 0; v < nrhs; ++v)
+  for (v = 0; v < nrhs; ++v) {
     memcpy(x + (size_t)v * np, ra + (size_t)v * mc, mc * sizeof(double));
+    memcpy(x + (size_t)v * np + go, rg + (size_t)v * ns, ns * sizeof(double));
+  }
   free(ra);
+  free(rg);
   free(y);
   return 0;
 }
@@ -953,11 +1148,120 @@ static int normalize(double *L, int mnp, const double *e, double sw,
 }
 
 /* the scratch of one point's pass: q cameras' Y and P (cnp x pnp), a Z
-   block */
+   block; with shared blocks R and FR (ns x pnp) */
 struct pscr {
-  double *Y, *P, *Z;
+  double *Y, *P, *Z, *R, *FR;
   int *cam;
 };
+
+/* R = sum_a Xs_a^T Y_a - Z_i^T V_i^-1 (ns x pnp, row-major) for point i,
+   Y_a (cnp x pnp) of camera cam[a] for its q measurements: with FR = F^-1
+   R, the border's share of the point's blocks (see through_schur) */
+static void border_r(const struct cov *c, int i, const double *Yall,
+                     const int *cam, double *R)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
+  const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
+  const size_t ns = c->ns, mc = c->mc, cp = (size_t)cnp * pnp;
+  const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
+  size_t s;
+  int a, t, u, r;
+  memset(R, 0, ns * pnp * sizeof(double));
+  for (a = 0; a < q; ++a) {
+    const double *Y = Yall + a * cp, *B = JB(c, k0 + a), *C = JC(c, k0 + a);
+    const int h = mgroup(c, k0 + a);
+    double BV[16 * 16];
+    for (s = 0; s < ns; ++s) {
+      const double *x = c->Xs + s * mc + (size_t)cam[a] * cnp;
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (t = 0; t < cnp; ++t) d += x[t] * Y[t * pnp + u];
+        R[s * pnp + u] += d;
+      }
+    }
+    if (h < 0) continue;
+    for (r = 0; r < mnp; ++r) /* BV = B V_i^-1; R_h -= C^T BV */
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * Vi[t * pnp + u];
+        BV[r * pnp + u] = d;
+      }
+    for (t = 0; t < gnp; ++t)
+      for (u = 0; u < pnp; ++u) {
+        double d = 0.0;
+        for (r = 0; r < mnp; ++r) d += C[r * gnp + t] * BV[r * pnp + u];
+        R[((size_t)h * gnp + t) * pnp + u] -= d;
+      }
+  }
+}
+
+/* FR = F^-1 R (ns x pnp) */
+static void border_fr(const struct cov *c, const double *R, double *FR)
+{
+  const size_t ns = c->ns;
+  const int pnp = c->pb.pnp;
+  size_t s, t;
+  int u;
+  for (s = 0; s < ns; ++s)
+    for (u = 0; u < pnp; ++u) {
+      double d = 0.0;
+      for (t = 0; t < ns; ++t) d += c->Fi[s * ns + t] * R[t * pnp + u];
+      FR[s * pnp + u] = d;
+    }
+}
+
+/* The leverage L = J_k C J_k^T / w (mnp x mnp, unweighted) of measurement
+   k of camera j, point i and shared block h (-1: none), J_k = [A B C],
+   from the projected blocks of C: Cjj, Cji (cnp x pnp), Cii; with h:
+   Cjh (cnp x gnp), Chi (gnp x pnp), Chh */
+static void leverage(const struct cov *c, int k, const double *Cjj,
+                     const double *Cji, const double *Cii, int h,
+                     const double *Cjh, const double *Chi, const double *Chh,
+                     double *L)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const int gnp = h < 0 ? 0 : pb->gnp, d = cnp + pnp + gnp;
+  const double *A = JA(c, k), *B = JB(c, k), *Cb = JC(c, k);
+  const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
+  double Jr[16 * 48], Cm[48 * 48], JC_[16 * 48];
+  int r, t, l, u;
+  for (r = 0; r < mnp; ++r) { /* Jr = [A B C] */
+    for (t = 0; t < cnp; ++t) Jr[r * d + t] = A[r * cnp + t];
+    for (t = 0; t < pnp; ++t) Jr[r * d + cnp + t] = B[r * pnp + t];
+    for (t = 0; t < gnp; ++t) Jr[r * d + cnp + pnp + t] = Cb[r * gnp + t];
+  }
+  for (t = 0; t < cnp; ++t) { /* Cm: the blocks, both triangles */
+    for (u = 0; u < cnp; ++u) Cm[t * d + u] = Cjj[t * cnp + u];
+    for (u = 0; u < pnp; ++u)
+      Cm[t * d + cnp + u] = Cm[(cnp + u) * d + t] = Cji[t * pnp + u];
+    for (u = 0; u < gnp; ++u)
+      Cm[t * d + cnp + pnp + u] = Cm[(cnp + pnp + u) * d + t] =
+          Cjh[t * gnp + u];
+  }
+  for (t = 0; t < pnp; ++t)
+    for (u = 0; u < pnp; ++u) Cm[(cnp + t) * d + cnp + u] = Cii[t * pnp + u];
+  for (t = 0; t < gnp; ++t) {
+    for (u = 0; u < pnp; ++u)
+      Cm[(cnp + pnp + t) * d + cnp + u] = Cm[(cnp + u) * d + cnp + pnp + t] =
+          Chi[t * pnp + u];
+    for (u = 0; u < gnp; ++u)
+      Cm[(cnp + pnp + t) * d + cnp + pnp + u] = Chh[t * gnp + u];
+  }
+  for (r = 0; r < mnp; ++r)
+    for (u = 0; u < d; ++u) {
+      double v = 0.0;
+      for (l = 0; l < d; ++l) v += Jr[r * d + l] * Cm[l * d + u];
+      JC_[r * d + u] = v;
+    }
+  for (r = 0; r < mnp; ++r)
+    for (t = 0; t < mnp; ++t) {
+      double v = 0.0;
+      for (l = 0; l < d; ++l) v += JC_[r * d + l] * Jr[t * d + l];
+      L[r * mnp + t] = v / (sw * sw);
+    }
+}
 
 /* step 6 for point i: its C block into pblk, and with qc the quality
    control of its measurements */
@@ -965,12 +1269,13 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
                        struct sba_covariance *cov, double sigma2)
 {
   const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t cp = (size_t)cnp * pnp;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
+  const size_t cp = (size_t)cnp * pnp, ns = c->ns, mc = c->mc;
   const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
   const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
   double *G = c->pblk + (size_t)i * pnp * pnp;
   int a, b, t, u, r, l;
+  size_t x;
 
   for (a = 0; a < q; ++a) { /* Y_a = W_ij V_i^-1 = A^T B V_i^-1 */
     const double *A = JA(c, k0 + a), *B = JB(c, k0 + a);
@@ -1003,52 +1308,49 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
         }
     }
   }
-  for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a */
+  if (ns) { /* the border: R, FR = F^-1 R */
+    border_r(c, i, s->Y, s->cam, s->R);
+    border_fr(c, s->R, s->FR);
+  }
+  for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a + R^T F^-1 R */
     for (u = 0; u < pnp; ++u) {
       double d = Vi[t * pnp + u];
       for (a = 0; a < q; ++a) {
         const double *Y = s->Y + a * cp, *P = s->P + a * cp;
         for (l = 0; l < cnp; ++l) d += Y[l * pnp + t] * P[l * pnp + u];
       }
+      for (x = 0; x < ns; ++x) d += s->R[x * pnp + t] * s->FR[x * pnp + u];
       G[t * pnp + u] = d;
     }
-  project(c, c->mc + (size_t)i * pnp, pnp, c->mc + (size_t)i * pnp, pnp, G);
+  for (a = 0; a < q && ns; ++a) { /* P_a += Xs_a FR: -C(j, i) */
+    double *P = s->P + a * cp;
+    for (x = 0; x < ns; ++x) {
+      const double *xs = c->Xs + x * mc + (size_t)s->cam[a] * cnp;
+      for (t = 0; t < cnp; ++t)
+        for (u = 0; u < pnp; ++u) P[t * pnp + u] += xs[t] * s->FR[x * pnp + u];
+    }
+  }
+  project(c, mc + (size_t)i * pnp, pnp, mc + (size_t)i * pnp, pnp, G);
   if (!cov->statistic) return;
 
   for (a = 0; a < q; ++a) { /* each measurement: its leverage and test */
-    const int k = k0 + a, j = s->cam[a];
-    const double *A = JA(c, k), *B = JB(c, k);
+    const int k = k0 + a, j = s->cam[a], h = mgroup(c, k);
     const double *Cjj = c->cblk + (size_t)j * cnp * cnp;
     double *Cab = s->P + a * cp; /* -P_a projected: C(j, i) */
-    double H[16 * 16], AC[16 * 16], BC[16 * 16], w2, tt = 0.0;
+    double H[16 * 16], Chi[16 * 16], tt = 0.0;
     int dof;
     const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
     double *nr = cov->normalized + (size_t)k * mnp;
     for (t = 0; t < (int)cp; ++t) Cab[t] = -Cab[t];
-    project(c, (size_t)j * cnp, cnp, c->mc + (size_t)i * pnp, pnp, Cab);
-    /* H = A Cjj A^T + A Cab B^T + B Cab^T A^T + B G B^T */
-    for (r = 0; r < mnp; ++r) {
-      for (u = 0; u < cnp; ++u) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cjj[l * cnp + u];
-        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * Cab[u * pnp + l];
-        AC[r * cnp + u] = d; /* row r of [A B] C restricted to cameras */
-      }
-      for (u = 0; u < pnp; ++u) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cab[l * pnp + u];
-        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * G[l * pnp + u];
-        BC[r * pnp + u] = d;
-      }
+    project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, Cab);
+    if (h >= 0) { /* C(h, i) = (F^-1 R)_h */
+      memcpy(Chi, s->FR + (size_t)h * gnp * pnp,
+             (size_t)gnp * pnp * sizeof(double));
+      project(c, c->goff + (size_t)h * gnp, gnp, mc + (size_t)i * pnp, pnp,
+              Chi);
     }
-    w2 = sw * sw;
-    for (r = 0; r < mnp; ++r)
-      for (t = 0; t < mnp; ++t) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += AC[r * cnp + l] * A[t * cnp + l];
-        for (l = 0; l < pnp; ++l) d += BC[r * pnp + l] * B[t * pnp + l];
-        H[r * mnp + t] = d / w2; /* the unweighted leverage L */
-      }
+    leverage(c, k, Cjj, Cab, G, h, h < 0 ? NULL : c->csblk + (size_t)j * cnp * gnp,
+             Chi, h < 0 ? NULL : c->sblk + (size_t)h * gnp * gnp, H);
     cov->statistic[k] = NAN;
     cov->outlier[k] = 0;
     if ((dof = normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr,
@@ -1085,7 +1387,10 @@ static int point_blocks(struct cov *c, struct sba_covariance *cov)
     s[t].P = malloc((size_t)maxq * cp * sizeof(double));
     s[t].Z = malloc(((size_t)pb->cnp * pb->cnp + 1) * sizeof(double));
     s[t].cam = malloc((size_t)maxq * sizeof(int));
-    fail |= !s[t].Y || !s[t].P || !s[t].Z || !s[t].cam;
+    s[t].R = malloc((c->ns * pb->pnp + 1) * sizeof(double));
+    s[t].FR = malloc((c->ns * pb->pnp + 1) * sizeof(double));
+    fail |= !s[t].Y || !s[t].P || !s[t].Z || !s[t].cam || !s[t].R ||
+            !s[t].FR;
   }
   if (!fail) {
     SBAI_PARALLEL_FOR(nt, schedule(dynamic, 64), i, 0, pb->n,
@@ -1097,21 +1402,30 @@ static int point_blocks(struct cov *c, struct sba_covariance *cov)
     free(s[t].P);
     free(s[t].Z);
     free(s[t].cam);
+    free(s[t].R);
+    free(s[t].FR);
   }
   free(s);
   return fail ? SBA_ERROR : 0;
 }
 
 /* the requested cross blocks: for each point, S^-1 (sum_j E_j Y_ij)
-   by pnp solves, then C(j, i) = -(that)_j, projected */
+   by pnp solves, then C(j, i) = -(that)_j, projected; with shared blocks
+   -(that + Xs F^-1 R_i)_j (R_i = Xs^T Y_i - Z_i^T V_i^-1) */
 static int cross_blocks(struct cov *c, struct sba_covariance *cov)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, n = cov->ncross;
-  const size_t mc = c->mc;
+  const size_t mc = c->mc, ns = c->ns;
+  const int maxq = sbai_schur_maxq(pb) + 1;
   double *T = malloc((mc * pnp + 1) * sizeof(double));
-  int x, u, t, ret = SBA_ERROR;
-  if (!T) return SBA_ERROR;
+  double *R = malloc((ns * pnp + 1) * sizeof(double));
+  double *FR = malloc((ns * pnp + 1) * sizeof(double));
+  double *Y = malloc(((size_t)maxq * cnp * pnp + 1) * sizeof(double));
+  int *cam = malloc((size_t)maxq * sizeof(int));
+  int x, u, t, a, ret = SBA_ERROR;
+  size_t s;
+  if (!T || !R || !FR || !Y || !cam) goto done;
   for (x = 0; x < n; ++x) {
     const int j = cov->cross_cam[x], i = cov->cross_pt[x];
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
@@ -1123,11 +1437,27 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
         for (t = 0; t < pnp; ++t) y[t] = Vi[t * pnp + u];
         add_w(c, i, y, T + (size_t)u * mc, mc, 1.0);
       }
+      if (ns) { /* Y_a = (W_i V_i^-1)'s rows of camera a, for R */
+        const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
+        for (a = 0; a < q; ++a) {
+          cam[a] = pb->idx.colidx[k0 + a];
+          for (t = 0; t < cnp; ++t)
+            for (u = 0; u < pnp; ++u)
+              Y[((size_t)a * cnp + t) * pnp + u] =
+                  T[(size_t)u * mc + (size_t)cam[a] * cnp + t];
+        }
+        border_r(c, i, Y, cam, R);
+        border_fr(c, R, FR);
+      }
       if (sbai_selinv_solve(&c->si, T, pnp) != SBAI_OK) goto done;
     }
     for (t = 0; t < cnp; ++t)
-      for (u = 0; u < pnp; ++u)
-        blk[t * pnp + u] = -T[(size_t)u * mc + (size_t)j * cnp + t];
+      for (u = 0; u < pnp; ++u) {
+        double d = T[(size_t)u * mc + (size_t)j * cnp + t];
+        for (s = 0; s < ns; ++s)
+          d += c->Xs[s * mc + (size_t)j * cnp + t] * FR[s * pnp + u];
+        blk[t * pnp + u] = -d;
+      }
     project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
     for (t = 0; t < cnp * pnp; ++t)
       blk[t] = c->held[i] ? NAN : blk[t] * cov->sigma2; /* not determined */
@@ -1135,6 +1465,10 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
   ret = 0;
 done:
   free(T);
+  free(R);
+  free(FR);
+  free(Y);
+  free(cam);
   return ret;
 }
 
@@ -1157,6 +1491,13 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
     const size_t j = q / cnp, r = q % cnp;
     if (!c->freep[q]) continue;
     f = c->cblk[j * cnp * cnp + r * cnp + r] * c->hdiag[q];
+    if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
+    if (f > worst) worst = f, at = q;
+  }
+  for (q = c->goff; q < c->np; ++q) { /* the shared parameters */
+    const size_t h = (q - c->goff) / pb->gnp, r = (q - c->goff) % pb->gnp;
+    if (!c->freep[q]) continue;
+    f = c->sblk[(h * pb->gnp + r) * pb->gnp + r] * c->hdiag[q];
     if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
     if (f > worst) worst = f, at = q;
   }
@@ -1243,6 +1584,30 @@ static int copy_out(struct cov *c, struct sba_covariance *cov)
     cov->point[x] = i;
     for (t = 0; t < p2; ++t)
       cov->point_block[x * p2 + t] = cov->sigma2 * c->pblk[i * p2 + t];
+  }
+  if (pb->ng) { /* the shared blocks, and each camera's with its own */
+    const size_t g2 = (size_t)pb->gnp * pb->gnp, cg = (size_t)pb->cnp * pb->gnp;
+    const int ns = co->shared == SBA_COV_ALL ? pb->ng
+                   : co->shared == SBA_COV_LIST ? co->nshared_list : 0;
+    cov->gnp = pb->gnp;
+    cov->shared = malloc(((size_t)ns + 1) * sizeof(int));
+    cov->shared_block = malloc(((size_t)ns * g2 + 1) * sizeof(double));
+    cov->camera_shared = calloc((size_t)nc * cg + 1, sizeof(double));
+    if (!cov->shared || !cov->shared_block || !cov->camera_shared)
+      return SBA_ERROR;
+    cov->nshared = ns;
+    for (x = 0; x < ns; ++x) {
+      const int h = co->shared == SBA_COV_ALL ? x : co->shared_list[x];
+      cov->shared[x] = h;
+      for (t = 0; t < g2; ++t)
+        cov->shared_block[x * g2 + t] = cov->sigma2 * c->sblk[h * g2 + t];
+    }
+    for (x = 0; x < nc; ++x) {
+      const int j = cov->camera[x];
+      if (pb->cam_group[j] < 0) continue;
+      for (t = 0; t < cg; ++t)
+        cov->camera_shared[x * cg + t] = cov->sigma2 * c->csblk[j * cg + t];
+    }
   }
   return 0;
 }
@@ -1444,6 +1809,113 @@ static int hold_weak(struct cov *c, int i)
   return held;
 }
 
+/* The border of S (shared blocks): E, F0 from the points' elimination
+   (shared.c), the shared parameters that are not free (held, or seen by
+   no measurement) decoupled: E's column zero, F0's row and column the
+   identity's.  0, SBA_ERROR or SBAI_NOT_PD (with the message). */
+static int form_border(struct cov *c)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const size_t ns = c->ns, mc = c->mc;
+  int *rowof = malloc(((size_t)pb->m + 1) * sizeof(int));
+  int *pos = malloc(((size_t)pb->cnp + 1) * sizeof(int));
+  double *rg = malloc((ns + 1) * sizeof(double));
+  int j, st = SBA_ERROR;
+  size_t a, q;
+  c->E = malloc((mc * ns + 1) * sizeof(double));
+  c->F0 = malloc((ns * ns + 1) * sizeof(double));
+  if (!rowof || !pos || !rg || !c->E || !c->F0) goto done;
+  for (j = 0; j < pb->m; ++j) rowof[j] = j * pb->cnp;
+  for (j = 0; j < pb->cnp; ++j) pos[j] = j;
+  st = sbai_border_form(pb, &c->lin.ne, 0.0, mc, rowof, pos, c->E, c->F0, rg);
+  if (st == 1) {
+    sbai_error(&pb->log, "a point's block V_i of J^T J is not positive "
+               "definite");
+    st = SBAI_NOT_PD;
+    goto done;
+  }
+  if (st) goto done;
+  for (a = 0; a < ns; ++a)
+    if (!c->freep[c->goff + a]) {
+      memset(c->E + a * mc, 0, mc * sizeof(double));
+      for (q = 0; q < ns; ++q) c->F0[a * ns + q] = c->F0[q * ns + a] = 0.0;
+      c->F0[a * ns + a] = 1.0;
+    }
+done:
+  free(rowof);
+  free(pos);
+  free(rg);
+  return st;
+}
+
+/* With S factored: Xs = S^-1 E, F = F0 - E^T Xs, its factor Fl and
+   inverse Fi, XF = Xs Fi.  0, SBA_ERROR or SBAI_NOT_PD (with the
+   message: the shared blocks make the normal matrix singular). */
+static int factor_border(struct cov *c)
+{
+  const size_t ns = c->ns, mc = c->mc;
+  size_t a, b, q;
+  c->Xs = malloc((mc * ns + 1) * sizeof(double));
+  c->XF = malloc((mc * ns + 1) * sizeof(double));
+  c->Fl = malloc((ns * ns + 1) * sizeof(double));
+  c->Fi = malloc((ns * ns + 1) * sizeof(double));
+  if (!c->Xs || !c->XF || !c->Fl || !c->Fi) return SBA_ERROR;
+  memcpy(c->Xs, c->E, mc * ns * sizeof(double));
+  if (sbai_selinv_solve(&c->si, c->Xs, (int)ns) != SBAI_OK) return SBA_ERROR;
+  for (a = 0; a < ns; ++a)
+    for (b = 0; b <= a; ++b) {
+      double d = c->F0[a * ns + b];
+      for (q = 0; q < mc; ++q) d -= c->E[a * mc + q] * c->Xs[b * mc + q];
+      c->Fl[a * ns + b] = c->Fl[b * ns + a] = d;
+    }
+  memcpy(c->Fi, c->Fl, ns * ns * sizeof(double));
+  if (sbai_chol_lower(c->Fl, (int)ns) || sbai_spd_inverse(c->Fi, (int)ns)) {
+    sbai_error(&c->pb.log, "the normal matrix is singular at the shared "
+               "blocks (F0 - E^T S^-1 E is not positive definite): hold "
+               "a shared block fixed, or give the gauge's null space");
+    return SBAI_NOT_PD;
+  }
+  for (a = 0; a < ns; ++a)
+    for (q = 0; q < mc; ++q) {
+      double d = 0.0;
+      for (b = 0; b < ns; ++b) d += c->Xs[b * mc + q] * c->Fi[b * ns + a];
+      c->XF[a * mc + q] = d;
+    }
+  phase(c, "the border factored");
+  return 0;
+}
+
+/* the shared blocks C(h, h) = F^-1's and each camera's cross block with
+   its own, C(j, h) = -(Xs F^-1)_jh, projected */
+static int shared_blocks(struct cov *c)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, gnp = pb->gnp;
+  const size_t g2 = (size_t)gnp * gnp, cg = (size_t)cnp * gnp, ns = c->ns;
+  int h, j, a, b;
+  c->sblk = malloc(((size_t)pb->ng * g2 + 1) * sizeof(double));
+  c->csblk = calloc((size_t)pb->m * cg + 1, sizeof(double));
+  if (!c->sblk || !c->csblk) return SBA_ERROR;
+  for (h = 0; h < pb->ng; ++h) {
+    const size_t g0 = (size_t)h * gnp;
+    for (a = 0; a < gnp; ++a)
+      for (b = 0; b < gnp; ++b)
+        c->sblk[h * g2 + a * gnp + b] = c->Fi[(g0 + a) * ns + g0 + b];
+    project(c, c->goff + g0, gnp, c->goff + g0, gnp, c->sblk + h * g2);
+  }
+  for (j = 0; j < pb->m; ++j) {
+    const int hj = pb->cam_group[j];
+    double *X = c->csblk + j * cg;
+    if (hj < 0) continue;
+    for (a = 0; a < cnp; ++a)
+      for (b = 0; b < gnp; ++b)
+        X[a * gnp + b] =
+            -c->XF[((size_t)hj * gnp + b) * c->mc + (size_t)j * cnp + a];
+    project(c, (size_t)j * cnp, cnp, c->goff + (size_t)hj * gnp, gnp, X);
+  }
+  return 0;
+}
+
 /* cnp, pnp > 0: steps 3 to 6 */
 static int through_schur(struct cov *c, struct sba_covariance *cov)
 {
@@ -1483,6 +1955,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
     return SBAI_NOT_PD;
   }
   phase(c, "S formed");
+  if (c->ns && (st = form_border(c)) != 0) return st;
   /* no longer needed: g, V (V^-1 is in sc), and e without quality
      control (memory at city scale) */
   free(c->lin.ne.g);
@@ -1541,6 +2014,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   sbai_store_free(&c->st); /* factored: S itself is no longer needed */
   c->have_st = 0;
   phase(c, "S factored");
+  if (c->ns && (st = factor_border(c)) != 0) return st;
   if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
   if (!dense && gather_z(c)) return SBA_ERROR;
   phase(c, "S inverted");
@@ -1571,10 +2045,18 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   c->cblk = malloc(((size_t)pb->m * c2 + 1) * sizeof(double));
   if (!c->cblk) return SBA_ERROR;
   for (j = 0; j < pb->m; ++j) {
-    zblock(c, j, j, c->cblk + j * c2);
-    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, c->cblk + j * c2);
+    double *Cj = c->cblk + j * c2;
+    size_t x;
+    int a, b;
+    zblock(c, j, j, Cj);
+    for (x = 0; x < c->ns; ++x) /* + (Xs F^-1 Xs^T)_jj */
+      for (a = 0; a < cnp; ++a)
+        for (b = 0; b < cnp; ++b)
+          Cj[a * cnp + b] += c->XF[x * c->mc + (size_t)j * cnp + a] *
+                             c->Xs[x * c->mc + (size_t)j * cnp + b];
+    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, Cj);
   }
-  return 0;
+  return c->ns ? shared_blocks(c) : 0;
 }
 
 SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
@@ -1611,15 +2093,17 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
     return SBA_ERROR;
   }
   if (check_cov_options(&lg, prob, co)) return SBA_ERROR;
-  if (prob->ng != 0) { /* sba_ext.h's shared blocks (version 5) */
-    sbai_error(&lg, "ng = %d shared blocks: the covariance does not take "
-               "shared parameters yet", prob->ng);
+  if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16 ||
+      (prob->ng > 0 && prob->gnp > 16)) {
+    sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d%s: the covariance "
+               "handles at most 16 parameters or numbers a block",
+               prob->cnp, prob->pnp, prob->mnp,
+               prob->ng > 0 && prob->gnp > 16 ? ", gnp > 16" : "");
     return SBA_ERROR;
   }
-  if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16) {
-    sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d: the covariance "
-               "handles at most 16 parameters or numbers a block",
-               prob->cnp, prob->pnp, prob->mnp);
+  if (prob->ng > 0 && prob->pnp == 0) {
+    sbai_error(&lg, "ng = %d shared blocks in a motion-only problem (pnp "
+               "0): not taken by the covariance yet", prob->ng);
     return SBA_ERROR;
   }
   memset(&c, 0, sizeof c);
@@ -1645,6 +2129,8 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
                   co->outlier_level > 0.0 ||
                   co->gauge_metric == SBA_GAUGE_METRIC_ALL;
   c.mc = (size_t)c.pb.m * c.pb.cnp;
+  c.goff = c.pb.goff;
+  c.ns = (size_t)c.pb.ng * c.pb.gnp;
   cov->cnp = c.pb.cnp, cov->pnp = c.pb.pnp, cov->mnp = c.pb.mnp;
 
   pc = malloc((c.np + 1) * sizeof(double));

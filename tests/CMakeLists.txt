@@ -109,7 +109,7 @@ sba_add_test(test_ext test_ext.c synth_scene.c)
 # The default stagnation stop: degenerate, slow but steady, well posed.
 sba_add_test(test_stagnation test_stagnation.c synth_scene.c)
 sba_add_test(test_solvers test_solvers.c synth_scene.c)
-sba_add_test(test_shared test_shared.c synth_scene.c)
+sba_add_test(test_shared test_shared.c shared_scene.c synth_scene.c)
 # Results independent of the camera numbering, and CHOLMOD out of memory
 # an error, never a rejected step.
 sba_add_test(test_solver_order test_solver_order.c synth_scene.c)
@@ -126,6 +126,8 @@ if(SBA_CHOLMOD_LIBRARIES)
 endif()
 sba_add_test(test_lm_step_dense test_lm_step_dense.c synth_scene.c)
 sba_add_test(test_covariance test_covariance.c synth_scene.c)
+sba_add_test(test_covariance_shared test_covariance_shared.c shared_scene.c
+             synth_scene.c)
 sba_add_test(test_covariance_mc test_covariance_mc.c synth_scene.c)
 sba_add_test(test_bad_input test_bad_input.c synth_scene.c)
 sba_add_test(test_fdjac_chkjac test_fdjac_chkjac.c synth_scene.c)

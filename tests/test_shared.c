@@ -26,195 +26,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sba_covariance.h"
 #include "sba_ext.h"
+#include "shared_scene.h"
 #include "synth_scene.h"
-
-#define GNP 3
-
-struct model {
-  const synth_scene *sc;
-  int mot;           /* motion only: the points from pts */
-  const double *pts; /* n*3 (motion only) */
-  const int *group;  /* m */
-  int ng;
-  int nvis;
-  int nan_c;         /* fjac: a NaN in a C block of the last group */
-};
-
-/* x = f q + (cx, cy), q the normalized projection of synth_proj */
-static void project(const double *a, const double *b, const double *g,
-                    double *x, double *A, double *B, double *C)
-{
-  double y[2], As[12], Bs[6], q[2];
-  int r, c;
-  synth_proj(a, b, y);
-  q[0] = (y[0] - SYNTH_CX) / SYNTH_F;
-  q[1] = (y[1] - SYNTH_CY) / SYNTH_F;
-  x[0] = g[0] * q[0] + g[1];
-  x[1] = g[0] * q[1] + g[2];
-  if (!A) return;
-  synth_projac(a, b, As, Bs);
-  for (r = 0; r < 2; ++r) {
-    for (c = 0; c < 6; ++c) A[r * 6 + c] = g[0] / SYNTH_F * As[r * 6 + c];
-    for (c = 0; c < 3 && B; ++c) B[r * 3 + c] = g[0] / SYNTH_F * Bs[r * 3 + c];
-    C[r * 3 + 0] = q[r];
-    C[r * 3 + 1] = r == 0;
-    C[r * 3 + 2] = r == 1;
-  }
-}
-
-static const double *shared_of(const struct model *md, const double *p,
-                               int j)
-{
-  const synth_scene *sc = md->sc;
-  static const double none[GNP] = {SYNTH_F, SYNTH_CX, SYNTH_CY};
-  const size_t goff = (size_t)sc->m * 6 + (md->mot ? 0 : (size_t)sc->n * 3);
-  return md->group[j] < 0 ? none : p + goff + (size_t)md->group[j] * GNP;
-}
-
-static void func(double *p, struct sba_crsm *idx, int *ri, int *rs,
-                 double *hx, void *adata)
-{
-  const struct model *md = adata;
-  int i, k;
-  (void)ri, (void)rs;
-  for (i = 0; i < idx->nr; ++i)
-    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
-      const int j = idx->colidx[k], v = idx->val[k];
-      const double *b = md->mot ? md->pts + 3 * i : p + 6 * md->sc->m + 3 * i;
-      project(p + 6 * j, b, shared_of(md, p, j), hx + 2 * v, NULL, NULL,
-              NULL);
-    }
-}
-
-static void fjac(double *p, struct sba_crsm *idx, int *ri, int *rs,
-                 double *jac, void *adata)
-{
-  const struct model *md = adata;
-  const size_t stride = md->mot ? 12 : 18;
-  const size_t coff = (size_t)md->nvis * stride;
-  double x[2];
-  int i, k;
-  (void)ri, (void)rs;
-  for (i = 0; i < idx->nr; ++i)
-    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
-      const int j = idx->colidx[k], v = idx->val[k];
-      const double *b = md->mot ? md->pts + 3 * i : p + 6 * md->sc->m + 3 * i;
-      double *J = jac + (size_t)v * stride;
-      project(p + 6 * j, b, shared_of(md, p, j), x, J, md->mot ? NULL : J + 12,
-              jac + coff + (size_t)v * 6);
-    }
-  for (k = 0; md->nan_c && k < idx->nnz; ++k)
-    if (md->group[idx->colidx[k]] == md->ng - 1) {
-      jac[coff + (size_t)idx->val[k] * 6 + 5] = NAN;
-      break;
-    }
-}
-
-/* The test's problem: the scene's poses and points, group[j] = j % ng
-   (camera m-1 of none when none), K_h = (800 (1 + 0.05 h), 320 + 7 h, 240
-   - 5 h).  ptrue, pstart: the parameters (true; start: the scene's
-   perturbed poses and points, K wrong), x: the measurements. */
-struct setup {
-  synth_scene sc;
-  struct model md;
-  int *group, ng, mot;
-  double *ptrue, *pstart, *x, *pts;
-  size_t plen;
-  int *obs_ptr, *obs_cam;
-};
-
-static int setup_make(struct setup *s, int n, int m, int ng, int none,
-                      int mot, double noise, unsigned long long seed)
-{
-  synth_params sp;
-  synth_rng rng;
-  size_t goff, q;
-  int h, j, i, k;
-  memset(s, 0, sizeof *s);
-  synth_default_params(&sp, n, m, seed);
-  sp.vis_prob = 0.5;
-  sp.rot_pert = 0.002, sp.tr_pert = 0.01, sp.pt_pert = 0.01;
-  if (synth_make_scene(&s->sc, &sp)) return -1;
-  s->ng = ng, s->mot = mot;
-  goff = (size_t)m * 6 + (mot ? 0 : (size_t)n * 3);
-  s->plen = goff + (size_t)ng * GNP;
-  s->group = malloc((size_t)m * sizeof(int));
-  s->ptrue = malloc(s->plen * sizeof(double));
-  s->pstart = malloc(s->plen * sizeof(double));
-  s->x = malloc((size_t)s->sc.nvis * 2 * sizeof(double));
-  s->pts = malloc((size_t)n * 3 * sizeof(double));
-  s->obs_ptr = malloc(((size_t)n + 1) * sizeof(int));
-  s->obs_cam = malloc((size_t)s->sc.nvis * sizeof(int));
-  if (!s->group || !s->ptrue || !s->pstart || !s->x || !s->pts ||
-      !s->obs_ptr || !s->obs_cam)
-    return -1;
-  for (j = 0; j < m; ++j) s->group[j] = j % ng;
-  if (none) s->group[m - 1] = -1;
-  memcpy(s->ptrue, s->sc.ptrue, (size_t)m * 6 * sizeof(double));
-  memcpy(s->pstart, s->sc.pstart, (size_t)m * 6 * sizeof(double));
-  memcpy(s->pts, s->sc.ptrue + (size_t)m * 6, (size_t)n * 3 * sizeof(double));
-  if (!mot) {
-    memcpy(s->ptrue + (size_t)m * 6, s->pts, (size_t)n * 3 * sizeof(double));
-    memcpy(s->pstart + (size_t)m * 6, s->sc.pstart + (size_t)m * 6,
-           (size_t)n * 3 * sizeof(double));
-  }
-  for (h = 0; h < ng; ++h) {
-    double *gt = s->ptrue + goff + (size_t)h * GNP;
-    double *gs = s->pstart + goff + (size_t)h * GNP;
-    gt[0] = SYNTH_F * (1.0 + 0.05 * h), gt[1] = SYNTH_CX + 7.0 * h;
-    gt[2] = SYNTH_CY - 5.0 * h;
-    gs[0] = gt[0] * 1.08, gs[1] = gt[1] + 15.0, gs[2] = gt[2] - 15.0;
-  }
-  s->md.sc = &s->sc, s->md.mot = mot, s->md.pts = s->pts;
-  s->md.group = s->group, s->md.ng = ng, s->md.nvis = s->sc.nvis;
-  /* the lists and the measurements with the groups' K */
-  synth_rng_seed(&rng, seed + 99);
-  for (i = 0, k = 0; i < n; ++i) {
-    s->obs_ptr[i] = k;
-    for (j = 0; j < m; ++j)
-      if (s->sc.vmask[(size_t)i * m + j]) {
-        s->obs_cam[k] = j;
-        project(s->ptrue + 6 * j, s->pts + 3 * i,
-                shared_of(&s->md, s->ptrue, j), s->x + 2 * k, NULL, NULL,
-                NULL);
-        for (q = 0; q < 2; ++q) s->x[2 * k + q] += noise * synth_sym(&rng);
-        ++k;
-      }
-  }
-  s->obs_ptr[n] = k;
-  return 0;
-}
-
-static void setup_free(struct setup *s)
-{
-  synth_free_scene(&s->sc);
-  free(s->group);
-  free(s->ptrue);
-  free(s->pstart);
-  free(s->x);
-  free(s->pts);
-  free(s->obs_ptr);
-  free(s->obs_cam);
-}
-
-static void problem(struct setup *s, struct sba_problem *pr, int analytic)
-{
-  memset(pr, 0, sizeof *pr);
-  pr->n = s->sc.n, pr->m = s->sc.m;
-  pr->cnp = 6, pr->pnp = s->mot ? 0 : 3, pr->mnp = 2;
-  pr->obs_ptr = s->obs_ptr, pr->obs_cam = s->obs_cam;
-  pr->x = s->x;
-  pr->func = func;
-  pr->fjac = analytic ? fjac : NULL;
-  pr->adata = &s->md;
-  pr->ng = s->ng, pr->gnp = GNP, pr->cam_group = s->group;
-}
 
 /* the crsm of the lists: row i the cameras of point i, val the
    measurement */
-static void make_idx(struct setup *s, struct sba_crsm *idx)
+static void make_idx(struct shared_setup *s, struct sba_crsm *idx)
 {
   int k;
   idx->nr = s->sc.n, idx->nc = s->sc.m, idx->nnz = s->sc.nvis;
@@ -225,7 +43,7 @@ static void make_idx(struct setup *s, struct sba_crsm *idx)
 }
 
 /* the analytic Jacobian against the test's central differences */
-static void check_jacobian(struct setup *s)
+static void check_jacobian(struct shared_setup *s)
 {
   struct sba_crsm idx;
   const size_t nx = (size_t)s->sc.nvis * 2;
@@ -241,13 +59,13 @@ static void check_jacobian(struct setup *s)
     goto done;
   }
   memcpy(p, s->pstart, s->plen * sizeof(double));
-  fjac(p, &idx, NULL, NULL, jac, &s->md);
+  shared_fjac(p, &idx, NULL, NULL, jac, &s->md);
   for (q = 0; q < s->plen; ++q) { /* column q of the dense Jacobian */
     const double v = p[q], d = 1e-6 * (fabs(v) > 1.0 ? fabs(v) : 1.0);
     p[q] = v + d;
-    func(p, &idx, NULL, NULL, hp, &s->md);
+    shared_func(p, &idx, NULL, NULL, hp, &s->md);
     p[q] = v - d;
-    func(p, &idx, NULL, NULL, hm, &s->md);
+    shared_func(p, &idx, NULL, NULL, hm, &s->md);
     p[q] = v;
     for (r = 0; r < nx; ++r) J[r * s->plen + q] = (hp[r] - hm[r]) / (2 * d);
   }
@@ -318,7 +136,7 @@ static int ld_solve(long double *a, long double *b, int k)
 /* The dense step over the free parameters (free[q] nonzero): J from the
    analytic blocks, H = J^T J, g = J^T e, mu = tau max diag H (additive),
    or tau with unit-norm columns (Marquardt: H + mu diag H).  0 or -1. */
-static int dense_step(struct setup *s, const char *freep, double tau,
+static int dense_step(struct shared_setup *s, const char *freep, double tau,
                       int marquardt, double *dp)
 {
   struct sba_crsm idx;
@@ -333,8 +151,8 @@ static int dense_step(struct setup *s, const char *freep, double tau,
   size_t q, t;
   make_idx(s, &idx);
   if (!jac || !hx || !Jr || !H || !g || !col || !idx.val) goto done;
-  fjac(s->pstart, &idx, NULL, NULL, jac, &s->md);
-  func(s->pstart, &idx, NULL, NULL, hx, &s->md);
+  shared_fjac(s->pstart, &idx, NULL, NULL, jac, &s->md);
+  shared_func(s->pstart, &idx, NULL, NULL, hx, &s->md);
   for (q = 0; q < np; ++q) col[q] = freep[q] ? nf++ : -1;
   for (i = 0; i < s->sc.n; ++i)
     for (k = s->obs_ptr[i]; k < s->obs_ptr[i + 1]; ++k) {
@@ -382,7 +200,7 @@ static const int solvers[] = {SBA_SOLVER_DENSE, SBA_SOLVER_SPARSE,
 static const char *solver_names[] = {"dense", "sparse", "cholmod", "pcg"};
 
 /* one step of each solver against the dense step */
-static void step_case(struct setup *s, const char *tag, int analytic,
+static void step_case(struct shared_setup *s, const char *tag, int analytic,
                       int nfixcam, int fixgroup, int marquardt)
 {
   const size_t np = s->plen;
@@ -410,7 +228,7 @@ static void step_case(struct setup *s, const char *tag, int analytic,
     CHECK(0, "%s: the test's dense system is not positive definite", tag);
     goto done;
   }
-  problem(s, &pr, analytic);
+  shared_problem(s, &pr, analytic);
   for (v = 0; v < nsolv; ++v) {
     double d2 = 0.0, n2 = 0.0, gd2 = 0.0, gn2 = 0.0;
     sba_options_default(&o);
@@ -455,7 +273,7 @@ done:
 }
 
 /* from the wrong K, noiseless: the true K of each group */
-static void recover_case(struct setup *s, const char *tag, int analytic)
+static void recover_case(struct shared_setup *s, const char *tag, int analytic)
 {
   const size_t np = s->plen;
   const size_t goff = (size_t)s->sc.m * 6 + (s->mot ? 0 : (size_t)s->sc.n * 3);
@@ -470,7 +288,7 @@ static void recover_case(struct setup *s, const char *tag, int analytic)
     return;
   }
   camfix[0] = camfix[1] = 1; /* the gauge: two cameras held */
-  problem(s, &pr, analytic);
+  shared_problem(s, &pr, analytic);
   for (v = 0; v < nsolv; ++v) {
     double worst = 0.0;
     sba_options_default(&o);
@@ -497,7 +315,7 @@ static void recover_case(struct setup *s, const char *tag, int analytic)
 
 /* one thread and two: the same iterates, bit for bit (the border's point
    chunks are fixed and summed in order) */
-static void threads_case(struct setup *s)
+static void threads_case(struct shared_setup *s)
 {
   const size_t np = s->plen;
   double *p1 = malloc(np * sizeof(double)), *p2 = malloc(np * sizeof(double));
@@ -510,7 +328,7 @@ static void threads_case(struct setup *s)
     free(p2);
     return;
   }
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   for (v = 0; v < 4; ++v) {
     for (t = 1; t <= 2; ++t) {
       double *p = t == 1 ? p1 : p2;
@@ -529,7 +347,7 @@ static void threads_case(struct setup *s)
 }
 
 /* a NaN in a C block (of the last group): stopped with reason 7 */
-static void nan_case(struct setup *s)
+static void nan_case(struct shared_setup *s)
 {
   struct sba_problem pr;
   struct sba_result res;
@@ -537,7 +355,7 @@ static void nan_case(struct setup *s)
   if (!p) return;
   memset(&res, 0, sizeof res);
   memcpy(p, s->pstart, s->plen * sizeof(double));
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   s->md.nan_c = 1;
   CHECK(sba_ext_levmar(&pr, p, NULL, &res) == 0 &&
             res.stop_reason == SBA_STOP_NONFINITE,
@@ -555,7 +373,7 @@ static void grab(int level, const char *text, void *data)
   if (level == SBA_MSG_ERROR) snprintf(last_msg, sizeof last_msg, "%s", text);
 }
 
-static void bad_case(struct setup *s)
+static void bad_case(struct shared_setup *s)
 {
   struct sba_problem pr;
   struct sba_options o;
@@ -565,7 +383,7 @@ static void bad_case(struct setup *s)
   sba_options_default(&o);
   o.message = grab;
   memcpy(p, s->pstart, s->plen * sizeof(double));
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   for (j = 0; j < s->sc.m; ++j) bad[j] = s->group[j];
   bad[3] = s->ng;
   pr.cam_group = bad;
@@ -573,31 +391,22 @@ static void bad_case(struct setup *s)
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "cam_group[3]"),
         "cam_group out of range: message '%s'", last_msg);
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   pr.gnp = 0;
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "gnp = 0"),
         "gnp 0: message '%s'", last_msg);
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   pr.cam_group = NULL;
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "cam_group is NULL"),
         "cam_group NULL: message '%s'", last_msg);
-  problem(s, &pr, 1);
+  shared_problem(s, &pr, 1);
   pr.ng = -2;
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "ng = -2"),
         "ng < 0: message '%s'", last_msg);
-  problem(s, &pr, 1);
-  {
-    struct sba_covariance cov;
-    memset(&cov, 0, sizeof cov);
-    CHECK(sba_covariance(&pr, p, &o, NULL, &cov) == SBA_ERROR &&
-              strstr(last_msg, "shared"),
-          "sba_covariance with shared blocks: refused, message '%s'",
-          last_msg);
-    sba_covariance_free(&cov);
-  }
+  shared_problem(s, &pr, 1);
   p[s->plen - 1] = NAN;
   CHECK(sba_ext_levmar(&pr, p, &o, NULL) == SBA_ERROR &&
             strstr(last_msg, "shared block"),
@@ -607,11 +416,11 @@ static void bad_case(struct setup *s)
 
 int main(void)
 {
-  struct setup s;
+  struct shared_setup s;
   synth_begin("test_shared");
 
   /* one shared K, motion and structure */
-  if (setup_make(&s, 60, 10, 1, 0, 0, 0.5, 7)) return 1;
+  if (shared_setup_make(&s, 60, 10, 1, 0, 0, 0.5, 7)) return 1;
   check_jacobian(&s);
   step_case(&s, "one K", 1, 0, 0, 0);
   step_case(&s, "one K, fd", 0, 0, 0, 0);
@@ -620,32 +429,32 @@ int main(void)
   step_case(&s, "one K, Marquardt", 1, 0, 0, 1);
   bad_case(&s);
   nan_case(&s);
-  setup_free(&s);
-  if (setup_make(&s, 60, 10, 1, 0, 0, 0.0, 7)) return 1;
+  shared_setup_free(&s);
+  if (shared_setup_make(&s, 60, 10, 1, 0, 0, 0.0, 7)) return 1;
   recover_case(&s, "one K recovered", 1);
   recover_case(&s, "one K recovered, fd", 0);
-  setup_free(&s);
+  shared_setup_free(&s);
 
   /* three groups and a camera of none */
-  if (setup_make(&s, 70, 12, 3, 1, 0, 0.5, 11)) return 1;
+  if (shared_setup_make(&s, 70, 12, 3, 1, 0, 0.5, 11)) return 1;
   check_jacobian(&s);
   step_case(&s, "3 groups", 1, 1, 0, 0);
   step_case(&s, "3 groups, first fixed", 1, 0, 1, 0);
   threads_case(&s);
   nan_case(&s);
-  setup_free(&s);
-  if (setup_make(&s, 70, 12, 3, 1, 0, 0.0, 11)) return 1;
+  shared_setup_free(&s);
+  if (shared_setup_make(&s, 70, 12, 3, 1, 0, 0.0, 11)) return 1;
   recover_case(&s, "3 groups recovered", 1);
-  setup_free(&s);
+  shared_setup_free(&s);
 
   /* motion only */
-  if (setup_make(&s, 60, 10, 2, 0, 1, 0.5, 5)) return 1;
+  if (shared_setup_make(&s, 60, 10, 2, 0, 1, 0.5, 5)) return 1;
   check_jacobian(&s);
   step_case(&s, "motion only", 1, 1, 0, 0);
   step_case(&s, "motion only, fd", 0, 0, 0, 0);
-  setup_free(&s);
-  if (setup_make(&s, 60, 10, 2, 0, 1, 0.0, 5)) return 1;
+  shared_setup_free(&s);
+  if (shared_setup_make(&s, 60, 10, 2, 0, 1, 0.0, 5)) return 1;
   recover_case(&s, "motion only recovered", 1);
-  setup_free(&s);
+  shared_setup_free(&s);
   return synth_finish("test_shared");
 }
