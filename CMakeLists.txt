@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sba VERSION 5.0.0 LANGUAGES C)
+project(sba VERSION 6.0.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 

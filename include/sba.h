@@ -25,7 +25,7 @@
 extern "C" {
 #endif
 
-#define SBA_VERSION "5.0.0 (sba 1.6 compatible)"
+#define SBA_VERSION "6.0.0 (sba 1.6 compatible)"
 
 #define SBA_MIN_DELTA 1E-06   /* smallest finite-difference step */
 #define SBA_DELTA_SCALE 1E-04 /* relative finite-difference step */

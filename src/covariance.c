@@ -1653,10 +1653,15 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
       const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
       double H[16 * 16], *nr = cov->normalized + (size_t)k * mnp, tt = 0.0;
       int dof;
+      const int h = cam && pb->ng ? pb->cam_group[pb->idx.colidx[k]] : -1;
       for (r = 0; r < mnp; ++r) nr[r] = NAN;
       cov->statistic[k] = NAN;
       cov->outlier[k] = 0;
-      for (r = 0; r < mnp; ++r)
+      if (h >= 0) /* motion only with its shared block: [A C] */
+        leverage(c, k, C, NULL, NULL, h,
+                 c->csblk + (size_t)pb->idx.colidx[k] * nb * pb->gnp, NULL,
+                 c->sblk + (size_t)h * pb->gnp * pb->gnp, H);
+      for (r = 0; r < mnp && h < 0; ++r)
         for (t = 0; t < mnp; ++t) {
           double d = 0.0;
           for (l = 0; l < nb; ++l)
@@ -1860,8 +1865,22 @@ static int factor_border(struct cov *c)
   c->Fl = malloc((ns * ns + 1) * sizeof(double));
   c->Fi = malloc((ns * ns + 1) * sizeof(double));
   if (!c->Xs || !c->XF || !c->Fl || !c->Fi) return SBA_ERROR;
-  memcpy(c->Xs, c->E, mc * ns * sizeof(double));
-  if (sbai_selinv_solve(&c->si, c->Xs, (int)ns) != SBAI_OK) return SBA_ERROR;
+  if (c->pb.pnp == 0) { /* motion only: S = U, its inverse cblk's */
+    const int cnp = c->pb.cnp;
+    int j, r, t;
+    for (a = 0; a < ns; ++a)
+      for (j = 0; j < c->pb.m; ++j)
+        for (r = 0; r < cnp; ++r) {
+          const double *U = c->cblk + ((size_t)j * cnp + r) * cnp;
+          double d = 0.0;
+          for (t = 0; t < cnp; ++t) d += U[t] * c->E[a * mc + (size_t)j * cnp + t];
+          c->Xs[a * mc + (size_t)j * cnp + r] = d;
+        }
+  } else {
+    memcpy(c->Xs, c->E, mc * ns * sizeof(double));
+    if (sbai_selinv_solve(&c->si, c->Xs, (int)ns) != SBAI_OK)
+      return SBA_ERROR;
+  }
   for (a = 0; a < ns; ++a)
     for (b = 0; b <= a; ++b) {
       double d = c->F0[a * ns + b];
@@ -1883,6 +1902,19 @@ static int factor_border(struct cov *c)
     }
   phase(c, "the border factored");
   return 0;
+}
+
+/* Cj += (Xs F^-1 Xs^T)_jj: the border's share of camera j's block */
+static void border_camera(const struct cov *c, int j, double *Cj)
+{
+  const int cnp = c->pb.cnp;
+  size_t x;
+  int a, b;
+  for (x = 0; x < c->ns; ++x)
+    for (a = 0; a < cnp; ++a)
+      for (b = 0; b < cnp; ++b)
+        Cj[a * cnp + b] += c->XF[x * c->mc + (size_t)j * cnp + a] *
+                           c->Xs[x * c->mc + (size_t)j * cnp + b];
 }
 
 /* the shared blocks C(h, h) = F^-1's and each camera's cross block with
@@ -2046,17 +2078,27 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   if (!c->cblk) return SBA_ERROR;
   for (j = 0; j < pb->m; ++j) {
     double *Cj = c->cblk + j * c2;
-    size_t x;
-    int a, b;
     zblock(c, j, j, Cj);
-    for (x = 0; x < c->ns; ++x) /* + (Xs F^-1 Xs^T)_jj */
-      for (a = 0; a < cnp; ++a)
-        for (b = 0; b < cnp; ++b)
-          Cj[a * cnp + b] += c->XF[x * c->mc + (size_t)j * cnp + a] *
-                             c->Xs[x * c->mc + (size_t)j * cnp + b];
+    border_camera(c, j, Cj);
     project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, Cj);
   }
   return c->ns ? shared_blocks(c) : 0;
+}
+
+/* motion only with shared blocks: S = U is block diagonal (its inverse
+   in cblk, from blockdiag), the border E = Y, F0 = G; the cameras'
+   blocks corrected, the shared ones added */
+static int motion_border(struct cov *c)
+{
+  const int cnp = c->pb.cnp;
+  const size_t c2 = (size_t)cnp * cnp;
+  int j, st;
+  if ((st = form_border(c)) != 0 || (st = factor_border(c)) != 0) return st;
+  for (j = 0; j < c->pb.m; ++j) {
+    border_camera(c, j, c->cblk + j * c2);
+    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, c->cblk + j * c2);
+  }
+  return shared_blocks(c);
 }
 
 SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
@@ -2099,11 +2141,6 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
                "handles at most 16 parameters or numbers a block",
                prob->cnp, prob->pnp, prob->mnp,
                prob->ng > 0 && prob->gnp > 16 ? ", gnp > 16" : "");
-    return SBA_ERROR;
-  }
-  if (prob->ng > 0 && prob->pnp == 0) {
-    sbai_error(&lg, "ng = %d shared blocks in a motion-only problem (pnp "
-               "0): not taken by the covariance yet", prob->ng);
     return SBA_ERROR;
   }
   memset(&c, 0, sizeof c);
@@ -2151,6 +2188,7 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (c.pb.cnp == 0 || c.pb.pnp == 0) {
     cov->method = SBA_COV_DENSE; /* each block inverted in full */
     st = blockdiag(&c);
+    if (!st && c.ns) st = motion_border(&c);
   } else {
     st = through_schur(&c, cov);
   }

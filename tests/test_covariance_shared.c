@@ -15,8 +15,10 @@
  * dense and the selected inverse, with the gauge fixed, given, found
  * numerically, one camera held and the rest of the gauge given, and the
  * cameras' metric; each with and without a held shared block (its blocks
- * zero).  The quality control's statistic of each measurement must equal
- * r^T (I - J_k C J_k^T)^-1 r from the dense C, J_k with its C_ij block.
+ * zero); and motion only (the points known: S = U block diagonal, its
+ * border Y and G), the gauge fixed.  The quality control's statistic of
+ * each measurement must equal r^T (I - J_k C J_k^T)^-1 r from the dense
+ * C, J_k with its C_ij block.
  * A shared parameter no measurement determines, and bad shared options,
  * are refused with a message naming them.
  *
@@ -35,7 +37,7 @@ void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
             int *info, size_t, size_t);
 
 static struct shared_setup S;
-static int np, mc, goff;
+static int np, mc, goff, mot; /* mot: motion only, the points S.pts */
 
 /* the rows of J of a measurement of point i by camera j (2 x np, zero
    outside its blocks) */
@@ -46,11 +48,12 @@ static void jrow(const double *p, int i, int j, double *J)
   const double *g = h < 0 ? none : p + goff + h * GNP;
   double x[2], A[12], B[6], C[6];
   int r, c;
-  shared_project(p + 6 * j, p + mc + 3 * i, g, x, A, B, C);
+  shared_project(p + 6 * j, mot ? S.pts + 3 * i : p + mc + 3 * i, g, x, A,
+                 B, C);
   memset(J, 0, 2 * (size_t)np * sizeof(double));
   for (r = 0; r < 2; ++r) {
     for (c = 0; c < 6; ++c) J[r * np + 6 * j + c] = A[r * 6 + c];
-    for (c = 0; c < 3; ++c) J[r * np + mc + 3 * i + c] = B[r * 3 + c];
+    for (c = 0; c < 3 && !mot; ++c) J[r * np + mc + 3 * i + c] = B[r * 3 + c];
     for (c = 0; h >= 0 && c < GNP; ++c)
       J[r * np + goff + h * GNP + c] = C[r * GNP + c];
   }
@@ -62,8 +65,8 @@ static void resid(const double *p, int k, int i, int j, double *r)
   const int h = S.group[j];
   static const double none[GNP] = {SYNTH_F, SYNTH_CX, SYNTH_CY};
   double x[2];
-  shared_project(p + 6 * j, p + mc + 3 * i, h < 0 ? none : p + goff + h * GNP,
-                 x, NULL, NULL, NULL);
+  shared_project(p + 6 * j, mot ? S.pts + 3 * i : p + mc + 3 * i,
+                 h < 0 ? none : p + goff + h * GNP, x, NULL, NULL, NULL);
   r[0] = S.x[2 * k] - x[0], r[1] = S.x[2 * k + 1] - x[1];
 }
 
@@ -261,7 +264,7 @@ static void one_case(const double *p, int gauge, int method, int held)
   sba_cov_options_default(&co);
   for (a = 0; a < np; ++a) freep[a] = 1;
   dense_h(p, H);
-  dense_inverse(H, freep, 7, C, N); /* the similarity's null space */
+  if (!mot) dense_inverse(H, freep, 7, C, N); /* the similarity's */
   if (gauge == 0 || gauge == 3) {
     camfix[0] = 1, camfix[1] = gauge == 0;
     for (a = 0; a < (gauge == 0 ? 2 : 1) * 6; ++a) freep[a] = 0;
@@ -288,7 +291,7 @@ static void one_case(const double *p, int gauge, int method, int held)
   co.gauge_metric = gauge == 4 ? SBA_GAUGE_METRIC_CAMERAS
                                : SBA_GAUGE_METRIC_ALL;
   co.nullspace = N, co.nullity = 7;
-  co.cross_cam = crc, co.cross_pt = crp, co.ncross = 4;
+  co.cross_cam = crc, co.cross_pt = crp, co.ncross = mot ? 0 : 4;
   ret = sba_covariance(&pr, p, &o, &co, &cov);
   CHECK(ret == 0, "%s: sba_covariance returned %d", tag, ret);
   if (ret == 0) {
@@ -314,7 +317,7 @@ static void one_case(const double *p, int gauge, int method, int held)
                 "%s: camera %d of no group has a shared cross block", tag, j);
       }
     }
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < n && !mot; ++i) {
       const int r0 = mc + 3 * i;
       e = blk_err(cov.point_block + i * 9, C, r0, 3, r0, 3);
       if (e > worst) worst = e;
@@ -324,7 +327,7 @@ static void one_case(const double *p, int gauge, int method, int held)
       e = blk_err(cov.shared_block + x * GNP * GNP, C, r0, GNP, r0, GNP);
       if (e > worst) worst = e;
     }
-    for (k = 0; k < 4; ++k) {
+    for (k = 0; k < 4 && !mot; ++k) {
       e = blk_err(cov.cross_block + k * 18, C, 6 * crc[k], 6,
                   mc + 3 * crp[k], 3);
       if (e > worst) worst = e;
@@ -436,6 +439,21 @@ int main(void)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (held = 0; held < 2; ++held) one_case(p, gauge, method, held);
   refusals(p);
+  free(p);
+  shared_setup_free(&S);
+  /* motion only: the gauge fixed by the points */
+  if (shared_setup_make(&S, 40, 8, 2, 1, 1, 0.5, 17)) {
+    printf("test_covariance_shared: cannot make the scene\n");
+    return 1;
+  }
+  mot = 1, mc = S.sc.m * 6, goff = mc, np = (int)S.plen;
+  p = malloc(np * sizeof(double));
+  memcpy(p, S.pstart, np * sizeof(double));
+  shared_problem(&S, &pr, 1);
+  sba_options_default(&o);
+  o.itmax = 200;
+  CHECK(sba_ext_levmar(&pr, p, &o, NULL) > 0, "motion only: adjust");
+  for (held = 0; held < 2; ++held) one_case(p, 0, SBA_COV_DENSE, held);
   free(p);
   shared_setup_free(&S);
   return synth_finish("test_covariance_shared");
