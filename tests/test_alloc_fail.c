@@ -11,7 +11,7 @@
  * call.  For k = 1, 2, ... the k-th allocation of the call fails (and, in a
  * second pass, every allocation from the k-th on), until a run completes
  * without reaching the k-th allocation.  The same for sba_rcs_pattern and
- * sba_covariance.
+ * sba_covariance (with a shared block too).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -420,8 +420,10 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
 /* sba_covariance with every allocation failing in turn: SBA_ERROR with
    an empty result, or the same result; nothing leaked.  gauge: the
    numeric null space (one camera held: the scale remains) or fixed by two
-   held cameras; method dense or sparse; with the quality control. */
-static void run_covariance(const synth_scene *sc, int method, int gauge)
+   held cameras; method dense or sparse; with the quality control; with
+   shared: one shared block (the shift model), its border. */
+static void run_covariance(const synth_scene *sc, int method, int gauge,
+                           int shared)
 {
   struct sba_problem pr;
   struct sba_options o;
@@ -431,12 +433,20 @@ static void run_covariance(const synth_scene *sc, int method, int gauge)
   long k, nref;
   int ret, pass, j, nerr = 0;
   const int cross_cam[2] = {2, 3}, cross_pt[2] = {1, 1};
+  const size_t np = (size_t)sc->m * 6 + (size_t)sc->n * 3;
+  double *p = calloc(np + 2, sizeof(double)); /* the shift 0 */
+  if (!p) return;
+  memcpy(p, sc->ptrue, np * sizeof(double));
   memset(&pr, 0, sizeof pr);
   synth_adata_init(&ad, sc, SYNTH_MOTSTR);
   pr.n = sc->n, pr.m = sc->m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
   pr.obs_ptr = g_obs_ptr, pr.obs_cam = g_obs_cam;
   pr.x = sc->x, pr.covx = sc->covx;
   pr.func = synth_func_motstr, pr.fjac = synth_fjac_motstr, pr.adata = &ad;
+  if (shared) {
+    pr.ng = 1, pr.gnp = 2, pr.cam_group = g_group;
+    pr.func = shift_func, pr.fjac = shift_fjac;
+  }
   sba_options_default(&o);
   o.message = quiet;
   for (j = 0; j < sc->m; ++j) g_cam_fixed[j] = j == 0 || (gauge == 0 && j == 1);
@@ -448,24 +458,29 @@ static void run_covariance(const synth_scene *sc, int method, int gauge)
   g_nalloc = 0, g_failat = 0, g_failafter = 0, g_hit = 0, g_badfree = 0;
   g_nlive = 0;
   g_armed = 1;
-  ret = sba_covariance(&pr, sc->ptrue, &o, &co, &ref);
+  ret = sba_covariance(&pr, p, &o, &co, &ref);
   g_armed = 0;
   nref = g_nalloc;
   CHECK(ret == 0, "covariance %d/%d: the reference call returned %d", method,
         gauge, ret);
-  if (ret != 0) return;
+  if (ret != 0) {
+    free(p);
+    return;
+  }
   for (pass = 0; pass < 2; pass++)
     for (k = 1; k <= nref + 1; k++) {
       g_nalloc = 0, g_failat = k, g_failafter = pass, g_hit = 0;
       g_badfree = 0, g_nlive = 0;
       g_armed = 1;
-      ret = sba_covariance(&pr, sc->ptrue, &o, &co, &cov);
+      ret = sba_covariance(&pr, p, &o, &co, &cov);
       g_armed = 0;
       if (ret == 0) {
         CHECK(!memcmp(cov.camera_block, ref.camera_block,
                       (size_t)sc->m * 36 * sizeof(double)) &&
                   !memcmp(cov.point_block, ref.point_block,
-                          (size_t)sc->n * 9 * sizeof(double)),
+                          (size_t)sc->n * 9 * sizeof(double)) &&
+                  (!shared || !memcmp(cov.shared_block, ref.shared_block,
+                                      4 * sizeof(double))),
               "covariance %d/%d: failing allocation %ld: other blocks",
               method, gauge, k);
         g_armed = 1; /* its arrays were tracked */
@@ -482,14 +497,15 @@ static void run_covariance(const synth_scene *sc, int method, int gauge)
             g_nlive);
       CHECK(!g_badfree, "covariance %d/%d: a bad free", method, gauge);
     }
-  printf("sba_covariance, method %d, gauge %s: %ld allocations; failures "
-         "gave %d SBA_ERROR\n", method, gauge ? "numeric" : "fixed", nref,
-         nerr);
+  printf("sba_covariance, method %d, gauge %s%s: %ld allocations; "
+         "failures gave %d SBA_ERROR\n", method, gauge ? "numeric" : "fixed",
+         shared ? ", a shared block" : "", nref, nerr);
   CHECK(nerr > 0, "covariance %d/%d: no failure observed", method, gauge);
   g_armed = 1;
   g_nlive = 0;
   sba_covariance_free(&ref);
   g_armed = 0;
+  free(p);
 }
 
 int main(void)
@@ -527,8 +543,10 @@ int main(void)
     run_pattern(&sc, (int)s, 1);
   }
   for (s = SBA_COV_DENSE; s <= SBA_COV_SPARSE; s++) {
-    run_covariance(&sc, (int)s, 0);
-    run_covariance(&sc, (int)s, 1);
+    run_covariance(&sc, (int)s, 0, 0);
+    run_covariance(&sc, (int)s, 1, 0);
+    run_covariance(&sc, (int)s, 0, 1);
+    run_covariance(&sc, (int)s, 1, 1);
   }
   free(g_obs_ptr);
   free(g_obs_cam);
