@@ -19,6 +19,23 @@
  * where S is small and only on the pattern of its sparse Cholesky factor
  * (a selected inverse, Takahashi's recurrences) where it is large.
  *
+ * Shared blocks (sba_problem.ng > 0, version 6).  They border the reduced
+ * system, K = [S E; E^T F0] (shared blocks ordered last: Triggs et al.
+ * section 6.1's arrowhead; src/shared.c), and K^-1 is S^-1 plus a
+ * correction of rank ng gnp (block elimination),
+ *   K^-1 = [S^-1 0; 0 0] + [X; -I] F^-1 [X; -I]^T,
+ *   X = S^-1 E,  F = F0 - E^T X,
+ * so that camera blocks are (S^-1)_jj + X_j F^-1 X_j^T (the shared
+ * parameters' uncertainty inflates them), shared blocks F^-1, a camera's
+ * cross block with its own shared block -(X F^-1)_j, and points' blocks
+ *   V_i^-1 + Y_i^T S^-1 Y_i + R_i^T F^-1 R_i,  R_i = X^T Y_i - Z_i^T V_i^-1
+ * (Z_i = sum_j B_ij^T C_ij), with the selected S^-1 as before.  The gauge
+ * below is that of K: null vectors have shared coordinates (after the
+ * points', in p's layout), NUMERIC finds them as K's, and the cameras'
+ * metric counts the shared parameters as the cameras'.  Held shared
+ * blocks (shared_fixed) are constants, their blocks zero.  Motion only:
+ * S = U, E = Y (sum of A_ij^T C_ij), F0 = G.
+ *
  * Gauge (Triggs et al., section 9).  With enough cameras or points held
  * fixed the parameters are determined and C is the plain inverse
  * (SBA_GAUGE_FIXED).  Otherwise J has a null space N (for Euclidean
@@ -47,6 +64,8 @@
  * Quality control (Triggs et al., section 10): for each measurement, its
  * whitened residual e_ij normalized by its own covariance,
  *   sigma^2 (I - J_ij C J_ij^T / sigma^2),
+ * J_ij = [A_ij B_ij C_ij] (C_ij with shared blocks: the leverage takes the
+ * shared block, its cross blocks with the camera and the point),
  * the statistic t_ij = ||normalized||^2, distributed as chi^2 with mnp
  * degrees of freedom for a correct model (fewer where the residual's
  * covariance is singular, e.g. a point seen twice: the test is then made
@@ -111,20 +130,23 @@ struct sba_cov_options {
   int gauge;           /* SBA_GAUGE_*; default SBA_GAUGE_FIXED */
   const double *nullspace; /* SBA_GAUGE_NULLSPACE: nullity vectors of the
                               length of p, one after the other (p's
-                              layout: m*cnp camera then n*pnp point
-                              parameters): the null space of J with
-                              nothing held fixed, e.g. a similarity's 7
-                              generators.  The combinations of them that
-                              vanish on the held cameras and points are
+                              layout: m*cnp camera, n*pnp point, then
+                              ng*gnp shared parameters): the null space
+                              of J with nothing held fixed, e.g. a
+                              similarity's 7 generators.  The
+                              combinations of them that vanish on the
+                              held cameras, points and shared blocks are
                               the gauge removed (none: the plain
                               inverse); each must satisfy J v = 0 */
   int nullity;
   int gauge_metric;  /* SBA_GAUGE_METRIC_*; default CAMERAS (ALL: the
-                        pseudo-inverse) */
+                        pseudo-inverse); CAMERAS counts the shared
+                        parameters too */
   int max_nullity;   /* SBA_GAUGE_NUMERIC: at most so many (default 16) */
   double null_tol;   /* SBA_GAUGE_NUMERIC: eigenvalues of the Jacobi-
-                        scaled S (unit diagonal) below null_tol span the
-                        null space; default 1e-10 */
+                        scaled S (unit diagonal; K with shared blocks)
+                        below null_tol span the null space; default
+                        1e-10 */
   double rank_tol;   /* a variance inflation above 1/rank_tol is a rank
                         deficiency; default 1e-12 */
   double point_tol;  /* a point whose V_i = sum_j B_ij^T B_ij has an
