@@ -11,7 +11,7 @@
 #include "covariance_out.h"
 
 static int write_blocks(FILE *f, const struct sba_covariance *cov,
-                        const char *cam_fixed)
+                        const char *cam_fixed, const int *group)
 {
   const int c2 = cov->cnp * cov->cnp, p2 = cov->pnp * cov->pnp;
   int k, t, bad = 0;
@@ -27,6 +27,21 @@ static int write_blocks(FILE *f, const struct sba_covariance *cov,
     bad |= fprintf(f, "p %d", cov->point[k]) < 0;
     for (t = 0; t < p2; ++t)
       bad |= fprintf(f, " %.10e", cov->point_block[(size_t)k * p2 + t]) < 0;
+    bad |= fputc('\n', f) == EOF;
+  }
+  for (k = 0; k < cov->nshared; ++k) { /* shared blocks */
+    const int g2 = cov->gnp * cov->gnp;
+    bad |= fprintf(f, "s %d", cov->shared[k]) < 0;
+    for (t = 0; t < g2; ++t)
+      bad |= fprintf(f, " %.10e", cov->shared_block[(size_t)k * g2 + t]) < 0;
+    bad |= fputc('\n', f) == EOF;
+  }
+  for (k = 0; cov->nshared && k < cov->ncameras; ++k) { /* and cameras' */
+    const int j = cov->camera[k], cg = cov->cnp * cov->gnp;
+    if ((cam_fixed && cam_fixed[j]) || !group || group[j] < 0) continue;
+    bad |= fprintf(f, "x %d %d", j, group[j]) < 0;
+    for (t = 0; t < cg; ++t)
+      bad |= fprintf(f, " %.10e", cov->camera_shared[(size_t)k * cg + t]) < 0;
     bad |= fputc('\n', f) == EOF;
   }
   return bad;
@@ -60,7 +75,8 @@ static int to_file(const char *prog, const char *path, const char *what,
     fprintf(stderr, "%s: %s %s: %s\n", prog, what, path, strerror(errno));
     return 1;
   }
-  bad = blocks ? write_blocks(f, cov, cam_fixed) : write_outliers(f, pr, cov);
+  bad = blocks ? write_blocks(f, cov, cam_fixed, pr->ng ? pr->cam_group : NULL)
+               : write_outliers(f, pr, cov);
   if (fclose(f) != 0 || bad) {
     fprintf(stderr, "%s: %s %s: write error\n", prog, what, path);
     return 1;

@@ -18,7 +18,9 @@
    when variance_factor: the quality control's report on stdout; the
    blocks into covfile (NULL: none), one per line, "c J v11 .. vkk" for
    each free camera J and "p I v11 .. v33" for each point I (%.10e,
-   row-major); the flagged measurements into outfile (NULL: none),
+   row-major), with shared blocks (pr->ng > 0) "s H v11 .. vgg" for each
+   shared block H and "x J H v11 .. vkg" for each free camera J of a
+   block H, its cross block with H; the flagged measurements into outfile (NULL: none),
    "I J t" per line (point, camera, statistic).  Returns 0, or 1 with a
    message on stderr (prefixed by prog). */
 int covariance_write(const char *prog, const struct sba_problem *pr,

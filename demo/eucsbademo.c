@@ -466,15 +466,12 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!(o->opts_given & 1)) o->opts[0] = 1e-4;
     if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
-  if (o->shared && (o->mode == MODE_STR || o->simple || o->itmax == 0 ||
-                    o->trace || o->covariance || o->outliers))
+  if (o->shared && (o->mode == MODE_STR || o->simple || o->itmax == 0))
     bad_usage("--shared-intrinsics and --intrinsics-groups adjust motion "
               "(and structure) with the expert driver: not with %s",
               o->mode == MODE_STR ? "-m str"
               : o->simple ? "--simple"
-              : o->itmax == 0 ? "--itmax 0"
-              : o->trace ? "--trace (not yet)"
-                         : "--covariance or --outliers (not yet)");
+                          : "--itmax 0");
   if (o->ext && o->simple)
     bad_usage("--robust, --damping, --solver, --threads, --stall, --trace, "
               "--covariance, --outliers and --variance-factor go with the "
@@ -511,6 +508,38 @@ static int trace_row(const struct sba_iteration *it, void *data)
               it->stop_reason) < 0)
     t->failed = 1;
   return 0;
+}
+
+/* --trace FILE: opened with its header, the callback set in so (no
+   --trace: nothing).  0, or SBA_ERROR with a message. */
+static int trace_open(const struct options *o, struct trace *tr, long nvis,
+                      struct sba_options *so)
+{
+  tr->f = NULL, tr->nvis = nvis > 0 ? nvis : 1, tr->failed = 0;
+  if (!o->trace) return 0;
+  tr->f = fopen(o->trace, "w");
+  if (!tr->f) {
+    fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
+            strerror(errno));
+    return SBA_ERROR;
+  }
+  fprintf(tr->f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
+                 "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,stop\n");
+  so->callback = trace_row;
+  so->cbdata = tr;
+  return 0;
+}
+
+/* closes the trace; a write error sets *trace_bad (the adjustment
+   stands; the exit status says the trace failed) */
+static void trace_close(const struct options *o, struct trace *tr,
+                        int *trace_bad)
+{
+  if (tr->f && (fclose(tr->f) != 0 || tr->failed)) {
+    fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
+    *trace_bad = 1;
+  }
+  tr->f = NULL;
 }
 
 /* the extended interface's options of the command line */
@@ -628,19 +657,7 @@ static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
 
   ext_options(o, &so);
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
-  tr.f = NULL, tr.nvis = nvis > 0 ? nvis : 1, tr.failed = 0;
-  if (o->trace) {
-    tr.f = fopen(o->trace, "w");
-    if (!tr.f) {
-      fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
-              strerror(errno));
-      return SBA_ERROR;
-    }
-    fprintf(tr.f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
-                  "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,stop\n");
-    so.callback = trace_row;
-    so.cbdata = &tr;
-  }
+  if (trace_open(o, &tr, nvis, &so)) return SBA_ERROR;
   fixed = held_cameras(mp->m, mp->mode == SBA_MODEL_STR ? 0 : 1, mcon, &nomem);
   if (nomem) {
     if (tr.f) fclose(tr.f);
@@ -648,11 +665,7 @@ static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
   }
   so.cam_fixed = fixed;
   ret = sba_model_adjust_state(mp, &so, &res, st);
-  if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
-    /* the adjustment stands; the exit status says the trace failed */
-    fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
-    *trace_bad = 1;
-  }
+  trace_close(o, &tr, trace_bad);
   if (ret != SBA_ERROR) {
     took_result(o, &res, info);
   }
@@ -677,14 +690,57 @@ static const char *kind_text(int model)
   }
 }
 
+/* --covariance, --outliers of a shared-intrinsics adjustment pr (sh->p):
+   the similarity's 7 generators Nfull in the per-camera layout of sh (m
+   cameras of sh->cf, n points), or NULL (motion only: the points fix the
+   gauge), moved to the shared layout: the poses' and the points' columns
+   (a similarity moves no intrinsics: the shared parameters' are 0).  0,
+   or 1 with a message. */
+static int shared_covariance(const struct options *o,
+                             const struct sba_problem *pr,
+                             const struct shared_model *sh,
+                             const struct sba_options *so,
+                             const double *Nfull)
+{
+  const size_t cnp = (size_t)(sh->cf - sh->gk), cf = (size_t)sh->cf;
+  const size_t nfull = (size_t)sh->m * cf + (size_t)sh->n * sh->pnp;
+  const size_t np = (size_t)sh->m * cnp + (size_t)sh->n * sh->pnp +
+                    (size_t)sh->ng * sh->gk;
+  double *N = NULL;
+  size_t v, j, c;
+  int ret;
+  if (Nfull) {
+    N = calloc(SBA_SIMILARITY_DOF * np, sizeof(double));
+    if (!N) {
+      fprintf(stderr, "%s: out of memory\n", progname);
+      return 1;
+    }
+    for (v = 0; v < SBA_SIMILARITY_DOF; ++v) {
+      const double *a = Nfull + v * nfull;
+      double *b = N + v * np;
+      for (j = 0; j < (size_t)sh->m; ++j)
+        for (c = 0; c < cnp; ++c) b[j * cnp + c] = a[j * cf + sh->pose_at + c];
+      memcpy(b + (size_t)sh->m * cnp, a + (size_t)sh->m * cf,
+             (size_t)sh->n * sh->pnp * sizeof(double));
+    }
+  }
+  ret = covariance_write(progname, pr, sh->p, so, N, SBA_SIMILARITY_DOF,
+                         o->variance_factor, o->covariance, o->outliers);
+  free(N);
+  return ret;
+}
+
 /* --bal --shared-intrinsics / --intrinsics-groups: the BAL cameras' poses
    with one (f, k1, k2) per group (demo/shared_model.h over the BAL
    model's callbacks), each group from the mean of its cameras, adjusted by
    sba_ext_levmar with the command line's options; the groups printed, and
-   every camera of bp given its group's.  The return value of
-   sba_ext_levmar, info as sba's drivers fill it. */
+   every camera of bp given its group's; --trace, and --covariance and
+   --outliers (their report printed after the groups; *t_end the time
+   the adjustment ended, before them).  The return value of
+   sba_ext_levmar, info as sba's drivers fill it; a failed trace or
+   covariance sets *status. */
 static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
-                         double info[SBA_INFOSZ])
+                         double info[SBA_INFOSZ], int *status, double *t_end)
 {
   static const char *const names[3] = {"f", "k1", "k2"};
   struct sba_bal_globs g;
@@ -692,10 +748,12 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
   struct sba_problem pr;
   struct sba_options so;
   struct sba_result res;
+  struct trace tr;
   char err[512], *fixed;
   int *groups = NULL, ng = 1, nomem, ret, h, c, j, cnt;
   size_t goff;
 
+  *t_end = 0.0;
   if (o->groups &&
       shared_groups_read(o->groups, bp->m, &groups, &ng, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", progname, err);
@@ -726,8 +784,12 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
   fixed = held_cameras(bp->m, 1, o->mcon, &nomem);
   so.cam_fixed = fixed;
-  ret = nomem ? SBA_ERROR : sba_ext_levmar(&pr, sh.p, &so, &res);
   if (nomem) fprintf(stderr, "%s: out of memory\n", progname);
+  ret = nomem || trace_open(o, &tr, bp->nvis, &so)
+            ? SBA_ERROR
+            : sba_ext_levmar(&pr, sh.p, &so, &res);
+  if (!nomem) trace_close(o, &tr, status);
+  *t_end = now_seconds();
   if (ret != SBA_ERROR) {
     took_result(o, &res, info);
     goff = (size_t)bp->m * pr.cnp + (size_t)bp->n * pr.pnp;
@@ -739,6 +801,15 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
       printf("\n");
     }
     shared_model_store(&sh, bp->p);
+    if (o->covariance || o->outliers) {
+      const size_t nf = (size_t)bp->m * SBA_BAL_CNP + (size_t)bp->n * 3;
+      double *N = malloc(SBA_SIMILARITY_DOF * nf * sizeof(double));
+      so.callback = NULL;
+      if (N) sba_bal_similarity_gauge(bp->p, bp->m, bp->n, N);
+      else fprintf(stderr, "%s: out of memory\n", progname);
+      if (!N || shared_covariance(o, &pr, &sh, &so, N)) *status = 1;
+      free(N);
+    }
   }
   free(fixed);
   shared_model_free(&sh);
@@ -753,11 +824,13 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
    layout, nparams numbers a camera) and X (motion and structure) refined
    in place.  The held intrinsics (--nccalib, --ncdist) come from cam0, set
    to the group's starting values, so that finite differences hold them
-   too. */
+   too.  --trace, --covariance and --outliers, *status and *t_end as
+   adjust_shared's. */
 static int adjust_shared_euc(const struct options *o, int model, int m,
                              int n, int nvis, double *cams, int nparams,
                              double *X, const char *vmask, const double *x,
-                             const double *covx, double info[SBA_INFOSZ])
+                             const double *covx, double info[SBA_INFOSZ],
+                             int *status, double *t_end)
 {
   static const char *const names[10] = {"fu", "u0", "v0", "ar", "s",
                                         "kc0", "kc1", "kc2", "kc3", "kc4"};
@@ -770,11 +843,13 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   struct sba_problem pr;
   struct sba_options so;
   struct sba_result res;
+  struct trace tr;
   char err[512], *fixed = NULL;
   int *groups = NULL, ng = 1, nomem = 0, ret = SBA_ERROR, h, c, j, cnt;
   double *pf = NULL, *cam0 = NULL;
   size_t goff;
 
+  *t_end = 0.0;
   memset(&g, 0, sizeof g);
   memset(&sh, 0, sizeof sh);
   if (o->groups &&
@@ -818,7 +893,10 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   fixed = held_cameras(m, 1, o->mcon, &nomem);
   if (nomem) goto nomem;
   so.cam_fixed = fixed;
+  if (trace_open(o, &tr, nvis, &so)) goto done;
   ret = sba_ext_levmar(&pr, sh.p, &so, &res);
+  trace_close(o, &tr, status);
+  *t_end = now_seconds();
   if (ret != SBA_ERROR) {
     took_result(o, &res, info);
     for (h = 0; h < sh.ng; ++h) {
@@ -829,6 +907,17 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
       printf("\n");
     }
     shared_model_store(&sh, pf);
+    if (o->covariance || o->outliers) { /* the gauge: motion only none */
+      double *N = pnp ? malloc(SBA_SIMILARITY_DOF *
+                               ((size_t)m * cf + (size_t)n * 3) *
+                               sizeof(double))
+                      : NULL;
+      so.callback = NULL;
+      if (pnp && !N) fprintf(stderr, "%s: out of memory\n", progname);
+      if (N) sba_euc_similarity_gauge(&g, pf, N);
+      if ((pnp && !N) || shared_covariance(o, &pr, &sh, &so, N)) *status = 1;
+      free(N);
+    }
     for (j = 0; j < m; ++j)
       sba_euc_cam_to_file(kind, pf + (size_t)j * cf, g.q0 + 4 * (size_t)j,
                           cams + (size_t)j * nparams);
@@ -856,7 +945,7 @@ static int run_bal(const struct options *o)
   struct sba_model_problem mp;
   struct sba_model_state st;
   const struct gauge gauge = {bal_gauge, &st.prob};
-  double info[SBA_INFOSZ], t0, t1;
+  double info[SBA_INFOSZ], t0, t1 = 0.0;
   char err[512];
   int ret, status = 0;
 
@@ -897,13 +986,13 @@ static int run_bal(const struct options *o)
   memset(&st, 0, sizeof st);
   t0 = now_seconds();
   if (o->shared)
-    ret = adjust_shared(o, &bp, info);
+    ret = adjust_shared(o, &bp, info, &status, &t1);
   else if (use_ext)
     ret = adjust_ext(o, &mp, bp.nvis, o->mcon, info, &status, &st);
   else
     ret = sba_model_levmar(&mp, o->mcon, o->simple, o->itmax, o->verbose,
                            o->opts, info);
-  t1 = now_seconds();
+  if (!o->shared) t1 = now_seconds();
 
   if (ret == SBA_ERROR) {
     printf("SBA returned %d\n", ret);
@@ -918,7 +1007,7 @@ static int run_bal(const struct options *o)
            (int)info[7], (int)info[8], (int)info[9]);
     printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
            (t1 - t0) * 1000.0);
-    if ((o->covariance || o->outliers) &&
+    if (!o->shared && (o->covariance || o->outliers) &&
         covariance(o, &st.prob, st.p, o->mcon, &gauge))
       status = 1;
     if (o->outbal &&
@@ -943,7 +1032,7 @@ int main(int argc, char **argv)
   double Kmat[9], info[SBA_INFOSZ];
   char err[512];
   int model, cnp, m, n, nvis, nvars, ret, status = 0;
-  double t0, t1;
+  double t0, t1 = 0.0;
 
   memset(&cams, 0, sizeof cams);
   memset(&pts, 0, sizeof pts);
@@ -1057,14 +1146,15 @@ int main(int argc, char **argv)
     ret = SBA_ERROR;
   } else if (o.shared)
     ret = adjust_shared_euc(&o, model, m, n, nvis, cams.params, cams.nparams,
-                            pts.X, pts.vmask, pts.x, pts.covx, info);
+                            pts.X, pts.vmask, pts.x, pts.covx, info, &status,
+                            &t1);
   else if (o.ext)
     ret = adjust_ext(&o, &mp, nvis, o.mode == MODE_STR ? 0 : o.mcon, info,
                      &status, &st);
   else
     ret = sba_model_levmar(&mp, o.mode == MODE_STR ? 0 : o.mcon, o.simple,
                            o.itmax, o.verbose, o.opts, info);
-  t1 = now_seconds();
+  if (!o.shared || model == SBA_MODEL_EUC_FIXED_K) t1 = now_seconds();
 
   if (ret == SBA_ERROR) {
     printf("SBA returned %d\n", ret);
@@ -1083,7 +1173,7 @@ int main(int argc, char **argv)
          (int)info[8], (int)info[9]);
   printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
          (t1 - t0) * 1000.0);
-  if ((o.covariance || o.outliers) &&
+  if (!o.shared && (o.covariance || o.outliers) &&
       covariance(&o, &st.prob, st.p, o.mode == MODE_STR ? 0 : o.mcon,
                  o.mode == MODE_MOTSTR ? &gauge : NULL))
     status = 1;

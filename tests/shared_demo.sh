@@ -7,6 +7,7 @@
 #    error (the held intrinsics held under differences too);
 #  - --intrinsics-groups with groups 0 0 0 1 1 1 -1: cameras 0-2 share one
 #    K, 3-5 another, and camera 6 (no group) keeps the K it was read with;
+#  - --covariance, --outliers and --trace with shared intrinsics (below);
 #  - a bad group number, too few numbers, fixed-intrinsics files and
 #    --simple are refused with a message naming what is wrong.
 # Skipped (77) without the shared data.
@@ -48,6 +49,43 @@ ks "$work/two.txt" > "$work/two.k"
 [ "$(sed -n 1p "$work/two.k")" != "$(sed -n 4p "$work/two.k")" ] || fail "groups 0 and 1: the same K"
 [ "$(sed -n 7p "$work/two.k")" = "$(ks "$seq/7camsvarK.txt" | sed -n 7p)" ] ||
   fail "camera 6 (no group): its K changed"
+
+# --covariance and --outliers with shared intrinsics (sba_covariance's
+# bordered system): one "c" line per camera (6 x 6), one "p" per point,
+# one "s" for the shared block (5 x 5: fu u0 v0 ar s) and one "x" per
+# camera (its 6 x 5 cross block with it); every block symmetric where
+# square, with a positive diagonal where free (the held ar and s: 0);
+# the gauge a similarity (nullity 7); motion only: no gauge, no "p".
+# --trace: a header and one row per iteration and the start.
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --shared-intrinsics \
+  --covariance "$work/cov.txt" --outliers "$work/outl.txt" \
+  --trace "$work/trace.csv" > "$work/cov.out" || fail "--covariance: run failed"
+grep -q "gauge nullity 7," "$work/cov.out" || fail "--covariance: not nullity 7"
+awk '
+  { k = $1 == "c" ? 6 : $1 == "p" ? 3 : $1 == "s" ? 5 : 0
+    n[$1]++
+    if ($1 == "x") { if (NF != 3 + 30) bad = "x fields " NF; next }
+    if (!k || NF != 2 + k * k) { bad = "line " NR ": " NF " fields"; next }
+    for (a = 0; a < k; a++) {
+      d = $(3 + a * k + a)
+      if (!(d > 0) && !($1 == "s" && a >= 3 && d == 0)) bad = "line " NR ": diagonal " a
+      for (b = 0; b < k; b++) if ($(3 + a * k + b) != $(3 + b * k + a)) bad = "line " NR ": not symmetric"
+    } }
+  END { if (n["c"] != 7 || n["p"] != 465 || n["s"] != 1 || n["x"] != 7)
+          bad = n["c"] " c, " n["p"] " p, " n["s"] " s, " n["x"] " x lines"
+        if (bad != "") { print bad; exit 1 } }' "$work/cov.txt" > "$work/cov.chk" ||
+  fail "--covariance file: $(cat "$work/cov.chk")"
+nout=$(sed -n 's/^outliers: \([0-9]*\) of .*/\1/p' "$work/cov.out")
+[ "$(grep -c . "$work/outl.txt")" = "$nout" ] || fail "--outliers: not $nout lines"
+its=$(sed -n 's/^SBA returned [0-9]* in \([0-9]*\) iter.*/\1/p' "$work/cov.out")
+[ "$(sed -n 1p "$work/trace.csv" | cut -d, -f1)" = iteration ] &&
+  [ "$(grep -c . "$work/trace.csv")" = $((its + 2)) ] ||
+  fail "--trace: $(grep -c . "$work/trace.csv") lines for $its iterations"
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" -m mot --shared-intrinsics \
+  --covariance "$work/covm.txt" > "$work/covm.out" || fail "-m mot --covariance: run failed"
+grep -q "gauge nullity 0," "$work/covm.out" || fail "-m mot --covariance: a gauge"
+[ "$(grep -c '^p ' "$work/covm.txt")" = 0 ] && [ "$(grep -c '^s 0 ' "$work/covm.txt")" = 1 ] ||
+  fail "-m mot --covariance: the file's lines"
 
 printf '0 0 x\n' > "$work/bad.txt"
 "$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/bad.txt" \
