@@ -731,8 +731,9 @@ static int shared_covariance(const struct options *o,
 }
 
 /* --bal --shared-intrinsics / --intrinsics-groups: the BAL cameras' poses
-   with one (f, k1, k2) per group (demo/shared_model.h over the BAL
-   model's callbacks), each group from the mean of its cameras, adjusted by
+   with one (f, k1, k2) per group (demo/shared_model.h lays the problem
+   out; the model's shared callbacks, sba_bal_shared_fjac, write the
+   blocks), each group from the mean of its cameras, adjusted by
    sba_ext_levmar with the command line's options; the groups printed, and
    every camera of bp given its group's; --trace, and --covariance and
    --outliers (their report printed after the groups; *t_end the time
@@ -744,6 +745,7 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
 {
   static const char *const names[3] = {"f", "k1", "k2"};
   struct sba_bal_globs g;
+  struct sba_bal_shared bs;
   struct shared_model sh;
   struct sba_problem pr;
   struct sba_options so;
@@ -772,13 +774,20 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
     fprintf(stderr, "%s: out of memory\n", progname);
     return SBA_ERROR;
   }
+  if (sba_bal_shared_init(&bs, bp->m, sh.ng, sh.group, sh.own)) {
+    shared_model_free(&sh);
+    free(groups);
+    sba_bal_globs_free(&g);
+    fprintf(stderr, "%s: out of memory\n", progname);
+    return SBA_ERROR;
+  }
   memset(&pr, 0, sizeof pr);
   pr.n = bp->n, pr.m = bp->m, pr.mnp = SBA_BAL_MNP;
   pr.cnp = shared_model_cnp(&sh), pr.pnp = SBA_BAL_PNP;
   pr.obs_ptr = bp->rowptr, pr.obs_cam = bp->colidx, pr.x = bp->x;
-  pr.func = shared_model_func;
-  pr.fjac = o->fd ? NULL : shared_model_fjac;
-  pr.adata = &sh;
+  pr.func = sba_bal_shared_func;
+  pr.fjac = o->fd ? NULL : sba_bal_shared_fjac;
+  pr.adata = &bs;
   pr.ng = sh.ng, pr.gnp = sh.gk, pr.cam_group = sh.group;
   ext_options(o, &so);
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
@@ -812,6 +821,7 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
     }
   }
   free(fixed);
+  sba_bal_shared_free(&bs);
   shared_model_free(&sh);
   sba_bal_globs_free(&g);
   free(groups);

@@ -74,6 +74,32 @@ void sba_bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
 void sba_bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *jac, void *adata);
 
+/* ---- shared intrinsics (sba_ext.h's shared blocks, sba_ext_levmar) ----
+ * Camera j has cnp = 6 parameters (w, t) and its intrinsics (f, k1, k2)
+ * are those of shared block group[j] (gnp = 3), or its own, held, when
+ * group[j] is -1: p = (m poses of 6, n points of 3, ng blocks of 3).  The
+ * callbacks write the blocks in sba_ext.h's layout themselves, A_ij (2x6)
+ * and B_ij (2x3) of each measurement, then its C_ij = d pixel / d(f, k1,
+ * k2) (2x3) after all of them, with one rotation per camera: no pass of a
+ * wrapper over the Jacobian.  adata: a struct sba_bal_shared (not shared
+ * by two adjustments at once). */
+struct sba_bal_shared {
+  int m, ng;
+  const int *group;  /* m entries in -1 .. ng-1 (the caller's) */
+  const double *own; /* m*3: (f, k1, k2) of the cameras of group -1, or
+                        NULL when there are none (the caller's) */
+  double *work;      /* scratch of m (SBA_BAL_CAMREC + SBA_BAL_CNP) */
+};
+/* Sets up s (group and own are kept, not copied).  0, or -1 on bad
+   arguments or out of memory (s->work NULL). */
+int sba_bal_shared_init(struct sba_bal_shared *s, int m, int ng,
+                        const int *group, const double *own);
+void sba_bal_shared_free(struct sba_bal_shared *s);
+void sba_bal_shared_func(double *p, struct sba_crsm *idxij, int *rcidxs,
+                         int *rcsubs, double *hx, void *adata);
+void sba_bal_shared_fjac(double *p, struct sba_crsm *idxij, int *rcidxs,
+                         int *rcsubs, double *jac, void *adata);
+
 #ifdef __cplusplus
 }
 #endif

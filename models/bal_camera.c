@@ -338,3 +338,108 @@ void sba_bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
     }
   }
 }
+
+/* ------------------------------------------------------------------------ */
+/* Shared intrinsics */
+
+int sba_bal_shared_init(struct sba_bal_shared *s, int m, int ng,
+                        const int *group, const double *own)
+{
+  int j;
+  if (s == NULL)
+    return -1;
+  s->m = 0, s->ng = 0, s->group = NULL, s->own = NULL, s->work = NULL;
+  if (m <= 0 || ng < 0 || group == NULL)
+    return -1;
+  for (j = 0; j < m; ++j)
+    if (group[j] < -1 || group[j] >= ng || (group[j] < 0 && own == NULL))
+      return -1;
+  s->work = malloc(sizeof(double) * (SBA_BAL_CAMREC + SBA_BAL_CNP) *
+                   (size_t)m);
+  if (s->work == NULL)
+    return -1;
+  s->m = m, s->ng = ng, s->group = group, s->own = own;
+  return 0;
+}
+
+void sba_bal_shared_free(struct sba_bal_shared *s)
+{
+  if (s == NULL)
+    return;
+  free(s->work);
+  s->work = NULL;
+  s->m = 0;
+}
+
+/* every camera's 9 parameters (pose from p, intrinsics from its block or
+   its own) and rotation record in s's scratch; NULL when s does not fit */
+static const double *shared_cameras(const double *p, int m, int n,
+                                    const struct sba_bal_shared *s)
+{
+  const double *g = p + (size_t)m * 6 + (size_t)n * SBA_BAL_PNP;
+  double *a;
+  int j, c;
+  if (s == NULL || s->work == NULL || s->m != m)
+    return NULL;
+  a = s->work + (size_t)m * SBA_BAL_CAMREC;
+  for (j = 0; j < m; ++j) {
+    const int h = s->group[j];
+    const double *in = h < 0 ? s->own + (size_t)j * 3 : g + (size_t)h * 3;
+    double *aj = a + (size_t)j * SBA_BAL_CNP;
+    for (c = 0; c < 6; ++c) aj[c] = p[(size_t)j * 6 + c];
+    for (c = 0; c < 3; ++c) aj[6 + c] = in[c];
+    rot_record(aj, s->work + (size_t)j * SBA_BAL_CAMREC);
+  }
+  return a;
+}
+
+void sba_bal_shared_func(double *p, struct sba_crsm *idxij, int *rcidxs,
+                         int *rcsubs, double *hx, void *adata)
+{
+  const struct sba_bal_shared *s = adata;
+  const int n = idxij->nr, m = idxij->nc;
+  const double *a = shared_cameras(p, m, n, s);
+  const double *X = p + (size_t)m * 6;
+  int i, k;
+  (void)rcidxs;
+  (void)rcsubs;
+  if (a == NULL)
+    return;
+  for (i = 0; i < n; ++i, X += SBA_BAL_PNP)
+    for (k = idxij->rowptr[i]; k < idxij->rowptr[i + 1]; ++k) {
+      const int j = idxij->colidx[k];
+      proj_rec(a + (size_t)j * SBA_BAL_CNP, X,
+               s->work + (size_t)j * SBA_BAL_CAMREC,
+               hx + (size_t)idxij->val[k] * SBA_BAL_MNP);
+    }
+}
+
+void sba_bal_shared_fjac(double *p, struct sba_crsm *idxij, int *rcidxs,
+                         int *rcsubs, double *jac, void *adata)
+{
+  const struct sba_bal_shared *s = adata;
+  const int n = idxij->nr, m = idxij->nc;
+  const double *a = shared_cameras(p, m, n, s);
+  const double *X = p + (size_t)m * 6;
+  const size_t blk = SBA_BAL_MNP * (6 + SBA_BAL_PNP);
+  double *C0 = jac + (size_t)idxij->nnz * blk;
+  int i, k, r, c;
+  (void)rcidxs;
+  (void)rcsubs;
+  if (a == NULL)
+    return;
+  for (i = 0; i < n; ++i, X += SBA_BAL_PNP)
+    for (k = idxij->rowptr[i]; k < idxij->rowptr[i + 1]; ++k) {
+      const int j = idxij->colidx[k], v = idxij->val[k];
+      double A9[SBA_BAL_MNP * SBA_BAL_CNP];
+      double *A = jac + (size_t)v * blk, *C = C0 + (size_t)v * 6;
+      projac_rec(a + (size_t)j * SBA_BAL_CNP, X,
+                 s->work + (size_t)j * SBA_BAL_CAMREC, NULL, A9,
+                 A + SBA_BAL_MNP * 6);
+      for (r = 0; r < SBA_BAL_MNP; ++r) {
+        for (c = 0; c < 6; ++c) A[r * 6 + c] = A9[r * SBA_BAL_CNP + c];
+        for (c = 0; c < 3; ++c)
+          C[r * 3 + c] = s->group[j] < 0 ? 0.0 : A9[r * SBA_BAL_CNP + 6 + c];
+      }
+    }
+}

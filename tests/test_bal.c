@@ -8,7 +8,9 @@
  *                           rotation against an independent quaternion
  *                           formula, the projection at w = 0 against the
  *                           pinhole formula, points behind the camera, and
- *                           the expert callbacks against the simple ones;
+ *                           the expert callbacks against the simple ones,
+ *                           and the shared-intrinsics callbacks' A_ij,
+ *                           B_ij, C_ij against the simple ones' columns;
  *   test_bal --ladybug FILE problem-49-7776-pre.txt: counts, the initial
  *                           mean squared error 53.4442 (Ceres' figure), and
  *                           sba_motstr_levmar_x down to at most Ceres' final
@@ -393,6 +395,75 @@ static void test_expert_callbacks(void)
   }
 }
 
+/* The shared-intrinsics callbacks (sba_bal_shared_func, _fjac): cameras 0
+ * and 2 in block 0, camera 1 in block 1, camera 3 of none (its own
+ * intrinsics): hx, A_ij (the pose's 2x6), B_ij and C_ij (the (f, k1, k2)
+ * columns, after all the (A, B) blocks; zero for camera 3) equal the
+ * simple callback's for the 9 parameters each camera then has. */
+static void test_shared_callbacks(void)
+{
+  enum { M = 4, N = 6 };
+  static const char vis[N][M] = {{1, 1, 0, 1}, {0, 1, 1, 0}, {1, 0, 1, 1},
+                                 {1, 1, 1, 1}, {0, 0, 1, 0}, {1, 0, 0, 1}};
+  static const int group[M] = {0, 1, 0, -1};
+  double own[M * 3], full[M * 9], p[M * 6 + N * 3 + 2 * 3];
+  double hx1[2 * N * M], hx2[2], jac[24 * N * M], A9[18], B[6];
+  int rowptr[N + 1], colidx[N * M], val[N * M];
+  struct sba_crsm idx;
+  struct sba_bal_shared s;
+  int i, j, k, c, r, nnz = 0;
+
+  for (j = 0; j < M; ++j) {
+    double X[3];
+    random_setup(srand_(0.0, 3.0), j & 1, full + 9 * j, X);
+    for (c = 0; c < 6; ++c) p[6 * j + c] = full[9 * j + c];
+    for (c = 0; c < 3; ++c) own[3 * j + c] = full[9 * j + 6 + c];
+  }
+  for (c = 0; c < 3; ++c) { /* the blocks' intrinsics, into full */
+    p[6 * M + 3 * N + c] = full[9 * 0 + 6 + c] * 1.1;
+    p[6 * M + 3 * N + 3 + c] = full[9 * 1 + 6 + c] * 0.9;
+  }
+  for (j = 0; j < M; ++j)
+    for (c = 0; c < 3 && group[j] >= 0; ++c)
+      full[9 * j + 6 + c] = p[6 * M + 3 * N + 3 * group[j] + c];
+  for (i = 0; i < N; ++i)
+    for (k = 0; k < 3; ++k)
+      p[6 * M + 3 * i + k] = srand_(-1.0, 1.0) + (k == 2 ? -8.0 : 0.0);
+  for (i = 0; i < N; ++i) {
+    rowptr[i] = nnz;
+    for (j = 0; j < M; ++j)
+      if (vis[i][j]) colidx[nnz++] = j;
+  }
+  rowptr[N] = nnz;
+  for (k = 0; k < nnz; ++k) val[k] = (k * 7 + 3) % nnz;
+  idx.nr = N, idx.nc = M, idx.nnz = nnz;
+  idx.val = val, idx.colidx = colidx, idx.rowptr = rowptr;
+  CHECK(sba_bal_shared_init(&s, M, 2, group, NULL) != 0,
+        "sba_bal_shared_init without own intrinsics for camera 3");
+  CHECK(sba_bal_shared_init(&s, M, 2, group, own) == 0,
+        "sba_bal_shared_init");
+  sba_bal_shared_func(p, &idx, NULL, NULL, hx1, &s);
+  sba_bal_shared_fjac(p, &idx, NULL, NULL, jac, &s);
+  for (i = 0; i < N; ++i)
+    for (k = rowptr[i]; k < rowptr[i + 1]; ++k) {
+      const int v = val[k];
+      const double *A = jac + 18 * v, *Bs = A + 12, *C = jac + 18 * nnz + 6 * v;
+      int bad = 0;
+      j = colidx[k];
+      sba_bal_proj(j, i, full + 9 * j, p + 6 * M + 3 * i, hx2, NULL);
+      sba_bal_projac(j, i, full + 9 * j, p + 6 * M + 3 * i, A9, B, NULL);
+      bad |= hx1[2 * v] != hx2[0] || hx1[2 * v + 1] != hx2[1];
+      for (r = 0; r < 2; ++r) {
+        for (c = 0; c < 6; ++c) bad |= A[r * 6 + c] != A9[r * 9 + c];
+        for (c = 0; c < 3; ++c) bad |= Bs[r * 3 + c] != B[r * 3 + c];
+        for (c = 0; c < 3; ++c)
+          bad |= C[r * 3 + c] != (group[j] < 0 ? 0.0 : A9[r * 9 + 6 + c]);
+      }
+      CHECK(!bad, "shared callbacks: point %d camera %d differ", i, j);
+    }
+  sba_bal_shared_free(&s);
+}
+
 /* ------------------------------------------------------------------------ */
 /* The real problem */
 
@@ -703,6 +774,7 @@ int main(int argc, char **argv)
   test_rotation_and_pinhole();
   test_behind();
   test_expert_callbacks();
+  test_shared_callbacks();
   if (nfail) {
     fprintf(stderr, "test_bal: %d check(s) failed\n", nfail);
     return 1;

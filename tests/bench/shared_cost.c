@@ -5,14 +5,17 @@
  *   shared_cost FILE.bal [--itmax N] [--rounds R] [--solver NAME]
  *               [--threads T]
  *
- * Adjusts the BAL problem FILE three ways, alternating them R times (the
+ * Adjusts the BAL problem FILE four ways, alternating them R times (the
  * machine's speed drifts; the medians are printed):
  *   own     every camera its own (f, k1, k2): cnp 9 (models/bal_camera.c, its
  *           per-camera rotation records),
- *   shared  one (f, k1, k2) for all cameras: cnp 6 + one shared block of 3
- *           (demo/shared_model.c over models/bal_camera.c's callbacks),
- *   fixed   the same callbacks with the intrinsics held (cnp 6, ng 0): the
- *           bordered solve's own cost is shared minus fixed.
+ *   shared  one (f, k1, k2) for all cameras: cnp 6 + one shared block of 3,
+ *           models/bal_camera.c's shared callbacks (sba_bal_shared_fjac:
+ *           the blocks written in sba_ext.h's layout directly),
+ *   wrapped the same problem through demo/shared_model.c's wrapper of the
+ *           per-camera callbacks (a pass over the Jacobian to re-lay it),
+ *   fixed   the wrapper with the intrinsics held (cnp 6, ng 0): the
+ *           bordered solve's own cost is wrapped minus fixed.
  * Each run does N iterations (the stop tests off).  Printed per run kind:
  * the seconds per linear system of the library's own work (forming the
  * normal equations over the Jacobian evaluations, plus the solves), and
@@ -41,9 +44,10 @@ int main(int argc, char **argv)
 {
   struct sba_bal_problem bp;
   struct sba_bal_globs g;
-  struct shared_model sh[2]; /* shared (ng 1), fixed (ng 0) */
-  const char *names[3] = {"own", "shared", "fixed"};
-  double lib[3][MAXR], tot[3][MAXR], cost[3] = {0, 0, 0};
+  struct shared_model sh[2]; /* wrapped (ng 1), fixed (ng 0) */
+  struct sba_bal_shared bs;
+  const char *names[4] = {"own", "shared", "wrapped", "fixed"};
+  double lib[4][MAXR], tot[4][MAXR], cost[4] = {0, 0, 0, 0};
   char err[512];
   int itmax = 10, rounds = 5, solver = SBA_SOLVER_AUTO, threads = 1;
   int used = SBA_SOLVER_AUTO, a, r, v;
@@ -79,14 +83,15 @@ int main(int argc, char **argv)
                         NULL, 1, sba_bal_func, sba_bal_fjac, &g) ||
       shared_model_init(&sh[1], bp.n, bp.m, bp.nvis, 2, 9, 3, 0, 6, 3, bp.p,
                         NULL, 1, sba_bal_func, sba_bal_fjac, &g) ||
-      shared_model_hold(&sh[1])) {
+      shared_model_hold(&sh[1]) ||
+      sba_bal_shared_init(&bs, bp.m, 1, sh[0].group, NULL)) {
     fprintf(stderr, "shared_cost: out of memory\n");
     return 1;
   }
   p = malloc(((size_t)bp.m * 9 + (size_t)bp.n * 3 + 3) * sizeof(double));
   if (!p) return 1;
   for (r = 0; r < rounds; ++r)
-    for (v = 0; v < 3; ++v) {
+    for (v = 0; v < 4; ++v) {
       struct sba_problem pr;
       struct sba_options o;
       struct sba_result res;
@@ -97,11 +102,15 @@ int main(int argc, char **argv)
         pr.cnp = 9, pr.func = sba_bal_func, pr.fjac = sba_bal_fjac, pr.adata = &g;
         memcpy(p, bp.p, ((size_t)bp.m * 9 + (size_t)bp.n * 3) * sizeof(double));
       } else {
-        struct shared_model *s = &sh[v - 1];
+        struct shared_model *s = &sh[v == 3];
         const size_t len = (size_t)bp.m * 6 + (size_t)bp.n * 3 + 3;
         pr.cnp = 6, pr.func = shared_model_func, pr.fjac = shared_model_fjac;
         pr.adata = s;
-        pr.ng = v == 1, pr.gnp = 3, pr.cam_group = s->group;
+        if (v == 1) {
+          pr.func = sba_bal_shared_func, pr.fjac = sba_bal_shared_fjac;
+          pr.adata = &bs;
+        }
+        pr.ng = v != 3, pr.gnp = 3, pr.cam_group = s->group;
         memcpy(p, s->p, len * sizeof(double));
       }
       sba_options_default(&o);
@@ -123,7 +132,7 @@ int main(int argc, char **argv)
              lib[v][r], tot[v][r], cost[v]);
       fflush(stdout);
     }
-  for (v = 0; v < 3; ++v) {
+  for (v = 0; v < 4; ++v) {
     qsort(lib[v], (size_t)rounds, sizeof(double), cmp);
     qsort(tot[v], (size_t)rounds, sizeof(double), cmp);
   }
@@ -132,10 +141,11 @@ int main(int argc, char **argv)
          argv[1], bp.m, bp.n, bp.nvis, used, itmax, threads, rounds);
   printf("| run | library s/system | all s/iteration | shared / this |\n");
   printf("|---|---|---|---|\n");
-  for (v = 0; v < 3; ++v)
+  for (v = 0; v < 4; ++v)
     printf("| %s | %.4f | %.4f | %.3f, %.3f |\n", names[v], lib[v][rounds / 2],
            tot[v][rounds / 2], lib[1][rounds / 2] / lib[v][rounds / 2],
            tot[1][rounds / 2] / tot[v][rounds / 2]);
+  sba_bal_shared_free(&bs);
   shared_model_free(&sh[0]);
   shared_model_free(&sh[1]);
   sba_bal_globs_free(&g);

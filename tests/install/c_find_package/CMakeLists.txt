@@ -5,7 +5,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(sba_consumer_c LANGUAGES C)
 
-find_package(sba 5 CONFIG REQUIRED)
+find_package(sba 6 CONFIG REQUIRED)
 message(STATUS "sba ${sba_VERSION} from ${sba_DIR}")
 
 foreach(_t sba::sba sba::sba_static)
