@@ -19,13 +19,16 @@
  * Each run does N iterations (the stop tests off).  Printed per run kind:
  * the seconds per linear system of the library's own work (forming the
  * normal equations over the Jacobian evaluations, plus the solves), and
- * per iteration in all (the callbacks included).
+ * per iteration in all (the callbacks included), wall-clock and the
+ * process's CPU time (the machine being shared: CPU is steadier).
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
+#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "sba_bal_camera.h"
 #include "sba_bal_io.h"
@@ -33,6 +36,13 @@
 #include "sba_ext.h"
 
 #define MAXR 15
+
+static double cpu_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int cmp(const void *a, const void *b)
 {
@@ -47,11 +57,11 @@ int main(int argc, char **argv)
   struct shared_model sh[2]; /* wrapped (ng 1), fixed (ng 0) */
   struct sba_bal_shared bs;
   const char *names[4] = {"own", "shared", "wrapped", "fixed"};
-  double lib[4][MAXR], tot[4][MAXR], cost[4] = {0, 0, 0, 0};
+  double lib[4][MAXR], tot[4][MAXR], cpu[4][MAXR], cost[4] = {0, 0, 0, 0};
   char err[512];
   int itmax = 10, rounds = 5, solver = SBA_SOLVER_AUTO, threads = 1;
   int used = SBA_SOLVER_AUTO, a, r, v;
-  double *p;
+  double *p, c0;
 
   if (argc < 2) {
     fprintf(stderr, "usage: shared_cost FILE.bal [--itmax N] [--rounds R] "
@@ -118,6 +128,7 @@ int main(int argc, char **argv)
       o.eps1 = o.eps2 = o.eps3 = 0.0;
       o.linear_solver = solver;
       o.nthreads = threads;
+      c0 = cpu_now();
       if (sba_ext_levmar(&pr, p, &o, &res) == SBA_ERROR) {
         fprintf(stderr, "shared_cost: %s failed\n", names[v]);
         return 1;
@@ -125,26 +136,32 @@ int main(int argc, char **argv)
       if (v == 1) used = res.linear_solver;
       lib[v][r] = (res.time_normal + res.time_solve) / res.info[9];
       tot[v][r] = res.time_total / res.iterations;
+      cpu[v][r] = (cpu_now() - c0) / res.iterations;
       cost[v] = res.final_error / (double)bp.nvis;
-      printf("round %d %-6s: %d iterations, %g systems, %ld CG, %.4f s/system "
-             "(library), %.4f s/iteration, cost %.6g per observation\n",
+      printf("round %d %-7s: %d iterations, %g systems, %ld CG, %.4f s/system "
+             "(library), %.4f s/iteration (CPU %.4f), cost %.6g per "
+             "observation\n",
              r + 1, names[v], res.iterations, res.info[9], res.cg_iterations,
-             lib[v][r], tot[v][r], cost[v]);
+             lib[v][r], tot[v][r], cpu[v][r], cost[v]);
       fflush(stdout);
     }
   for (v = 0; v < 4; ++v) {
     qsort(lib[v], (size_t)rounds, sizeof(double), cmp);
     qsort(tot[v], (size_t)rounds, sizeof(double), cmp);
+    qsort(cpu[v], (size_t)rounds, sizeof(double), cmp);
   }
   printf("\n%s: %d cameras, %d points, %d observations; solver %d, %d "
          "iterations, %d threads, medians of %d rounds\n",
          argv[1], bp.m, bp.n, bp.nvis, used, itmax, threads, rounds);
-  printf("| run | library s/system | all s/iteration | shared / this |\n");
-  printf("|---|---|---|---|\n");
+  printf("| run | library s/system | all s/iteration | CPU s/iteration | "
+         "shared / this: library, all, CPU |\n");
+  printf("|---|---|---|---|---|\n");
   for (v = 0; v < 4; ++v)
-    printf("| %s | %.4f | %.4f | %.3f, %.3f |\n", names[v], lib[v][rounds / 2],
-           tot[v][rounds / 2], lib[1][rounds / 2] / lib[v][rounds / 2],
-           tot[1][rounds / 2] / tot[v][rounds / 2]);
+    printf("| %s | %.4f | %.4f | %.4f | %.3f, %.3f, %.3f |\n", names[v],
+           lib[v][rounds / 2], tot[v][rounds / 2], cpu[v][rounds / 2],
+           lib[1][rounds / 2] / lib[v][rounds / 2],
+           tot[1][rounds / 2] / tot[v][rounds / 2],
+           cpu[1][rounds / 2] / cpu[v][rounds / 2]);
   sba_bal_shared_free(&bs);
   shared_model_free(&sh[0]);
   shared_model_free(&sh[1]);
