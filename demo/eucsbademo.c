@@ -466,12 +466,10 @@ static void parse_args(int argc, char **argv, struct options *o)
     if (!(o->opts_given & 1)) o->opts[0] = 1e-4;
     if (!(o->opts_given & 16)) o->opts[4] = 5e-7;
   }
-  if (o->shared && (o->mode == MODE_STR || o->simple || o->itmax == 0))
-    bad_usage("--shared-intrinsics and --intrinsics-groups adjust motion "
-              "(and structure) with the expert driver: not with %s",
-              o->mode == MODE_STR ? "-m str"
-              : o->simple ? "--simple"
-                          : "--itmax 0");
+  if (o->shared && (o->simple || o->itmax == 0))
+    bad_usage("--shared-intrinsics and --intrinsics-groups go with the "
+              "expert driver: not with %s",
+              o->simple ? "--simple" : "--itmax 0");
   if (o->ext && o->simple)
     bad_usage("--robust, --damping, --solver, --threads, --stall, --trace, "
               "--covariance, --outliers and --variance-factor go with the "
@@ -834,8 +832,9 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
    layout, nparams numbers a camera) and X (motion and structure) refined
    in place.  The held intrinsics (--nccalib, --ncdist) come from cam0, set
    to the group's starting values, so that finite differences hold them
-   too.  --trace, --covariance and --outliers, *status and *t_end as
-   adjust_shared's. */
+   too.  Structure only (-m str): the cameras and the shared blocks held
+   (at the groups' starting values), the points adjusted.  --trace,
+   --covariance and --outliers, *status and *t_end as adjust_shared's. */
 static int adjust_shared_euc(const struct options *o, int model, int m,
                              int n, int nvis, double *cams, int nparams,
                              double *X, const char *vmask, const double *x,
@@ -854,7 +853,7 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   struct sba_options so;
   struct sba_result res;
   struct trace tr;
-  char err[512], *fixed = NULL;
+  char err[512], *fixed = NULL, *gfix = NULL;
   int *groups = NULL, ng = 1, nomem = 0, ret = SBA_ERROR, h, c, j, cnt;
   double *pf = NULL, *cam0 = NULL;
   size_t goff;
@@ -900,9 +899,14 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   pr.ng = sh.ng, pr.gnp = gk, pr.cam_group = sh.group;
   ext_options(o, &so);
   so.verbose = o->verbose > 2 ? 2 : o->verbose;
-  fixed = held_cameras(m, 1, o->mcon, &nomem);
+  fixed = held_cameras(m, 1, o->mode == MODE_STR ? m : o->mcon, &nomem);
   if (nomem) goto nomem;
   so.cam_fixed = fixed;
+  if (o->mode == MODE_STR) { /* and the shared blocks */
+    if (!(gfix = malloc((size_t)sh.ng))) goto nomem;
+    memset(gfix, 1, (size_t)sh.ng);
+    so.shared_fixed = gfix;
+  }
   if (trace_open(o, &tr, nvis, &so)) goto done;
   ret = sba_ext_levmar(&pr, sh.p, &so, &res);
   trace_close(o, &tr, status);
@@ -918,14 +922,15 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
     }
     shared_model_store(&sh, pf);
     if (o->covariance || o->outliers) { /* the gauge: motion only none */
-      double *N = pnp ? malloc(SBA_SIMILARITY_DOF *
+      double *N = pnp && o->mode != MODE_STR ? malloc(SBA_SIMILARITY_DOF *
                                ((size_t)m * cf + (size_t)n * 3) *
                                sizeof(double))
                       : NULL;
       so.callback = NULL;
-      if (pnp && !N) fprintf(stderr, "%s: out of memory\n", progname);
+      const int need = pnp && o->mode != MODE_STR;
+      if (need && !N) fprintf(stderr, "%s: out of memory\n", progname);
       if (N) sba_euc_similarity_gauge(&g, pf, N);
-      if ((pnp && !N) || shared_covariance(o, &pr, &sh, &so, N)) *status = 1;
+      if ((need && !N) || shared_covariance(o, &pr, &sh, &so, N)) *status = 1;
       free(N);
     }
     for (j = 0; j < m; ++j)
@@ -939,6 +944,7 @@ nomem:
   ret = SBA_ERROR;
 done:
   free(fixed);
+  free(gfix);
   shared_model_free(&sh);
   sba_euc_globs_free(&g);
   free(pf);

@@ -7,7 +7,8 @@
 #    error (the held intrinsics held under differences too);
 #  - --intrinsics-groups with groups 0 0 0 1 1 1 -1: cameras 0-2 share one
 #    K, 3-5 another, and camera 6 (no group) keeps the K it was read with;
-#  - --covariance, --outliers and --trace with shared intrinsics (below);
+#  - --covariance, --outliers and --trace with shared intrinsics, and
+#    structure only (below);
 #  - a bad group number, too few numbers, fixed-intrinsics files and
 #    --simple are refused with a message naming what is wrong.
 # Skipped (77) without the shared data.
@@ -86,6 +87,15 @@ its=$(sed -n 's/^SBA returned [0-9]* in \([0-9]*\) iter.*/\1/p' "$work/cov.out")
 grep -q "gauge nullity 0," "$work/covm.out" || fail "-m mot --covariance: a gauge"
 [ "$(grep -c '^p ' "$work/covm.txt")" = 0 ] && [ "$(grep -c '^s 0 ' "$work/covm.txt")" = 1 ] ||
   fail "-m mot --covariance: the file's lines"
+
+# structure only: the cameras and the shared K held, so every camera of
+# --out-cams has the printed K and its pose as read (to the file's digits)
+"$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" -m str --shared-intrinsics \
+  --out-cams "$work/str.txt" > "$work/str.out" || fail "-m str: run failed"
+printed=$(awk '/^Shared intrinsics 0 \(7 cameras\):/ { printf "%.6g %.6g %.6g %.6g %.6g\n", $7, $9, $11, $13, $15 }' "$work/str.out")
+[ "$(ks "$work/str.txt" | sort -u)" = "$printed" ] || fail "-m str: the K written are not the printed one"
+pose() { awk '!/^#/ && NF >= 12 { for (k = 6; k <= 12; k++) printf "%.6g ", $k; print "" }' "$1"; }
+[ "$(pose "$work/str.txt")" = "$(pose "$seq/7camsvarK.txt")" ] || fail "-m str: a pose moved"
 
 printf '0 0 x\n' > "$work/bad.txt"
 "$demo" "$seq/7camsvarK.txt" "$seq/7pts.txt" --intrinsics-groups "$work/bad.txt" \
