@@ -269,6 +269,19 @@ struct sba_rcs_pattern {
   int *s_idx;     /* s_blocks */
   size_t *l_ptr;  /* ncams + 1, or NULL (PCG) */
   int *l_idx;     /* l_blocks, or NULL (PCG) */
+  /* added in version 6: the border of the shared blocks (sba_problem.ng >
+     0; else 0 and NULL), ordered after the cameras (Triggs et al.
+     section 6.1's arrowhead): border block B, of border_size (gnp) rows
+     and columns, is the free shared block border[B]; its coupling E to
+     the cameras has the camera blocks e_idx[e_ptr[B] .. e_ptr[B+1]-1]
+     (increasing, in the order above): the cameras of the block, and
+     those that see a free point that one of them sees.  The border's own
+     blocks (F0, ng gnp square) are dense, and so are the factor's border
+     rows (the factor is [L 0; (L^-1 E)^T chol(F)]). */
+  int nborder, border_size;
+  int *border;    /* nborder */
+  size_t *e_ptr;  /* nborder + 1 */
+  int *e_idx;     /* e_ptr[nborder] */
 };
 
 /* Fills *pat (its arrays allocated by the library: free them with

@@ -183,6 +183,59 @@ done:
   return ret;
 }
 
+/* The border of pat (shared blocks, pb->ng > 0): for each free block h,
+   the blocks K of the cameras it couples to, E's pattern (shared.c's E =
+   Y - W V^-1 Z): cameras of h (Y), and free cameras seeing a free point
+   that a camera of h sees (a held camera's measurements still carry
+   C_ij).  pat->order must be set.  0 or RCS_NOMEM. */
+static int border(const struct sbai_problem *pb, const struct sba_options *o,
+                  struct sba_rcs_pattern *pat)
+{
+  const int nfc = pat->ncams, *cg = pb->cam_group;
+  int *blk = malloc(((size_t)pb->m + 1) * sizeof(int));
+  int *mark = malloc(((size_t)nfc + 1) * sizeof(int));
+  int h, b, i, k, K, pass, nb = 0, ret = RCS_NOMEM;
+  size_t len = 0;
+  if (!blk || !mark) goto done;
+  for (h = 0; h < pb->ng; ++h) nb += !(pb->gfix && pb->gfix[h]);
+  pat->border_size = pb->gnp;
+  pat->border = malloc(((size_t)nb + 1) * sizeof(int));
+  pat->e_ptr = alloc_n((size_t)nb, sizeof(size_t));
+  if (!pat->border || !pat->e_ptr) goto done;
+  for (i = 0; i < pb->m; ++i) blk[i] = -1;
+  for (K = 0; K < nfc; ++K) blk[pat->order[K]] = K;
+  for (pass = 0; pass < 2; ++pass) { /* count, then fill */
+    for (h = 0, b = 0, len = 0; h < pb->ng; ++h) {
+      if (pb->gfix && pb->gfix[h]) continue;
+      pat->border[b] = h;
+      pat->e_ptr[b] = len;
+      for (K = 0; K < nfc; ++K) mark[K] = cg[pat->order[K]] == h;
+      for (i = 0; pb->pnp && i < pb->n; ++i) {
+        int seen = 0;
+        if (o->pt_fixed && o->pt_fixed[i]) continue;
+        for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1] && !seen; ++k)
+          seen = cg[pb->idx.colidx[k]] == h;
+        for (k = pb->idx.rowptr[i]; seen && k < pb->idx.rowptr[i + 1]; ++k)
+          if (blk[pb->idx.colidx[k]] >= 0) mark[blk[pb->idx.colidx[k]]] = 1;
+      }
+      for (K = 0; K < nfc; ++K)
+        if (mark[K]) {
+          if (pass) pat->e_idx[len] = K;
+          ++len;
+        }
+      ++b;
+    }
+    pat->e_ptr[nb] = len;
+    if (!pass && !(pat->e_idx = alloc_n(len, sizeof(int)))) goto done;
+  }
+  pat->nborder = nb;
+  ret = 0;
+done:
+  free(blk);
+  free(mark);
+  return ret;
+}
+
 /* pat's arrays for pb (the caller frees them on failure).  0, RCS_NOMEM
    or RCS_SAID. */
 static int build(const struct sbai_problem *pb, const struct sba_options *o,
@@ -235,6 +288,7 @@ static int build(const struct sbai_problem *pb, const struct sba_options *o,
   pat->order = malloc(((size_t)nfc + 1) * sizeof(int));
   if (!pat->order) goto done;
   for (J = 0; J < nfc; ++J) pat->order[perm ? perm[J] : J] = fcam[J];
+  if (pb->ng && pb->cnp && border(pb, o, pat)) goto done;
 
   /* S: block column K of the upper triangle is block row K of the lower */
   if (pb->cnp && pb->pnp) {
@@ -305,6 +359,9 @@ SBA_PUBLIC void sba_rcs_pattern_free(struct sba_rcs_pattern *pat)
   free(pat->s_idx);
   free(pat->l_ptr);
   free(pat->l_idx);
+  free(pat->border);
+  free(pat->e_ptr);
+  free(pat->e_idx);
   memset(pat, 0, sizeof *pat);
 }
 

@@ -347,7 +347,11 @@ static int same_pattern(const struct sba_rcs_pattern *a,
          !memcmp(a->s_idx, b->s_idx, a->s_blocks * sizeof(int)) &&
          (!a->l_ptr ||
           (!memcmp(a->l_ptr, b->l_ptr, (nb + 1) * sizeof(size_t)) &&
-           !memcmp(a->l_idx, b->l_idx, a->l_blocks * sizeof(int))));
+           !memcmp(a->l_idx, b->l_idx, a->l_blocks * sizeof(int)))) &&
+         a->nborder == b->nborder &&
+         (!a->nborder ||
+          (!memcmp(a->e_ptr, b->e_ptr, (a->nborder + 1) * sizeof(size_t)) &&
+           !memcmp(a->e_idx, b->e_idx, a->e_ptr[a->nborder] * sizeof(int))));
 }
 
 static void quiet(int level, const char *text, void *data)
@@ -367,6 +371,8 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
   memset(&pr, 0, sizeof pr);
   pr.n = sc->n, pr.m = sc->m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
   pr.obs_ptr = g_obs_ptr, pr.obs_cam = g_obs_cam;
+  if (held) /* and a shared block: its border */
+    pr.ng = 1, pr.gnp = 2, pr.cam_group = g_group;
   sba_options_default(&o);
   o.linear_solver = solver;
   o.message = quiet;
@@ -393,12 +399,14 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
       ret = sba_rcs_pattern(&pr, &o, &pat);
       g_armed = 0;
       if (ret == 0) {
-        CHECK(same_pattern(&pat, &ref), "pattern %d/%d: failing allocation "
-              "%ld: a different pattern", solver, held, k);
+        CHECK(same_pattern(&pat, &ref) && pat.nborder == held,
+              "pattern %d/%d: failing allocation %ld: a different pattern",
+              solver, held, k);
         sba_rcs_pattern_free(&pat);
       } else {
         ++nerr;
-        CHECK(ret == SBA_ERROR && !pat.order && !pat.s_ptr && !pat.l_ptr,
+        CHECK(ret == SBA_ERROR && !pat.order && !pat.s_ptr && !pat.l_ptr &&
+                  !pat.border && !pat.e_ptr,
               "pattern %d/%d: failing allocation %ld: returned %d, pattern "
               "not empty", solver, held, k, ret);
       }
@@ -410,7 +418,7 @@ static void run_pattern(const synth_scene *sc, int solver, int held)
             held, k, g_hit ? "hit past the last allocation" : "not reached");
     }
   printf("sba_rcs_pattern, solver %d%s: %ld allocations; failures gave %d "
-         "SBA_ERROR\n", solver, held ? ", held camera and point" : "", nref,
+         "SBA_ERROR\n", solver, held ? ", held camera and point, a shared block" : "", nref,
          nerr);
   CHECK(nerr > 0, "pattern %d/%d: no failure observed", solver, held);
   sba_rcs_pattern_free(&ref);

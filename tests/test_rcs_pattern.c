@@ -13,6 +13,7 @@
  *   exactly the symbolic factor, for dense the full triangle, for PCG none;
  * - the solver is the one sba_ext_levmar reports on a real scene, AUTO
  *   included, and AUTO's size rule (PCG beyond 3000 camera parameters);
+ * - the border of shared blocks against a scan of the cameras;
  * - motion only and structure only; bad input: SBA_ERROR with a message,
  *   the pattern left empty; nothing is said on success.
  *
@@ -566,9 +567,97 @@ static void test_bad_input(void)
   graph_free(&g);
 }
 
+/* The border of shared blocks: on two disconnected halves of cameras,
+   block h of the cameras j with j % 7 == h (h < 3; the others of none),
+   each half's cameras holding some: every free block is listed (block 1
+   held: not), and its E pattern equals a scan over the free cameras for
+   one of the block's own, or a free point shared with one of them (a
+   held camera's too); without shared blocks the border is empty. */
+static void test_border(void)
+{
+  struct graph g;
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_rcs_pattern pat;
+  int *grp, *pos, j, K, i, l, h, b, held, ret;
+  char *cf, gfix[3] = {0, 1, 0};
+  if (graph_make(&g, 2, 24, 150, 77ULL)) {
+    CHECK(0, "out of memory in the test");
+    graph_free(&g);
+    return;
+  }
+  grp = malloc((size_t)g.m * sizeof(int));
+  pos = malloc((size_t)g.m * sizeof(int));
+  cf = calloc((size_t)g.m, 1);
+  if (!grp || !pos || !cf) return;
+  for (j = 0; j < g.m; ++j) grp[j] = j % 7 < 3 ? j % 7 : -1;
+  for (j = 0; j < g.m; j += 5) cf[j] = 1;
+  for (held = 0; held < 2; ++held) {
+    memset(&pr, 0, sizeof pr);
+    pr.n = g.n, pr.m = g.m, pr.cnp = 6, pr.pnp = 3, pr.mnp = 2;
+    pr.obs_ptr = g.ptr, pr.obs_cam = g.cam;
+    pr.ng = 3, pr.gnp = 3, pr.cam_group = grp;
+    sba_options_default(&o);
+    o.cam_fixed = cf;
+    if (held) o.shared_fixed = gfix;
+    o.message = on_message;
+    ret = sba_rcs_pattern(&pr, &o, &pat);
+    CHECK(ret == 0, "border: returned %d (%s)", ret, msg_last);
+    if (ret) continue;
+    CHECK(pat.nborder == (held ? 2 : 3) && pat.border_size == 3,
+          "border: %d blocks of %d", pat.nborder, pat.border_size);
+    for (j = 0; j < g.m; ++j) pos[j] = -1;
+    for (K = 0; K < pat.ncams; ++K) pos[pat.order[K]] = K;
+    for (b = 0, h = 0; h < 3 && b < pat.nborder; ++h) {
+      char *want = calloc((size_t)pat.ncams + 1, 1);
+      size_t t, cnt = 0;
+      if (held && gfix[h]) continue;
+      CHECK(pat.border[b] == h, "border %d: block %d, not %d", b,
+            pat.border[b], h);
+      for (j = 0; want && j < g.m; ++j) { /* camera j coupled to h? */
+        int c = 0;
+        if (pos[j] < 0) continue;
+        c = grp[j] == h;
+        for (i = 0; i < g.n && !c; ++i) {
+          int sees = 0, of_h = 0;
+          for (l = g.ptr[i]; l < g.ptr[i + 1]; ++l)
+            sees |= g.cam[l] == j, of_h |= grp[g.cam[l]] == h;
+          c = sees && of_h;
+        }
+        if (c) want[pos[j]] = 1, ++cnt;
+      }
+      CHECK(want && pat.e_ptr[b + 1] - pat.e_ptr[b] == cnt,
+            "border %d: %d camera blocks, not %d", b,
+            (int)(pat.e_ptr[b + 1] - pat.e_ptr[b]), (int)cnt);
+      for (t = pat.e_ptr[b]; want && t < pat.e_ptr[b + 1]; ++t)
+        CHECK(want[pat.e_idx[t]] &&
+                  (t == pat.e_ptr[b] || pat.e_idx[t] > pat.e_idx[t - 1]),
+              "border %d: camera block %d not coupled, or out of order", b,
+              pat.e_idx[t]);
+      CHECK(cnt > 0 && cnt < (size_t)pat.ncams,
+            "border %d: the test's %d blocks of %d say nothing", b, (int)cnt,
+            pat.ncams);
+      free(want);
+      ++b;
+    }
+    sba_rcs_pattern_free(&pat);
+  }
+  pr.ng = 0;
+  ret = sba_rcs_pattern(&pr, &o, &pat);
+  CHECK(ret == 0 && pat.nborder == 0 && !pat.border && !pat.e_ptr &&
+            !pat.e_idx,
+        "no shared blocks: a border");
+  sba_rcs_pattern_free(&pat);
+  free(grp);
+  free(pos);
+  free(cf);
+  graph_free(&g);
+}
+
 int main(void)
 {
   synth_begin("test_rcs_pattern");
+  test_border();
   test_graphs();
   test_large();
   test_kinds();
