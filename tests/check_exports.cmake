@@ -30,6 +30,8 @@ if(MODELS)
     sba_model_levmar sba_obs_order
     sba_bal_globs_init sba_bal_globs_free sba_bal_rotate sba_bal_rotmat
     sba_bal_project sba_bal_proj sba_bal_projac sba_bal_func sba_bal_fjac
+    sba_bal_shared_init sba_bal_shared_free sba_bal_shared_func
+    sba_bal_shared_fjac
     sba_bal_read sba_bal_free sba_bal_write
     sba_euc_cnp sba_euc_file_cnp sba_euc_globs_init sba_euc_globs_free
     sba_euc_quat_mult sba_euc_quat_to_rotmat sba_euc_rotmat_to_quat
