@@ -185,7 +185,8 @@ struct sba_covariance {
                          sigma^2 over the free parameters */
   int method;         /* SBA_COV_DENSE or SBA_COV_SPARSE (what was used) */
   double time;        /* wall-clock seconds */
-  size_t bytes;       /* memory of the factor and of (selected) S^-1 */
+  size_t bytes;       /* memory of the factor and of (selected) S^-1 (and
+                         of the border: E, S^-1 E, F) */
 
   /* the blocks, row-major, in the order of the parameters in p; a block
      of a held camera or point is zero */

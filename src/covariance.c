@@ -2050,7 +2050,8 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
   if (!dense && gather_z(c)) return SBA_ERROR;
   phase(c, "S inverted");
-  cov->bytes = sbai_selinv_bytes(&c->si);
+  cov->bytes = sbai_selinv_bytes(&c->si) + /* and the border's */
+               (3 * c->mc * c->ns + 3 * c->ns * c->ns) * sizeof(double);
   if (c->k) {
     int a, b;
     c->X = malloc((c->np * c->k + 1) * sizeof(double));

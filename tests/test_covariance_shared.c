@@ -11,7 +11,9 @@
  * null space onto the inner constraints on the cameras' and shared
  * parameters.  Every camera, point and shared block, the cross blocks of
  * each camera with its own shared block and some camera-point cross
- * blocks must agree within 1e-7 (relative to the block's scale), for the
+ * blocks must agree within 1e-7 (relative to the block's scale; 3e-7 with
+ * the null space found numerically, whose rounding the projection
+ * amplifies on this scene of f's variance 1e10 times a rotation's), for the
  * dense and the selected inverse, with the gauge fixed, given, found
  * numerically, one camera held and the rest of the gauge given, and the
  * cameras' metric; each with and without a held shared block (its blocks
