@@ -609,9 +609,10 @@ static void test_border(void)
     for (j = 0; j < g.m; ++j) pos[j] = -1;
     for (K = 0; K < pat.ncams; ++K) pos[pat.order[K]] = K;
     for (b = 0, h = 0; h < 3 && b < pat.nborder; ++h) {
-      char *want = calloc((size_t)pat.ncams + 1, 1);
+      char *want;
       size_t t, cnt = 0;
       if (held && gfix[h]) continue;
+      want = calloc((size_t)pat.ncams + 1, 1);
       CHECK(pat.border[b] == h, "border %d: block %d, not %d", b,
             pat.border[b], h);
       for (j = 0; want && j < g.m; ++j) { /* camera j coupled to h? */

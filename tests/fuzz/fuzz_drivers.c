@@ -555,7 +555,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (!same(cov.camera_block[x * c2 + a * cov.cnp + b2],
                       cov.camera_block[x * c2 + b2 * cov.cnp + a]))
               die("sba_covariance: a camera block is not symmetric");
-    } else if (cov.camera_block || cov.point_block || cov.statistic) {
+      for (x = 0; x < cov.nshared; ++x) /* shared blocks (version 6) */
+        for (a = 0; a < cov.gnp; ++a)
+          for (b2 = 0; b2 < cov.gnp; ++b2)
+            if (!same(cov.shared_block[(x * cov.gnp + a) * cov.gnp + b2],
+                      cov.shared_block[(x * cov.gnp + b2) * cov.gnp + a]))
+              die("sba_covariance: a shared block is not symmetric");
+    } else if (cov.camera_block || cov.point_block || cov.statistic ||
+               cov.shared_block) {
       die("sba_covariance: an error left a result");
     }
     sba_covariance_free(&cov);
