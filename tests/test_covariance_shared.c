@@ -17,7 +17,12 @@
  * dense and the selected inverse, with the gauge fixed, given, found
  * numerically, one camera held and the rest of the gauge given, and the
  * cameras' metric; each with and without a held shared block (its blocks
- * zero); and motion only (the points known: S = U block diagonal, its
+ * zero); the same with the offset model, where each block shifts the
+ * points its cameras see (x = proj(a_j, X_i + g_h)): its null space has
+ * shared coordinates (13 dimensions: the similarity, which scales the
+ * shifts, and each block's shift against its cameras' translations), the
+ * test's dense count of the free problem's null space equal to the
+ * library's nullity; and motion only (the points known: S = U block diagonal, its
  * border Y and G), the gauge fixed.  The quality control's statistic of
  * each measurement must equal r^T (I - J_k C J_k^T)^-1 r from the dense
  * C, J_k with its C_ij block.
@@ -40,18 +45,67 @@ void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
 
 static struct shared_setup S;
 static int np, mc, goff, mot; /* mot: motion only, the points S.pts */
+static int offs;                /* the offset model (model_at) */
+
+/* The model at p of camera j, point i: shared_scene's (K shared), or
+   with offs the offset model, x = that of camera j, point X_i + g_h, K the
+   fixed one (a group's cameras see the points shifted by its block: the
+   shifts trade with the points', a null space with shared coordinates);
+   x, and A, B, C when A is not NULL (C zero for a camera of none) */
+static void model_at(const double *p, int i, int j, double *x, double *A,
+                     double *B, double *C)
+{
+  static const double none[GNP] = {SYNTH_F, SYNTH_CX, SYNTH_CY};
+  const int h = S.group[j];
+  const double *X = mot ? S.pts + 3 * i : p + mc + 3 * i;
+  int c;
+  if (offs) {
+    double Xe[3], Bs[6];
+    for (c = 0; c < 3; ++c) Xe[c] = X[c] + (h < 0 ? 0.0 : p[goff + h * GNP + c]);
+    shared_project(p + 6 * j, Xe, none, x, A, A ? Bs : NULL, A ? C : NULL);
+    for (c = 0; A && c < 6; ++c) {
+      if (B) B[c] = Bs[c];
+      C[c] = h < 0 ? 0.0 : Bs[c];
+    }
+    return;
+  }
+  shared_project(p + 6 * j, X, h < 0 ? none : p + goff + h * GNP, x, A, B, C);
+  for (c = 0; A && h < 0 && c < 6; ++c) C[c] = 0.0;
+}
+
+/* the offset model's callbacks for the library */
+static void offs_func(double *p, struct sba_crsm *idx, int *ri, int *rs,
+                      double *hx, void *adata)
+{
+  int i, k;
+  (void)ri, (void)rs, (void)adata;
+  for (i = 0; i < idx->nr; ++i)
+    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k)
+      model_at(p, i, idx->colidx[k], hx + 2 * idx->val[k], NULL, NULL, NULL);
+}
+
+static void offs_fjac(double *p, struct sba_crsm *idx, int *ri, int *rs,
+                      double *jac, void *adata)
+{
+  double x[2];
+  int i, k;
+  (void)ri, (void)rs, (void)adata;
+  for (i = 0; i < idx->nr; ++i)
+    for (k = idx->rowptr[i]; k < idx->rowptr[i + 1]; ++k) {
+      double *J = jac + 18 * (size_t)idx->val[k];
+      model_at(p, i, idx->colidx[k], x, J, J + 12,
+               jac + 18 * (size_t)idx->nnz + 6 * (size_t)idx->val[k]);
+    }
+}
 
 /* the rows of J of a measurement of point i by camera j (2 x np, zero
    outside its blocks) */
 static void jrow(const double *p, int i, int j, double *J)
 {
   const int h = S.group[j];
-  static const double none[GNP] = {SYNTH_F, SYNTH_CX, SYNTH_CY};
-  const double *g = h < 0 ? none : p + goff + h * GNP;
   double x[2], A[12], B[6], C[6];
   int r, c;
-  shared_project(p + 6 * j, mot ? S.pts + 3 * i : p + mc + 3 * i, g, x, A,
-                 B, C);
+  model_at(p, i, j, x, A, B, C);
   memset(J, 0, 2 * (size_t)np * sizeof(double));
   for (r = 0; r < 2; ++r) {
     for (c = 0; c < 6; ++c) J[r * np + 6 * j + c] = A[r * 6 + c];
@@ -64,11 +118,8 @@ static void jrow(const double *p, int i, int j, double *J)
 /* the residual of measurement k */
 static void resid(const double *p, int k, int i, int j, double *r)
 {
-  const int h = S.group[j];
-  static const double none[GNP] = {SYNTH_F, SYNTH_CX, SYNTH_CY};
   double x[2];
-  shared_project(p + 6 * j, mot ? S.pts + 3 * i : p + mc + 3 * i,
-                 h < 0 ? none : p + goff + h * GNP, x, NULL, NULL, NULL);
+  model_at(p, i, j, x, NULL, NULL, NULL);
   r[0] = S.x[2 * k] - x[0], r[1] = S.x[2 * k + 1] - x[1];
 }
 
@@ -103,7 +154,7 @@ static int in_m(int r, int cams)
    parameters (cams 0: orthogonal) or on the cameras' and shared ones */
 static void project_along(double *C, const double *N, int k, int cams)
 {
-  double G[49], Gi[49], *P = malloc((size_t)np * np * sizeof(double));
+  double G[256], Gi[256], *P = malloc((size_t)np * np * sizeof(double));
   double *T = malloc((size_t)np * np * sizeof(double));
   int a, b, s, t, r;
   for (a = 0; a < k; ++a)
@@ -147,6 +198,35 @@ static void project_along(double *C, const double *N, int k, int cams)
     }
   free(P);
   free(T);
+}
+
+/* the eigenvalues of the Jacobi-scaled H on the free parameters below
+   1e-10: its null space's dimension */
+static int scaled_nullity(const double *H, const char *freep)
+{
+  int nf = 0, a, b, info = 0, lwork = -1, cnt = 0;
+  int *map = malloc(np * sizeof(int));
+  double *A, *w, *d, wq, *work;
+  for (a = 0; a < np; ++a)
+    if (freep[a]) map[nf++] = a;
+  A = malloc((size_t)nf * nf * sizeof(double));
+  w = malloc(nf * sizeof(double));
+  d = malloc(nf * sizeof(double));
+  for (a = 0; a < nf; ++a) d[a] = 1.0 / sqrt(H[(size_t)map[a] * (np + 1)]);
+  for (a = 0; a < nf; ++a)
+    for (b = 0; b < nf; ++b)
+      A[a * nf + b] = H[(size_t)map[a] * np + map[b]] * d[a] * d[b];
+  dsyev_("N", "L", &nf, A, &nf, w, &wq, &lwork, &info, 1, 1);
+  lwork = (int)wq;
+  work = malloc(lwork * sizeof(double));
+  dsyev_("N", "L", &nf, A, &nf, w, work, &lwork, &info, 1, 1);
+  for (a = 0; a < nf; ++a) cnt += w[a] < 1e-10;
+  free(map);
+  free(A);
+  free(w);
+  free(d);
+  free(work);
+  return cnt;
 }
 
 /* C := the (pseudo-)inverse of H on the free parameters (zero elsewhere),
@@ -253,23 +333,36 @@ static void one_case(const double *p, int gauge, int method, int held)
   const int m = S.sc.m, n = S.sc.n, nvis = S.sc.nvis;
   double *H = malloc((size_t)np * np * sizeof(double));
   double *C = malloc((size_t)np * np * sizeof(double));
-  double *N = malloc((size_t)7 * np * sizeof(double));
+  double *N = malloc((size_t)16 * np * sizeof(double));
+  double *Nf = malloc((size_t)16 * np * sizeof(double));
   char *freep = malloc(np), *camfix = calloc(m, 1), gfix[8] = {0}, tag[96];
   int crc[4] = {2, 3, 4, 2}, crp[4] = {0, 5, 17, 29};
-  const int nul = gauge == 0 ? 0 : gauge == 3 ? 1 : 7;
+  /* the gauge's dimension: a similarity (7, the shifts scaled with the
+     scene), and with the offset model 3 for each block, its shift against
+     its cameras' translations (t_j -= R_j d); what remains with cameras
+     or a block held, the dense eigenvalues say (K model: 0, 1, 7) */
+  const int full = offs ? 7 + 3 * S.ng : 7;
+  int nul;
   double worst = 0.0, sworst = 0.0, ratio, e;
   int a, j, i, k, h, x, ret;
 
-  sprintf(tag, "gauge %d method %d held %d", gauge, method, held);
+  sprintf(tag, "%sgauge %d method %d held %d", offs ? "offsets, " : "",
+          gauge, method, held);
   shared_problem(&S, &pr, 1);
+  if (offs) pr.func = offs_func, pr.fjac = offs_fjac;
   sba_options_default(&o);
   sba_cov_options_default(&co);
   for (a = 0; a < np; ++a) freep[a] = 1;
   dense_h(p, H);
-  if (!mot) dense_inverse(H, freep, 7, C, N); /* the similarity's */
-  if (gauge == 0 || gauge == 3) {
+  if (!mot) {
+    CHECK(scaled_nullity(H, freep) == full, "%s: the dense null space has "
+          "%d dimensions, not %d", tag, scaled_nullity(H, freep), full);
+    dense_inverse(H, freep, full, C, N); /* its vectors */
+  }
+  if (gauge == 0 || gauge == 3) { /* offsets: two of each block, and m-1 */
     camfix[0] = 1, camfix[1] = gauge == 0;
-    for (a = 0; a < (gauge == 0 ? 2 : 1) * 6; ++a) freep[a] = 0;
+    camfix[2] = camfix[3] = camfix[m - 1] = offs && gauge == 0;
+    for (a = 0; a < 6 * m; ++a) freep[a] = !camfix[a / 6];
     o.cam_fixed = camfix;
   }
   if (held) {
@@ -277,11 +370,25 @@ static void one_case(const double *p, int gauge, int method, int held)
     for (a = 0; a < GNP; ++a) freep[goff + a] = 0;
     o.shared_fixed = gfix;
   }
-  ratio = dense_inverse(H, freep, nul, C, NULL);
+  nul = mot ? 0 : scaled_nullity(H, freep);
+  CHECK(offs ? (gauge != 0 || nul == 0)
+             : nul == (gauge == 0 ? 0 : gauge == 3 ? 1 : 7),
+        "%s: the dense null space of the free parameters has %d "
+        "dimensions", tag, nul);
+  ratio = dense_inverse(H, freep, nul, C, Nf);
   CHECK(ratio > 1e-14, "%s: the dense test problem is ill-posed (%g)", tag,
         ratio);
   if (gauge == 4) { /* the cameras' metric; held parameters stay 0 */
-    project_along(C, N, 7, 1);
+    /* the null space of the free problem: N itself where it vanishes on
+       the held parameters (the K model: a similarity moves no K), else
+       the free problem's own (the offsets) */
+    double big = 0.0, held_max = 0.0;
+    for (a = 0; a < full * np; ++a) {
+      if (fabs(N[a]) > big) big = fabs(N[a]);
+      if (!freep[a % np] && fabs(N[a]) > held_max) held_max = fabs(N[a]);
+    }
+    if (held_max <= 1e-8 * big) project_along(C, N, full, 1);
+    else project_along(C, Nf, nul, 1);
     for (a = 0; a < np; ++a)
       for (k = 0; k < np; ++k)
         if (!freep[a] || !freep[k]) C[(size_t)a * np + k] = 0.0;
@@ -292,7 +399,7 @@ static void one_case(const double *p, int gauge, int method, int held)
                           : SBA_GAUGE_NULLSPACE;
   co.gauge_metric = gauge == 4 ? SBA_GAUGE_METRIC_CAMERAS
                                : SBA_GAUGE_METRIC_ALL;
-  co.nullspace = N, co.nullity = 7;
+  co.nullspace = N, co.nullity = full;
   co.cross_cam = crc, co.cross_pt = crp, co.ncross = mot ? 0 : 4;
   ret = sba_covariance(&pr, p, &o, &co, &cov);
   CHECK(ret == 0, "%s: sba_covariance returned %d", tag, ret);
@@ -357,6 +464,7 @@ static void one_case(const double *p, int gauge, int method, int held)
   free(H);
   free(C);
   free(N);
+  free(Nf);
   free(freep);
   free(camfix);
 }
@@ -418,7 +526,7 @@ int main(void)
   struct sba_options o;
   double *p;
   char *camfix;
-  int gauge, method, held;
+  int gauge, method, held, a;
   synth_begin("test_covariance_shared");
   /* 40 points, 8 cameras, two groups and a camera of none */
   if (shared_setup_make(&S, 60, 8, 2, 1, 0, 0.5, 13)) {
@@ -441,6 +549,14 @@ int main(void)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (held = 0; held < 2; ++held) one_case(p, gauge, method, held);
   refusals(p);
+  /* the offset model: null vectors with shared coordinates, at p with
+     small shifts */
+  offs = 1;
+  for (a = 0; a < S.ng * GNP; ++a) p[goff + a] = 0.01 * (a + 1);
+  for (gauge = 0; gauge < 5; ++gauge)
+    for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
+      for (held = 0; held < 2; ++held) one_case(p, gauge, method, held);
+  offs = 0;
   free(p);
   shared_setup_free(&S);
   /* motion only: the gauge fixed by the points */
