@@ -355,8 +355,9 @@ static void one_case(const double *p, int gauge, int method, int held)
   for (a = 0; a < np; ++a) freep[a] = 1;
   dense_h(p, H);
   if (!mot) {
-    CHECK(scaled_nullity(H, freep) == full, "%s: the dense null space has "
-          "%d dimensions, not %d", tag, scaled_nullity(H, freep), full);
+    const int k0 = scaled_nullity(H, freep);
+    CHECK(k0 == full, "%s: the dense null space has %d dimensions, not %d",
+          tag, k0, full);
     dense_inverse(H, freep, full, C, N); /* its vectors */
   }
   if (gauge == 0 || gauge == 3) { /* offsets: two of each block, and m-1 */
