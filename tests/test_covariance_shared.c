@@ -26,8 +26,8 @@
  * border Y and G), the gauge fixed.  The quality control's statistic of
  * each measurement must equal r^T (I - J_k C J_k^T)^-1 r from the dense
  * C, J_k with its C_ij block.
- * A shared parameter no measurement determines, and bad shared options,
- * are refused with a message naming them.
+ * One and two threads give the same bytes.  Bad shared options are
+ * refused with a message naming them.
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
@@ -470,6 +470,41 @@ static void one_case(const double *p, int gauge, int method, int held)
   free(camfix);
 }
 
+/* one and two threads: the same bytes (blocks, shared blocks, the
+   statistics), for both inverses, the numeric gauge */
+static void threads_case(const double *p)
+{
+  struct sba_problem pr;
+  struct sba_options o;
+  struct sba_cov_options co;
+  struct sba_covariance c1, c2;
+  const int m = S.sc.m, n = S.sc.n;
+  int r1, r2, method;
+  for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method) {
+    shared_problem(&S, &pr, 1);
+    sba_options_default(&o);
+    sba_cov_options_default(&co);
+    co.gauge = SBA_GAUGE_NUMERIC, co.method = method;
+    o.nthreads = 1;
+    r1 = sba_covariance(&pr, p, &o, &co, &c1);
+    o.nthreads = 2;
+    r2 = sba_covariance(&pr, p, &o, &co, &c2);
+    CHECK(r1 == 0 && r2 == 0, "threads: %d %d", r1, r2);
+    if (r1 == 0 && r2 == 0)
+      CHECK(!memcmp(c1.camera_block, c2.camera_block, sizeof(double) * 36 * m) &&
+                !memcmp(c1.point_block, c2.point_block, sizeof(double) * 9 * n) &&
+                !memcmp(c1.shared_block, c2.shared_block,
+                        sizeof(double) * GNP * GNP * S.ng) &&
+                !memcmp(c1.camera_shared, c2.camera_shared,
+                        sizeof(double) * 6 * GNP * m) &&
+                !memcmp(c1.statistic, c2.statistic,
+                        sizeof(double) * S.sc.nvis),
+            "threads: one and two threads differ (method %d)", method);
+    sba_covariance_free(&c1);
+    sba_covariance_free(&c2);
+  }
+}
+
 static char lastmsg[512];
 static void grab(int level, const char *text, void *data)
 {
@@ -550,6 +585,7 @@ int main(void)
     for (method = SBA_COV_DENSE; method <= SBA_COV_SPARSE; ++method)
       for (held = 0; held < 2; ++held) one_case(p, gauge, method, held);
   refusals(p);
+  threads_case(p);
   /* the offset model: null vectors with shared coordinates, at p with
      small shifts */
   offs = 1;
