@@ -92,6 +92,7 @@ set(SBA_SOURCES
   src/ext.c
   src/chkjac.c
   src/covariance.c
+  src/covariance_border.c
   src/selinv.c
   src/chi2.c
 )

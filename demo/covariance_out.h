@@ -20,9 +20,9 @@
    each free camera J and "p I v11 .. v33" for each point I (%.10e,
    row-major), with shared blocks (pr->ng > 0) "s H v11 .. vgg" for each
    shared block H and "x J H v11 .. vkg" for each free camera J of a
-   block H, its cross block with H; the flagged measurements into outfile (NULL: none),
-   "I J t" per line (point, camera, statistic).  Returns 0, or 1 with a
-   message on stderr (prefixed by prog). */
+   block H, its cross block with H; the flagged measurements into outfile
+   (NULL: none), "I J t" per line (point, camera, statistic).  Returns 0,
+   or 1 with a message on stderr (prefixed by prog). */
 int covariance_write(const char *prog, const struct sba_problem *pr,
                      const double *p, const struct sba_options *so,
                      const double *N, int nullity, int variance_factor,

@@ -21,6 +21,10 @@
  *      each projected, C_xy = G_xy - Q_x X_y^T - X_x Q_y^T + Q_x M Q_y^T;
  *   7. the variance inflation check, and the quality control per
  *      measurement with its leverage J_ij C J_ij^T.
+ * With shared blocks (covariance_border.c) S has the border E, F0 (formed
+ * after step 3); the gauge is K's ([S E; E^T F0]), G's solves are
+ * bordered, and every block of step 6 gains the border's low-rank term;
+ * the shared blocks are F^-1's, and the leverage takes C_ij.
  * The per-point work is independent from point to point and each result
  * is written by one thread: the result does not depend on the threads.
  *
@@ -38,11 +42,8 @@
 #include <omp.h>
 #endif
 
+#include "covariance_state.h"
 #include "lapack.h"
-#include "schur.h"
-#include "selinv.h"
-#include "solver.h"
-#include "sba_covariance.h"
 
 #define DENSE_MAX 1500      /* camera parameters of S inverted in full */
 #define NULL_CHECK 1e-6     /* ||J v||^2 / v^T D v of a given null vector */
@@ -90,40 +91,6 @@ static double now(void)
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
-
-struct cov {
-  double tphase;          /* the start of the phase now timed */
-  struct sbai_problem pb;
-  const struct sba_options *o;
-  const struct sba_cov_options *co;
-  struct sbai_linear lin;
-  struct sbai_schur sc;
-  struct sbai_store st;   /* S */
-  struct sbai_store zst;  /* sparse: S^-1 on S's pattern */
-  struct sbai_selinv si;
-  int *kptr, *rows;       /* S's block pattern (sparse) */
-  int have_sc, have_st, have_zst, have_si;
-  size_t np, mc;          /* parameters, camera parameters */
-  char *freep;            /* np: free parameter */
-  char *held;             /* n: point not determined (hold_weak) */
-  double thr[17];         /* chi^2(d) quantiles 1 - outlier_level */
-  int need_points;        /* point rows of G Q wanted (blocks of points,
-                             cross blocks, quality control, the metric) */
-  long weak;              /* directions of points held by hold_weak */
-  double *hdiag;          /* np: diagonal of J^T J (free parameters) */
-  int k;                  /* nullity */
-  double *Q, *X, *M;      /* np x k, np x k, k x k */
-  double *cblk;           /* m blocks cnp x cnp: the cameras' C (sigma 1) */
-  double *pblk;           /* n blocks pnp x pnp: the points' C */
-  /* shared blocks (ns = ng gnp > 0, else NULL): the border of S, K =
-     [S E; E^T F0] (shared.c), E and Xs = S^-1 E mc x ns column by
-     column, XF = Xs F^-1 likewise, F = F0 - E^T Xs by its Cholesky
-     factor Fl and its inverse Fi (ns x ns) */
-  size_t ns, goff;
-  double *E, *F0, *Xs, *XF, *Fl, *Fi;
-  double *sblk;           /* ng blocks gnp x gnp: the shared blocks' C */
-  double *csblk;          /* m blocks cnp x gnp: C(camera, its block) */
-};
 
 static void cov_free(struct cov *c)
 {
@@ -281,24 +248,6 @@ static int check_cov_options(const struct sbai_log *lg,
   return 0;
 }
 
-/* the Jacobian blocks A_k, B_k of measurement k (whitened, weighted) */
-#define JA(c, k)                                                              \
-  ((c)->lin.jac + (size_t)(k) * (c)->pb.mnp * ((c)->pb.cnp + (c)->pb.pnp))
-#define JB(c, k) (JA(c, k) + (size_t)(c)->pb.mnp * (c)->pb.cnp)
-/* its C_k (mnp x gnp; zero for a held block), when mgroup(c, k) >= 0 */
-#define JC(c, k)                                                              \
-  ((c)->lin.jac + (c)->pb.coff + (size_t)(k) * (c)->pb.mnp * (c)->pb.gnp)
-
-static int border_solve(const struct sbai_selinv *si, size_t mc, size_t ns,
-                        const double *E, const double *X, const double *Fl,
-                        double *ya, double *yg, int nrhs);
-
-/* the shared block of measurement k, or -1 */
-static int mgroup(const struct cov *c, int k)
-{
-  return c->pb.ng ? c->pb.cam_group[c->pb.idx.colidx[k]] : -1;
-}
-
 /* step 2: held and unseen parameters decoupled; freep, hdiag */
 static int decouple(struct cov *c)
 {
@@ -393,7 +342,7 @@ static void jq_norms(const struct cov *c, double *out, double *ref)
   for (i = 0; i < pb->n; i += step)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
-      const int h = mgroup(c, k), gnp = h < 0 ? 0 : pb->gnp;
+      const int h = sbai_cov_group(c, k), gnp = h < 0 ? 0 : pb->gnp;
       for (v = 0; v < nv; ++v) {
         const double *q = c->Q + (size_t)v * c->np;
         const double *va = q + (size_t)pb->idx.colidx[k] * cnp;
@@ -465,7 +414,7 @@ static void extend_to_points(struct cov *c, double *v)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
       const double *a = v + (size_t)pb->idx.colidx[k] * cnp;
-      const int h = mgroup(c, k), gnp = h < 0 ? 0 : pb->gnp;
+      const int h = sbai_cov_group(c, k), gnp = h < 0 ? 0 : pb->gnp;
       const double *g = v + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
       for (r = 0; r < mnp; ++r) {
         double d = 0.0;
@@ -611,7 +560,7 @@ static int numeric_nullspace_sparse(struct cov *c)
       if (t < (size_t)nc) ya[v * nc + t] = X[q] * d[t];
       else yg[v * ns + t - nc] = X[q] * d[t];
     }
-    if (border_solve(&si, (size_t)nc, ns, c->E, Xp, Fp, ya, yg, b) !=
+    if (sbai_cov_border_solve(&si, (size_t)nc, ns, c->E, Xp, Fp, ya, yg, b) !=
         SBAI_OK) {
       sbai_selinv_free(&si);
       goto nomem;
@@ -839,76 +788,6 @@ static void add_w(const struct cov *c, int i, const double *y, double *ra,
   (void)ld;
 }
 
-/* out (ns) += sign Z_i^T y, Z_i = sum over point i's measurements of
-   B_k^T C_k in the columns of their shared blocks */
-static void add_zt(const struct cov *c, int i, const double *y, double *out,
-                   double sign)
-{
-  const struct sbai_problem *pb = &c->pb;
-  const int pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
-  int k, r, t, u;
-  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-    const int h = mgroup(c, k);
-    const double *B = JB(c, k), *C = JC(c, k);
-    double *o = out + (size_t)(h < 0 ? 0 : h) * gnp;
-    if (h < 0) continue;
-    for (r = 0; r < mnp; ++r) {
-      double d = 0.0;
-      for (u = 0; u < pnp; ++u) d += B[r * pnp + u] * y[u];
-      for (t = 0; t < gnp; ++t) o[t] += sign * C[r * gnp + t] * d;
-    }
-  }
-}
-
-/* out (pnp) += sign Z_i g for the shared parameters g (ns) */
-static void add_z(const struct cov *c, int i, const double *g, double *out,
-                  double sign)
-{
-  const struct sbai_problem *pb = &c->pb;
-  const int pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
-  int k, r, t, u;
-  for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-    const int h = mgroup(c, k);
-    const double *B = JB(c, k), *C = JC(c, k);
-    const double *gh = g + (size_t)(h < 0 ? 0 : h) * gnp;
-    if (h < 0) continue;
-    for (r = 0; r < mnp; ++r) {
-      double d = 0.0;
-      for (t = 0; t < gnp; ++t) d += C[r * gnp + t] * gh[t];
-      for (u = 0; u < pnp; ++u) out[u] += sign * B[r * pnp + u] * d;
-    }
-  }
-}
-
-/* The bordered solve K [ya; yg] = [ya; yg] with K = [S E; E^T F0], S
-   factored in si, X = S^-1 E and Fl the Cholesky factor of F0 - E^T X
-   (block elimination, as shared.c's): ya := S^-1 ya, yg := F^-1 (yg -
-   E^T ya), ya -= X yg; nrhs vectors, ya of length mc, yg of ns.  SBAI_OK
-   or SBAI_FATAL. */
-static int border_solve(const struct sbai_selinv *si, size_t mc, size_t ns,
-                        const double *E, const double *X, const double *Fl,
-                        double *ya, double *yg, int nrhs)
-{
-  size_t a, q;
-  int v;
-  if (sbai_selinv_solve(si, ya, nrhs) != SBAI_OK) return SBAI_FATAL;
-  for (v = 0; v < nrhs && ns; ++v) {
-    double *x = ya + (size_t)v * mc, *g = yg + (size_t)v * ns;
-    for (a = 0; a < ns; ++a) {
-      const double *ea = E + a * mc;
-      double d = 0.0;
-      for (q = 0; q < mc; ++q) d += ea[q] * x[q];
-      g[a] -= d;
-    }
-    sbai_chol_solve(Fl, g, g, (int)ns);
-    for (a = 0; a < ns; ++a) {
-      const double *xa = X + a * mc;
-      for (q = 0; q < mc; ++q) x[q] -= xa[q] * g[a];
-    }
-  }
-  return SBAI_OK;
-}
-
 /* some of the nrhs vectors x has a point part */
 static int any_point_part(const struct cov *c, const double *x, int nrhs)
 {
@@ -952,7 +831,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
         for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * b[t];
         y[v * pnp + u] = d;
       }
-      if (ns) add_zt(c, i, y + v * pnp, rg + (size_t)v * ns, -1.0);
+      if (ns) sbai_cov_add_zt(c, i, y + v * pnp, rg + (size_t)v * ns, -1.0);
     }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
@@ -967,8 +846,8 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
       }
     }
   }
-  if (border_solve(&c->si, mc, ns, c->E, c->Xs, c->Fl, ra, rg, nrhs) !=
-      SBAI_OK) {
+  if (sbai_cov_border_solve(&c->si, mc, ns, c->E, c->Xs, c->Fl, ra, rg,
+                            nrhs) != SBAI_OK) {
     free(ra);
     free(rg);
     free(y);
@@ -980,7 +859,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
     for (v = 0; v < nrhs; ++v) {
       memcpy(y + v * pnp, x + (size_t)v * np + mc + (size_t)i * pnp,
              (size_t)pnp * sizeof(double));
-      if (ns) add_z(c, i, rg + (size_t)v * ns, y + v * pnp, -1.0);
+      if (ns) sbai_cov_add_z(c, i, rg + (size_t)v * ns, y + v * pnp, -1.0);
     }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
@@ -1016,8 +895,8 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
 /* blk (nx x ny, row-major) of G at parameters x0.., y0.. := that of C:
    the projection on the complement of the null space, and zero at the
    parameters that are not free */
-static void project(const struct cov *c, size_t x0, int nx, size_t y0,
-                    int ny, double *blk)
+void sbai_cov_project(const struct cov *c, size_t x0, int nx, size_t y0,
+                      int ny, double *blk)
 {
   const size_t np = c->np;
   const int k = c->k;
@@ -1154,63 +1033,6 @@ struct pscr {
   int *cam;
 };
 
-/* R = sum_a Xs_a^T Y_a - Z_i^T V_i^-1 (ns x pnp, row-major) for point i,
-   Y_a (cnp x pnp) of camera cam[a] for its q measurements: with FR = F^-1
-   R, the border's share of the point's blocks (see through_schur) */
-static void border_r(const struct cov *c, int i, const double *Yall,
-                     const int *cam, double *R)
-{
-  const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
-  const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
-  const size_t ns = c->ns, mc = c->mc, cp = (size_t)cnp * pnp;
-  const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
-  size_t s;
-  int a, t, u, r;
-  memset(R, 0, ns * pnp * sizeof(double));
-  for (a = 0; a < q; ++a) {
-    const double *Y = Yall + a * cp, *B = JB(c, k0 + a), *C = JC(c, k0 + a);
-    const int h = mgroup(c, k0 + a);
-    double BV[16 * 16];
-    for (s = 0; s < ns; ++s) {
-      const double *x = c->Xs + s * mc + (size_t)cam[a] * cnp;
-      for (u = 0; u < pnp; ++u) {
-        double d = 0.0;
-        for (t = 0; t < cnp; ++t) d += x[t] * Y[t * pnp + u];
-        R[s * pnp + u] += d;
-      }
-    }
-    if (h < 0) continue;
-    for (r = 0; r < mnp; ++r) /* BV = B V_i^-1; R_h -= C^T BV */
-      for (u = 0; u < pnp; ++u) {
-        double d = 0.0;
-        for (t = 0; t < pnp; ++t) d += B[r * pnp + t] * Vi[t * pnp + u];
-        BV[r * pnp + u] = d;
-      }
-    for (t = 0; t < gnp; ++t)
-      for (u = 0; u < pnp; ++u) {
-        double d = 0.0;
-        for (r = 0; r < mnp; ++r) d += C[r * gnp + t] * BV[r * pnp + u];
-        R[((size_t)h * gnp + t) * pnp + u] -= d;
-      }
-  }
-}
-
-/* FR = F^-1 R (ns x pnp) */
-static void border_fr(const struct cov *c, const double *R, double *FR)
-{
-  const size_t ns = c->ns;
-  const int pnp = c->pb.pnp;
-  size_t s, t;
-  int u;
-  for (s = 0; s < ns; ++s)
-    for (u = 0; u < pnp; ++u) {
-      double d = 0.0;
-      for (t = 0; t < ns; ++t) d += c->Fi[s * ns + t] * R[t * pnp + u];
-      FR[s * pnp + u] = d;
-    }
-}
-
 /* The leverage L = J_k C J_k^T / w (mnp x mnp, unweighted) of measurement
    k of camera j, point i and shared block h (-1: none), J_k = [A B C],
    from the projected blocks of C: Cjj, Cji (cnp x pnp), Cii; with h:
@@ -1309,8 +1131,8 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
     }
   }
   if (ns) { /* the border: R, FR = F^-1 R */
-    border_r(c, i, s->Y, s->cam, s->R);
-    border_fr(c, s->R, s->FR);
+    sbai_cov_border_r(c, i, s->Y, s->cam, s->R);
+    sbai_cov_border_fr(c, s->R, s->FR);
   }
   for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a + R^T F^-1 R */
     for (u = 0; u < pnp; ++u) {
@@ -1330,11 +1152,11 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
         for (u = 0; u < pnp; ++u) P[t * pnp + u] += xs[t] * s->FR[x * pnp + u];
     }
   }
-  project(c, mc + (size_t)i * pnp, pnp, mc + (size_t)i * pnp, pnp, G);
+  sbai_cov_project(c, mc + (size_t)i * pnp, pnp, mc + (size_t)i * pnp, pnp, G);
   if (!cov->statistic) return;
 
   for (a = 0; a < q; ++a) { /* each measurement: its leverage and test */
-    const int k = k0 + a, j = s->cam[a], h = mgroup(c, k);
+    const int k = k0 + a, j = s->cam[a], h = sbai_cov_group(c, k);
     const double *Cjj = c->cblk + (size_t)j * cnp * cnp;
     double *Cab = s->P + a * cp; /* -P_a projected: C(j, i) */
     double H[16 * 16], Chi[16 * 16], tt = 0.0;
@@ -1342,15 +1164,16 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
     const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
     double *nr = cov->normalized + (size_t)k * mnp;
     for (t = 0; t < (int)cp; ++t) Cab[t] = -Cab[t];
-    project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, Cab);
+    sbai_cov_project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, Cab);
     if (h >= 0) { /* C(h, i) = (F^-1 R)_h */
       memcpy(Chi, s->FR + (size_t)h * gnp * pnp,
              (size_t)gnp * pnp * sizeof(double));
-      project(c, c->goff + (size_t)h * gnp, gnp, mc + (size_t)i * pnp, pnp,
-              Chi);
+      sbai_cov_project(c, c->goff + (size_t)h * gnp, gnp,
+                       mc + (size_t)i * pnp, pnp, Chi);
     }
-    leverage(c, k, Cjj, Cab, G, h, h < 0 ? NULL : c->csblk + (size_t)j * cnp * gnp,
-             Chi, h < 0 ? NULL : c->sblk + (size_t)h * gnp * gnp, H);
+    leverage(c, k, Cjj, Cab, G, h,
+             h < 0 ? NULL : c->csblk + (size_t)j * cnp * gnp, Chi,
+             h < 0 ? NULL : c->sblk + (size_t)h * gnp * gnp, H);
     cov->statistic[k] = NAN;
     cov->outlier[k] = 0;
     if ((dof = normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr,
@@ -1446,8 +1269,8 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
               Y[((size_t)a * cnp + t) * pnp + u] =
                   T[(size_t)u * mc + (size_t)cam[a] * cnp + t];
         }
-        border_r(c, i, Y, cam, R);
-        border_fr(c, R, FR);
+        sbai_cov_border_r(c, i, Y, cam, R);
+        sbai_cov_border_fr(c, R, FR);
       }
       if (sbai_selinv_solve(&c->si, T, pnp) != SBAI_OK) goto done;
     }
@@ -1458,7 +1281,7 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
           d += c->Xs[s * mc + (size_t)j * cnp + t] * FR[s * pnp + u];
         blk[t * pnp + u] = -d;
       }
-    project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
+    sbai_cov_project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
     for (t = 0; t < cnp * pnp; ++t)
       blk[t] = c->held[i] ? NAN : blk[t] * cov->sigma2; /* not determined */
   }
@@ -1586,7 +1409,8 @@ static int copy_out(struct cov *c, struct sba_covariance *cov)
       cov->point_block[x * p2 + t] = cov->sigma2 * c->pblk[i * p2 + t];
   }
   if (pb->ng) { /* the shared blocks, and each camera's with its own */
-    const size_t g2 = (size_t)pb->gnp * pb->gnp, cg = (size_t)pb->cnp * pb->gnp;
+    const size_t g2 = (size_t)pb->gnp * pb->gnp;
+    const size_t cg = (size_t)pb->cnp * pb->gnp;
     const int ns = co->shared == SBA_COV_ALL ? pb->ng
                    : co->shared == SBA_COV_LIST ? co->nshared_list : 0;
     cov->gnp = pb->gnp;
@@ -1633,7 +1457,7 @@ static int blockdiag(struct cov *c)
                  cam ? "camera" : "point", j);
       return SBAI_NOT_PD;
     }
-    project(c, x0, nb, x0, nb, C + j * b2);
+    sbai_cov_project(c, x0, nb, x0, nb, C + j * b2);
   }
   return 0;
 }
@@ -1814,140 +1638,6 @@ static int hold_weak(struct cov *c, int i)
   return held;
 }
 
-/* The border of S (shared blocks): E, F0 from the points' elimination
-   (shared.c), the shared parameters that are not free (held, or seen by
-   no measurement) decoupled: E's column zero, F0's row and column the
-   identity's.  0, SBA_ERROR or SBAI_NOT_PD (with the message). */
-static int form_border(struct cov *c)
-{
-  const struct sbai_problem *pb = &c->pb;
-  const size_t ns = c->ns, mc = c->mc;
-  int *rowof = malloc(((size_t)pb->m + 1) * sizeof(int));
-  int *pos = malloc(((size_t)pb->cnp + 1) * sizeof(int));
-  double *rg = malloc((ns + 1) * sizeof(double));
-  int j, st = SBA_ERROR;
-  size_t a, q;
-  c->E = malloc((mc * ns + 1) * sizeof(double));
-  c->F0 = malloc((ns * ns + 1) * sizeof(double));
-  if (!rowof || !pos || !rg || !c->E || !c->F0) goto done;
-  for (j = 0; j < pb->m; ++j) rowof[j] = j * pb->cnp;
-  for (j = 0; j < pb->cnp; ++j) pos[j] = j;
-  st = sbai_border_form(pb, &c->lin.ne, 0.0, mc, rowof, pos, c->E, c->F0, rg);
-  if (st == 1) {
-    sbai_error(&pb->log, "a point's block V_i of J^T J is not positive "
-               "definite");
-    st = SBAI_NOT_PD;
-    goto done;
-  }
-  if (st) goto done;
-  for (a = 0; a < ns; ++a)
-    if (!c->freep[c->goff + a]) {
-      memset(c->E + a * mc, 0, mc * sizeof(double));
-      for (q = 0; q < ns; ++q) c->F0[a * ns + q] = c->F0[q * ns + a] = 0.0;
-      c->F0[a * ns + a] = 1.0;
-    }
-done:
-  free(rowof);
-  free(pos);
-  free(rg);
-  return st;
-}
-
-/* With S factored: Xs = S^-1 E, F = F0 - E^T Xs, its factor Fl and
-   inverse Fi, XF = Xs Fi.  0, SBA_ERROR or SBAI_NOT_PD (with the
-   message: the shared blocks make the normal matrix singular). */
-static int factor_border(struct cov *c)
-{
-  const size_t ns = c->ns, mc = c->mc;
-  size_t a, b, q;
-  c->Xs = malloc((mc * ns + 1) * sizeof(double));
-  c->XF = malloc((mc * ns + 1) * sizeof(double));
-  c->Fl = malloc((ns * ns + 1) * sizeof(double));
-  c->Fi = malloc((ns * ns + 1) * sizeof(double));
-  if (!c->Xs || !c->XF || !c->Fl || !c->Fi) return SBA_ERROR;
-  if (c->pb.pnp == 0) { /* motion only: S = U, its inverse cblk's */
-    const int cnp = c->pb.cnp;
-    int j, r, t;
-    for (a = 0; a < ns; ++a)
-      for (j = 0; j < c->pb.m; ++j)
-        for (r = 0; r < cnp; ++r) {
-          const double *U = c->cblk + ((size_t)j * cnp + r) * cnp;
-          double d = 0.0;
-          for (t = 0; t < cnp; ++t) d += U[t] * c->E[a * mc + (size_t)j * cnp + t];
-          c->Xs[a * mc + (size_t)j * cnp + r] = d;
-        }
-  } else {
-    memcpy(c->Xs, c->E, mc * ns * sizeof(double));
-    if (sbai_selinv_solve(&c->si, c->Xs, (int)ns) != SBAI_OK)
-      return SBA_ERROR;
-  }
-  for (a = 0; a < ns; ++a)
-    for (b = 0; b <= a; ++b) {
-      double d = c->F0[a * ns + b];
-      for (q = 0; q < mc; ++q) d -= c->E[a * mc + q] * c->Xs[b * mc + q];
-      c->Fl[a * ns + b] = c->Fl[b * ns + a] = d;
-    }
-  memcpy(c->Fi, c->Fl, ns * ns * sizeof(double));
-  if (sbai_chol_lower(c->Fl, (int)ns) || sbai_spd_inverse(c->Fi, (int)ns)) {
-    sbai_error(&c->pb.log, "the normal matrix is singular at the shared "
-               "blocks (F0 - E^T S^-1 E is not positive definite): hold "
-               "a shared block fixed, or give the gauge's null space");
-    return SBAI_NOT_PD;
-  }
-  for (a = 0; a < ns; ++a)
-    for (q = 0; q < mc; ++q) {
-      double d = 0.0;
-      for (b = 0; b < ns; ++b) d += c->Xs[b * mc + q] * c->Fi[b * ns + a];
-      c->XF[a * mc + q] = d;
-    }
-  phase(c, "the border factored");
-  return 0;
-}
-
-/* Cj += (Xs F^-1 Xs^T)_jj: the border's share of camera j's block */
-static void border_camera(const struct cov *c, int j, double *Cj)
-{
-  const int cnp = c->pb.cnp;
-  size_t x;
-  int a, b;
-  for (x = 0; x < c->ns; ++x)
-    for (a = 0; a < cnp; ++a)
-      for (b = 0; b < cnp; ++b)
-        Cj[a * cnp + b] += c->XF[x * c->mc + (size_t)j * cnp + a] *
-                           c->Xs[x * c->mc + (size_t)j * cnp + b];
-}
-
-/* the shared blocks C(h, h) = F^-1's and each camera's cross block with
-   its own, C(j, h) = -(Xs F^-1)_jh, projected */
-static int shared_blocks(struct cov *c)
-{
-  const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, gnp = pb->gnp;
-  const size_t g2 = (size_t)gnp * gnp, cg = (size_t)cnp * gnp, ns = c->ns;
-  int h, j, a, b;
-  c->sblk = malloc(((size_t)pb->ng * g2 + 1) * sizeof(double));
-  c->csblk = calloc((size_t)pb->m * cg + 1, sizeof(double));
-  if (!c->sblk || !c->csblk) return SBA_ERROR;
-  for (h = 0; h < pb->ng; ++h) {
-    const size_t g0 = (size_t)h * gnp;
-    for (a = 0; a < gnp; ++a)
-      for (b = 0; b < gnp; ++b)
-        c->sblk[h * g2 + a * gnp + b] = c->Fi[(g0 + a) * ns + g0 + b];
-    project(c, c->goff + g0, gnp, c->goff + g0, gnp, c->sblk + h * g2);
-  }
-  for (j = 0; j < pb->m; ++j) {
-    const int hj = pb->cam_group[j];
-    double *X = c->csblk + j * cg;
-    if (hj < 0) continue;
-    for (a = 0; a < cnp; ++a)
-      for (b = 0; b < gnp; ++b)
-        X[a * gnp + b] =
-            -c->XF[((size_t)hj * gnp + b) * c->mc + (size_t)j * cnp + a];
-    project(c, (size_t)j * cnp, cnp, c->goff + (size_t)hj * gnp, gnp, X);
-  }
-  return 0;
-}
-
 /* cnp, pnp > 0: steps 3 to 6 */
 static int through_schur(struct cov *c, struct sba_covariance *cov)
 {
@@ -1987,7 +1677,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
     return SBAI_NOT_PD;
   }
   phase(c, "S formed");
-  if (c->ns && (st = form_border(c)) != 0) return st;
+  if (c->ns && (st = sbai_cov_form_border(c)) != 0) return st;
   /* no longer needed: g, V (V^-1 is in sc), and e without quality
      control (memory at city scale) */
   free(c->lin.ne.g);
@@ -2046,7 +1736,8 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   sbai_store_free(&c->st); /* factored: S itself is no longer needed */
   c->have_st = 0;
   phase(c, "S factored");
-  if (c->ns && (st = factor_border(c)) != 0) return st;
+  if (c->ns && (st = sbai_cov_factor_border(c)) != 0) return st;
+  if (c->ns) phase(c, "the border factored");
   if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
   if (!dense && gather_z(c)) return SBA_ERROR;
   phase(c, "S inverted");
@@ -2080,26 +1771,10 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   for (j = 0; j < pb->m; ++j) {
     double *Cj = c->cblk + j * c2;
     zblock(c, j, j, Cj);
-    border_camera(c, j, Cj);
-    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, Cj);
+    sbai_cov_border_camera(c, j, Cj);
+    sbai_cov_project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, Cj);
   }
-  return c->ns ? shared_blocks(c) : 0;
-}
-
-/* motion only with shared blocks: S = U is block diagonal (its inverse
-   in cblk, from blockdiag), the border E = Y, F0 = G; the cameras'
-   blocks corrected, the shared ones added */
-static int motion_border(struct cov *c)
-{
-  const int cnp = c->pb.cnp;
-  const size_t c2 = (size_t)cnp * cnp;
-  int j, st;
-  if ((st = form_border(c)) != 0 || (st = factor_border(c)) != 0) return st;
-  for (j = 0; j < c->pb.m; ++j) {
-    border_camera(c, j, c->cblk + j * c2);
-    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, c->cblk + j * c2);
-  }
-  return shared_blocks(c);
+  return c->ns ? sbai_cov_shared_blocks(c) : 0;
 }
 
 SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
@@ -2189,7 +1864,7 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (c.pb.cnp == 0 || c.pb.pnp == 0) {
     cov->method = SBA_COV_DENSE; /* each block inverted in full */
     st = blockdiag(&c);
-    if (!st && c.ns) st = motion_border(&c);
+    if (!st && c.ns) st = sbai_cov_motion_border(&c);
   } else {
     st = through_schur(&c, cov);
   }
