@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sba VERSION 5.0.0 LANGUAGES C)
+project(sba VERSION 6.0.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 
@@ -92,6 +92,7 @@ set(SBA_SOURCES
   src/ext.c
   src/chkjac.c
   src/covariance.c
+  src/covariance_border.c
   src/selinv.c
   src/chi2.c
 )

@@ -21,6 +21,10 @@
  *      each projected, C_xy = G_xy - Q_x X_y^T - X_x Q_y^T + Q_x M Q_y^T;
  *   7. the variance inflation check, and the quality control per
  *      measurement with its leverage J_ij C J_ij^T.
+ * With shared blocks (covariance_border.c) S has the border E, F0 (formed
+ * after step 3); the gauge is K's ([S E; E^T F0]), G's solves are
+ * bordered, and every block of step 6 gains the border's low-rank term;
+ * the shared blocks are F^-1's, and the leverage takes C_ij.
  * The per-point work is independent from point to point and each result
  * is written by one thread: the result does not depend on the threads.
  *
@@ -38,11 +42,8 @@
 #include <omp.h>
 #endif
 
+#include "covariance_state.h"
 #include "lapack.h"
-#include "schur.h"
-#include "selinv.h"
-#include "solver.h"
-#include "sba_covariance.h"
 
 #define DENSE_MAX 1500      /* camera parameters of S inverted in full */
 #define NULL_CHECK 1e-6     /* ||J v||^2 / v^T D v of a given null vector */
@@ -60,6 +61,7 @@ SBA_PUBLIC void sba_cov_options_default(struct sba_cov_options *co)
   co->point_tol = 1e-8;
   co->method = SBA_COV_AUTO;
   co->outlier_level = 1e-3;
+  co->shared = SBA_COV_ALL;
 }
 
 SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
@@ -77,6 +79,9 @@ SBA_PUBLIC void sba_covariance_free(struct sba_covariance *cov)
   free(cov->outlier);
   free(cov->dof);
   free(cov->deficient);
+  free(cov->shared);
+  free(cov->shared_block);
+  free(cov->camera_shared);
   memset(cov, 0, sizeof *cov);
 }
 
@@ -86,32 +91,6 @@ static double now(void)
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
-
-struct cov {
-  double tphase;          /* the start of the phase now timed */
-  struct sbai_problem pb;
-  const struct sba_options *o;
-  const struct sba_cov_options *co;
-  struct sbai_linear lin;
-  struct sbai_schur sc;
-  struct sbai_store st;   /* S */
-  struct sbai_store zst;  /* sparse: S^-1 on S's pattern */
-  struct sbai_selinv si;
-  int *kptr, *rows;       /* S's block pattern (sparse) */
-  int have_sc, have_st, have_zst, have_si;
-  size_t np, mc;          /* parameters, camera parameters */
-  char *freep;            /* np: free parameter */
-  char *held;             /* n: point not determined (hold_weak) */
-  double thr[17];         /* chi^2(d) quantiles 1 - outlier_level */
-  int need_points;        /* point rows of G Q wanted (blocks of points,
-                             cross blocks, quality control, the metric) */
-  long weak;              /* directions of points held by hold_weak */
-  double *hdiag;          /* np: diagonal of J^T J (free parameters) */
-  int k;                  /* nullity */
-  double *Q, *X, *M;      /* np x k, np x k, k x k */
-  double *cblk;           /* m blocks cnp x cnp: the cameras' C (sigma 1) */
-  double *pblk;           /* n blocks pnp x pnp: the points' C */
-};
 
 static void cov_free(struct cov *c)
 {
@@ -130,6 +109,14 @@ static void cov_free(struct cov *c)
   free(c->M);
   free(c->cblk);
   free(c->pblk);
+  free(c->E);
+  free(c->F0);
+  free(c->Xs);
+  free(c->XF);
+  free(c->Fl);
+  free(c->Fi);
+  free(c->sblk);
+  free(c->csblk);
   sbai_front_close(&c->pb);
 }
 
@@ -147,16 +134,17 @@ static void phase(struct cov *c, const char *what)
 static int check_list(const struct sbai_log *lg, const char *kind,
                       const int *list, int n, int lim)
 {
+  const char *noun = strcmp(kind, "shared") ? kind : "shared block";
   int k;
   if (n < 0 || (n && !list)) {
-    sbai_error(lg, "%s_list: %d %ss and %s", kind, n, kind,
+    sbai_error(lg, "%s_list: %d %ss and %s", kind, n, noun,
                list ? "a list" : "no list");
     return SBA_ERROR;
   }
   for (k = 0; k < n; ++k)
     if (list[k] < 0 || list[k] >= lim) {
       sbai_error(lg, "%s_list[%d] = %d is not a %s (0 .. %d)", kind, k,
-                 list[k], kind, lim - 1);
+                 list[k], noun, lim - 1);
       return SBA_ERROR;
     }
   return 0;
@@ -178,6 +166,14 @@ static int check_cov_options(const struct sbai_log *lg,
        check_list(lg, "camera", co->camera_list, co->ncamera_list, prob->m)) ||
       (co->points == SBA_COV_LIST &&
        check_list(lg, "point", co->point_list, co->npoint_list, prob->n)))
+    return SBA_ERROR;
+  if (prob->ng > 0 &&
+      (co->shared < SBA_COV_NONE || co->shared > SBA_COV_LIST)) {
+    sbai_error(lg, "shared = %d: SBA_COV_NONE, ALL or LIST", co->shared);
+    return SBA_ERROR;
+  }
+  if (prob->ng > 0 && co->shared == SBA_COV_LIST &&
+      check_list(lg, "shared", co->shared_list, co->nshared_list, prob->ng))
     return SBA_ERROR;
   if (co->ncross < 0 || (co->ncross && (!co->cross_cam || !co->cross_pt))) {
     sbai_error(lg, "ncross = %d needs cross_cam and cross_pt", co->ncross);
@@ -252,11 +248,6 @@ static int check_cov_options(const struct sbai_log *lg,
   return 0;
 }
 
-/* the Jacobian blocks A_k, B_k of measurement k (whitened, weighted) */
-#define JA(c, k)                                                              \
-  ((c)->lin.jac + (size_t)(k) * (c)->pb.mnp * ((c)->pb.cnp + (c)->pb.pnp))
-#define JB(c, k) (JA(c, k) + (size_t)(c)->pb.mnp * (c)->pb.cnp)
-
 /* step 2: held and unseen parameters decoupled; freep, hdiag */
 static int decouple(struct cov *c)
 {
@@ -306,6 +297,15 @@ static int decouple(struct cov *c)
       }
     }
   }
+  for (i = 0; i < pb->ng; ++i) /* shared: free where held by none and */
+    for (a = 0; a < pb->gnp; ++a) { /* seen (else decoupled in the border) */
+      const double d = c->lin.ne.G[((size_t)i * pb->gnp + a) * pb->gnp + a];
+      const size_t q = pb->goff + (size_t)i * pb->gnp + a;
+      if (!(pb->gfix && pb->gfix[i]) && d > 0.0) {
+        c->freep[q] = 1;
+        c->hdiag[q] = d;
+      }
+    }
   return 0;
 }
 
@@ -316,6 +316,10 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
     snprintf(buf, len, "camera %llu parameter %llu",
              (unsigned long long)(q / c->pb.cnp),
              (unsigned long long)(q % c->pb.cnp));
+  else if (c->pb.ng && q >= c->pb.goff)
+    snprintf(buf, len, "shared block %llu parameter %llu",
+             (unsigned long long)((q - c->pb.goff) / c->pb.gnp),
+             (unsigned long long)((q - c->pb.goff) % c->pb.gnp));
   else
     snprintf(buf, len, "point %llu parameter %llu",
              (unsigned long long)((q - c->mc) / c->pb.pnp),
@@ -323,7 +327,8 @@ static void param_name(const struct cov *c, size_t q, char *buf, size_t len)
 }
 
 /* out[v] = ||J q_v||^2 and ref[v] = sum ||A_ij a_j||^2 + ||B_ij b_i||^2
-   (the size of its terms, which cancel for a null vector) for Q's k
+   + ||C_ij g_h||^2 (the size of its terms, which cancel for a null
+   vector) for Q's k
    columns, over the measurements of every point, or of every s-th point
    of a large problem (about 20000 points: each camera sees some, and a
    vector that is not a null vector fails on nearly every measurement) */
@@ -336,28 +341,32 @@ static void jq_norms(const struct cov *c, double *out, double *ref)
   for (v = 0; v < nv; ++v) out[v] = ref[v] = 0.0;
   for (i = 0; i < pb->n; i += step)
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = JA(c, k), *B = JB(c, k);
+      const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
+      const int h = sbai_cov_group(c, k), gnp = h < 0 ? 0 : pb->gnp;
       for (v = 0; v < nv; ++v) {
         const double *q = c->Q + (size_t)v * c->np;
         const double *va = q + (size_t)pb->idx.colidx[k] * cnp;
         const double *vb = q + c->mc + (size_t)i * pnp;
+        const double *vg = q + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
         for (r = 0; r < mnp; ++r) {
-          double da = 0.0, db = 0.0;
+          double da = 0.0, db = 0.0, dg = 0.0;
           for (t = 0; t < cnp; ++t) da += A[r * cnp + t] * va[t];
           for (t = 0; t < pnp; ++t) db += B[r * pnp + t] * vb[t];
-          out[v] += (da + db) * (da + db);
-          ref[v] += da * da + db * db;
+          for (t = 0; t < gnp; ++t) dg += C[r * gnp + t] * vg[t];
+          out[v] += (da + db + dg) * (da + db + dg);
+          ref[v] += da * da + db * db + dg * dg;
         }
       }
     }
 }
 
 /* parameter q counts in the gauge's metric: every free one, or the free
-   cameras' (SBA_GAUGE_METRIC_CAMERAS) */
+   cameras' and shared blocks' (SBA_GAUGE_METRIC_CAMERAS) */
 static int in_metric(const struct cov *c, size_t q)
 {
   return c->freep[q] &&
-         (c->co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS || q < c->mc);
+         (c->co->gauge_metric != SBA_GAUGE_METRIC_CAMERAS || q < c->mc ||
+          (c->pb.ng && q >= c->pb.goff));
 }
 
 /* Q's columns orthonormal in the gauge's metric (Gram-Schmidt twice),
@@ -391,8 +400,8 @@ static int orthonormalize(struct cov *c)
   return 0;
 }
 
-/* the full null vectors from the cameras' part a of S's null vectors:
-   b_i = -V_i^-1 sum_j W_ij^T a_j */
+/* the full null vectors from the cameras' part a (and the shared part g)
+   of S's (K's) null vectors: b_i = -V_i^-1 (sum_j W_ij^T a_j + Z_i g) */
 static void extend_to_points(struct cov *c, double *v)
 {
   const struct sbai_problem *pb = &c->pb;
@@ -403,11 +412,14 @@ static void extend_to_points(struct cov *c, double *v)
     double w[16], *b = v + c->mc + (size_t)i * pnp;
     for (u = 0; u < pnp; ++u) w[u] = 0.0;
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
-      const double *A = JA(c, k), *B = JB(c, k);
+      const double *A = JA(c, k), *B = JB(c, k), *C = JC(c, k);
       const double *a = v + (size_t)pb->idx.colidx[k] * cnp;
+      const int h = sbai_cov_group(c, k), gnp = h < 0 ? 0 : pb->gnp;
+      const double *g = v + pb->goff + (size_t)(h < 0 ? 0 : h) * gnp;
       for (r = 0; r < mnp; ++r) {
         double d = 0.0;
         for (t = 0; t < cnp; ++t) d += A[r * cnp + t] * a[t];
+        for (t = 0; t < gnp; ++t) d += C[r * gnp + t] * g[t];
         for (u = 0; u < pnp; ++u) w[u] += B[r * pnp + u] * d;
       }
     }
@@ -466,12 +478,14 @@ static int orth_columns(double *X, size_t n, int b)
 }
 
 /* the numeric null space where S is sparse: subspace iteration with the
-   factored Jacobi-scaled S + sigma I, sigma = 10 null_tol, on max_nullity
-   + 4 vectors, then Rayleigh-Ritz with the same inverse: Ritz values
-   1 / (lambda + sigma) */
+   factored Jacobi-scaled S + sigma I (K + sigma I with shared blocks, by
+   border_solve), sigma = 10 null_tol, on max_nullity + 4 vectors, then
+   Rayleigh-Ritz with the same inverse: Ritz values 1 / (lambda + sigma) */
 static int numeric_nullspace_sparse(struct cov *c)
 {
-  const int nb = c->st.nb, bs = c->st.bs, n = nb * bs;
+  const int nb = c->st.nb, bs = c->st.bs, nc = nb * bs;
+  const size_t ns = c->ns, nsd = ns ? ns : 1;
+  const int n = nc + (int)ns;
   const int b = c->co->max_nullity + 4 < n ? c->co->max_nullity + 4 : n;
   const double sigma = 10.0 * c->co->null_tol;
   const struct sbai_log *lg = &c->pb.log;
@@ -481,10 +495,14 @@ static int numeric_nullspace_sparse(struct cov *c)
   double *Y = malloc(((size_t)n * b + 1) * sizeof(double));
   double *T = malloc(((size_t)b * b + 1) * sizeof(double));
   double *w = malloc(((size_t)b + 1) * sizeof(double));
+  double *ya = malloc(((size_t)nc * b + 1) * sizeof(double));
+  double *yg = malloc((ns * b + 1) * sizeof(double));
+  double *Xp = malloc((ns * nc + 1) * sizeof(double));
+  double *Fp = malloc((ns * nsd + 1) * sizeof(double));
   unsigned long long r = 0x9e3779b97f4a7c15ULL;
   int J, a, e, it, st, bad, kk, info = 0, ret = SBA_ERROR;
-  size_t q;
-  if (!d || !X || !Y || !T || !w) goto nomem;
+  size_t q, x;
+  if (!d || !X || !Y || !T || !w || !ya || !yg || !Xp || !Fp) goto nomem;
   for (J = 0; J < nb; ++J) { /* S + sigma D: the diagonal times 1 + sigma */
     int ld;
     double *blk = sbai_store_block(&c->st, J, J, &ld);
@@ -506,6 +524,29 @@ static int numeric_nullspace_sparse(struct cov *c)
                "problem is not a least-squares one here", sigma);
     goto done;
   }
+  if (ns) { /* the border: Xp = (S + sigma D)^-1 E, Fp = F0 + sigma D -
+               E^T Xp, factored */
+    memcpy(Xp, c->E, ns * nc * sizeof(double));
+    if (sbai_selinv_solve(&si, Xp, (int)ns) != SBAI_OK) {
+      sbai_selinv_free(&si);
+      goto nomem;
+    }
+    for (q = 0; q < ns; ++q) {
+      d[nc + q] = c->F0[q * (ns + 1)];
+      for (x = 0; x < ns; ++x) {
+        double v = c->F0[q * ns + x];
+        int t;
+        for (t = 0; t < nc; ++t) v -= c->E[q * nc + t] * Xp[x * nc + t];
+        Fp[q * ns + x] = v + (q == x ? sigma * d[nc + q] : 0.0);
+      }
+    }
+    if (sbai_chol_lower(Fp, (int)ns)) {
+      sbai_selinv_free(&si);
+      sbai_error(lg, "the scaled K + %g I is not positive definite: the "
+                 "problem is not a least-squares one here", sigma);
+      goto done;
+    }
+  }
   for (q = 0; q < (size_t)n; ++q) d[q] = d[q] > 0.0 ? sqrt(d[q]) : 1.0;
   for (q = 0; q < (size_t)n * b; ++q) { /* deterministic start */
     r ^= r << 13, r ^= r >> 7, r ^= r << 17;
@@ -514,12 +555,20 @@ static int numeric_nullspace_sparse(struct cov *c)
   orth_columns(X, (size_t)n, b);
   for (it = 0; it <= 12; ++it) {
     /* Y = (S^ + sigma I)^-1 X = D^1/2 (S + sigma D)^-1 D^1/2 X */
-    for (q = 0; q < (size_t)n * b; ++q) Y[q] = X[q] * d[q % n];
-    if (sbai_selinv_solve(&si, Y, b) != SBAI_OK) {
+    for (q = 0; q < (size_t)n * b; ++q) {
+      const size_t v = q / n, t = q % n;
+      if (t < (size_t)nc) ya[v * nc + t] = X[q] * d[t];
+      else yg[v * ns + t - nc] = X[q] * d[t];
+    }
+    if (sbai_cov_border_solve(&si, (size_t)nc, ns, c->E, Xp, Fp, ya, yg, b) !=
+        SBAI_OK) {
       sbai_selinv_free(&si);
       goto nomem;
     }
-    for (q = 0; q < (size_t)n * b; ++q) Y[q] *= d[q % n];
+    for (q = 0; q < (size_t)n * b; ++q) {
+      const size_t v = q / n, t = q % n;
+      Y[q] = d[t] * (t < (size_t)nc ? ya[v * nc + t] : yg[v * ns + t - nc]);
+    }
     if (it == 12) break;
     memcpy(X, Y, (size_t)n * b * sizeof(double));
     orth_columns(X, (size_t)n, b);
@@ -555,7 +604,7 @@ static int numeric_nullspace_sparse(struct cov *c)
       for (q = 0; q < (size_t)n; ++q) {
         double s = 0.0;
         for (a = 0; a < b; ++a) s += X[(size_t)a * n + q] * t[a];
-        v[q] = s / d[q];
+        v[q < (size_t)nc ? q : c->goff + q - nc] = s / d[q];
       }
       extend_to_points(c, v);
     }
@@ -570,6 +619,10 @@ done:
   free(Y);
   free(T);
   free(w);
+  free(ya);
+  free(yg);
+  free(Xp);
+  free(Fp);
   return ret;
 }
 
@@ -577,7 +630,7 @@ done:
    (unit diagonal) with eigenvalues below null_tol.  0 or SBA_ERROR. */
 static int numeric_nullspace(struct cov *c)
 {
-  const int n = c->st.nb * c->st.bs;
+  const int nc = c->st.nb * c->st.bs, n = nc + (int)c->ns;
   const struct sbai_log *lg = &c->pb.log;
   double *A = NULL, *w = NULL, *d = NULL;
   int a, b, info = 0, ret = SBA_ERROR, kk;
@@ -586,13 +639,18 @@ static int numeric_nullspace(struct cov *c)
   w = malloc(((size_t)n + 1) * sizeof(double));
   d = malloc(((size_t)n + 1) * sizeof(double));
   if (!A || !w || !d) goto nomem;
-  for (a = 0; a < n; ++a) {
-    const double s = c->st.val[(size_t)a * n + a];
+  for (a = 0; a < n; ++a) { /* K = [S E; E^T F0] (S alone without ns) */
+    const double s = a < nc ? c->st.val[(size_t)a * nc + a]
+                            : c->F0[(size_t)(a - nc) * (c->ns + 1)];
     d[a] = s > 0.0 ? 1.0 / sqrt(s) : 1.0;
   }
-  for (b = 0; b < n; ++b) /* column-major lower = S's row-major upper */
+  for (b = 0; b < n; ++b) /* column-major lower = K's row-major upper */
     for (a = b; a < n; ++a)
-      A[(size_t)b * n + a] = c->st.val[(size_t)b * n + a] * d[a] * d[b];
+      A[(size_t)b * n + a] =
+          d[a] * d[b] *
+          (b >= nc   ? c->F0[(size_t)(b - nc) * c->ns + (size_t)(a - nc)]
+           : a >= nc ? c->E[(size_t)(a - nc) * nc + (size_t)b]
+                     : c->st.val[(size_t)b * nc + a]);
   if ((info = lapack_eigen(n, A, w)) < 0) goto nomem;
   if (info) {
     sbai_error(lg, "LAPACK dsyev failed (info %d)", info);
@@ -601,7 +659,8 @@ static int numeric_nullspace(struct cov *c)
   for (kk = 0; kk < n && w[kk] <= c->co->null_tol; ++kk) {}
   for (a = 0; a < n && a < kk + 3; ++a)
     sbai_say(lg, SBA_MSG_DEBUG, "sba_covariance: eigenvalue %d of the "
-             "scaled S: %.3e%s", a, w[a], a < kk ? " (null)" : "");
+             "scaled %s: %.3e%s", a, c->ns ? "K" : "S", w[a],
+             a < kk ? " (null)" : "");
   if (kk > c->co->max_nullity) {
     sbai_error(lg, "the null space found numerically has %d dimensions, "
                "more than max_nullity = %d: the problem is rank deficient "
@@ -614,7 +673,9 @@ static int numeric_nullspace(struct cov *c)
     if (!c->Q) goto nomem;
     for (b = 0; b < kk; ++b) {
       double *v = c->Q + (size_t)b * c->np;
-      for (a = 0; a < n; ++a) v[a] = A[(size_t)b * n + a] * d[a];
+      for (a = 0; a < n; ++a)
+        v[a < nc ? (size_t)a : c->goff + (size_t)(a - nc)] =
+            A[(size_t)b * n + a] * d[a];
       extend_to_points(c, v);
     }
   }
@@ -733,30 +794,34 @@ static int any_point_part(const struct cov *c, const double *x, int nrhs)
   size_t q;
   int v;
   for (v = 0; v < nrhs; ++v)
-    for (q = c->mc; q < c->np; ++q)
+    for (q = c->mc; q < c->goff; ++q)
       if (x[(size_t)v * c->np + q] != 0.0) return 1;
   return 0;
 }
 
 /* x := G x for nrhs vectors of length np (one after the other): the
-   Schur solve with the factored S, each pass over the measurements
-   serving every vector.  0 or SBA_ERROR. */
+   Schur solve with the factored S (and its border), each pass over the
+   measurements serving every vector.  0 or SBA_ERROR. */
 static int g_solve(struct cov *c, double *x, int nrhs, int points)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t np = c->np, mc = c->mc;
+  const size_t np = c->np, mc = c->mc, ns = c->ns, go = c->goff;
   double *ra = malloc((mc * nrhs + 1) * sizeof(double));
+  double *rg = malloc((ns * nrhs + 1) * sizeof(double));
   double *y = malloc(((size_t)pnp * nrhs + 1) * sizeof(double));
   const int has_b = any_point_part(c, x, nrhs);
   int v, i, k, r, t, u;
-  if (!ra || !y) {
+  if (!ra || !rg || !y) {
     free(ra);
+    free(rg);
     free(y);
     return SBA_ERROR;
   }
-  for (v = 0; v < nrhs; ++v) /* a - sum_i W_i V_i^-1 b_i */
+  for (v = 0; v < nrhs; ++v) { /* a - sum_i W_i V_i^-1 b_i, g - Z^T V^-1 b */
     memcpy(ra + (size_t)v * mc, x + (size_t)v * np, mc * sizeof(double));
+    memcpy(rg + (size_t)v * ns, x + (size_t)v * np + go, ns * sizeof(double));
+  }
   for (i = 0; has_b && i < pb->n; ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
     for (v = 0; v < nrhs; ++v) {
@@ -766,6 +831,7 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
         for (t = 0; t < pnp; ++t) d += Vi[u * pnp + t] * b[t];
         y[v * pnp + u] = d;
       }
+      if (ns) sbai_cov_add_zt(c, i, y + v * pnp, rg + (size_t)v * ns, -1.0);
     }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
@@ -780,16 +846,21 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
       }
     }
   }
-  if (sbai_selinv_solve(&c->si, ra, nrhs) != SBAI_OK) {
+  if (sbai_cov_border_solve(&c->si, mc, ns, c->E, c->Xs, c->Fl, ra, rg,
+                            nrhs) != SBAI_OK) {
     free(ra);
+    free(rg);
     free(y);
     return SBA_ERROR;
   }
-  for (i = 0; i < pb->n && points; ++i) { /* b_i := V_i^-1 (b_i - W_i^T a) */
+  /* b_i := V_i^-1 (b_i - W_i^T a - Z_i g) */
+  for (i = 0; i < pb->n && points; ++i) {
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
-    for (v = 0; v < nrhs; ++v)
+    for (v = 0; v < nrhs; ++v) {
       memcpy(y + v * pnp, x + (size_t)v * np + mc + (size_t)i * pnp,
              (size_t)pnp * sizeof(double));
+      if (ns) sbai_cov_add_z(c, i, rg + (size_t)v * ns, y + v * pnp, -1.0);
+    }
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
       const double *A = JA(c, k), *B = JB(c, k);
       const size_t off = (size_t)pb->idx.colidx[k] * cnp;
@@ -811,9 +882,12 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
       }
     }
   }
-  for (v = 0; v < nrhs; ++v)
+  for (v = 0; v < nrhs; ++v) {
     memcpy(x + (size_t)v * np, ra + (size_t)v * mc, mc * sizeof(double));
+    memcpy(x + (size_t)v * np + go, rg + (size_t)v * ns, ns * sizeof(double));
+  }
   free(ra);
+  free(rg);
   free(y);
   return 0;
 }
@@ -821,8 +895,8 @@ static int g_solve(struct cov *c, double *x, int nrhs, int points)
 /* blk (nx x ny, row-major) of G at parameters x0.., y0.. := that of C:
    the projection on the complement of the null space, and zero at the
    parameters that are not free */
-static void project(const struct cov *c, size_t x0, int nx, size_t y0,
-                    int ny, double *blk)
+void sbai_cov_project(const struct cov *c, size_t x0, int nx, size_t y0,
+                      int ny, double *blk)
 {
   const size_t np = c->np;
   const int k = c->k;
@@ -953,11 +1027,63 @@ static int normalize(double *L, int mnp, const double *e, double sw,
 }
 
 /* the scratch of one point's pass: q cameras' Y and P (cnp x pnp), a Z
-   block */
+   block; with shared blocks R and FR (ns x pnp) */
 struct pscr {
-  double *Y, *P, *Z;
+  double *Y, *P, *Z, *R, *FR;
   int *cam;
 };
+
+/* The leverage L = J_k C J_k^T / w (mnp x mnp, unweighted) of measurement
+   k of camera j, point i and shared block h (-1: none), J_k = [A B C],
+   from the projected blocks of C: Cjj, Cji (cnp x pnp), Cii; with h:
+   Cjh (cnp x gnp), Chi (gnp x pnp), Chh */
+static void leverage(const struct cov *c, int k, const double *Cjj,
+                     const double *Cji, const double *Cii, int h,
+                     const double *Cjh, const double *Chi, const double *Chh,
+                     double *L)
+{
+  const struct sbai_problem *pb = &c->pb;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const int gnp = h < 0 ? 0 : pb->gnp, d = cnp + pnp + gnp;
+  const double *A = JA(c, k), *B = JB(c, k), *Cb = JC(c, k);
+  const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
+  double Jr[16 * 48], Cm[48 * 48], JC_[16 * 48];
+  int r, t, l, u;
+  for (r = 0; r < mnp; ++r) { /* Jr = [A B C] */
+    for (t = 0; t < cnp; ++t) Jr[r * d + t] = A[r * cnp + t];
+    for (t = 0; t < pnp; ++t) Jr[r * d + cnp + t] = B[r * pnp + t];
+    for (t = 0; t < gnp; ++t) Jr[r * d + cnp + pnp + t] = Cb[r * gnp + t];
+  }
+  for (t = 0; t < cnp; ++t) { /* Cm: the blocks, both triangles */
+    for (u = 0; u < cnp; ++u) Cm[t * d + u] = Cjj[t * cnp + u];
+    for (u = 0; u < pnp; ++u)
+      Cm[t * d + cnp + u] = Cm[(cnp + u) * d + t] = Cji[t * pnp + u];
+    for (u = 0; u < gnp; ++u)
+      Cm[t * d + cnp + pnp + u] = Cm[(cnp + pnp + u) * d + t] =
+          Cjh[t * gnp + u];
+  }
+  for (t = 0; t < pnp; ++t)
+    for (u = 0; u < pnp; ++u) Cm[(cnp + t) * d + cnp + u] = Cii[t * pnp + u];
+  for (t = 0; t < gnp; ++t) {
+    for (u = 0; u < pnp; ++u)
+      Cm[(cnp + pnp + t) * d + cnp + u] = Cm[(cnp + u) * d + cnp + pnp + t] =
+          Chi[t * pnp + u];
+    for (u = 0; u < gnp; ++u)
+      Cm[(cnp + pnp + t) * d + cnp + pnp + u] = Chh[t * gnp + u];
+  }
+  for (r = 0; r < mnp; ++r)
+    for (u = 0; u < d; ++u) {
+      double v = 0.0;
+      for (l = 0; l < d; ++l) v += Jr[r * d + l] * Cm[l * d + u];
+      JC_[r * d + u] = v;
+    }
+  for (r = 0; r < mnp; ++r)
+    for (t = 0; t < mnp; ++t) {
+      double v = 0.0;
+      for (l = 0; l < d; ++l) v += JC_[r * d + l] * Jr[t * d + l];
+      L[r * mnp + t] = v / (sw * sw);
+    }
+}
 
 /* step 6 for point i: its C block into pblk, and with qc the quality
    control of its measurements */
@@ -965,12 +1091,13 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
                        struct sba_covariance *cov, double sigma2)
 {
   const struct sbai_problem *pb = &c->pb;
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t cp = (size_t)cnp * pnp;
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp, gnp = pb->gnp;
+  const size_t cp = (size_t)cnp * pnp, ns = c->ns, mc = c->mc;
   const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
   const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
   double *G = c->pblk + (size_t)i * pnp * pnp;
   int a, b, t, u, r, l;
+  size_t x;
 
   for (a = 0; a < q; ++a) { /* Y_a = W_ij V_i^-1 = A^T B V_i^-1 */
     const double *A = JA(c, k0 + a), *B = JB(c, k0 + a);
@@ -1003,52 +1130,50 @@ static void point_pass(struct cov *c, int i, struct pscr *s,
         }
     }
   }
-  for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a */
+  if (ns) { /* the border: R, FR = F^-1 R */
+    sbai_cov_border_r(c, i, s->Y, s->cam, s->R);
+    sbai_cov_border_fr(c, s->R, s->FR);
+  }
+  for (t = 0; t < pnp; ++t) /* G = V^-1 + sum_a Y_a^T P_a + R^T F^-1 R */
     for (u = 0; u < pnp; ++u) {
       double d = Vi[t * pnp + u];
       for (a = 0; a < q; ++a) {
         const double *Y = s->Y + a * cp, *P = s->P + a * cp;
         for (l = 0; l < cnp; ++l) d += Y[l * pnp + t] * P[l * pnp + u];
       }
+      for (x = 0; x < ns; ++x) d += s->R[x * pnp + t] * s->FR[x * pnp + u];
       G[t * pnp + u] = d;
     }
-  project(c, c->mc + (size_t)i * pnp, pnp, c->mc + (size_t)i * pnp, pnp, G);
+  for (a = 0; a < q && ns; ++a) { /* P_a += Xs_a FR: -C(j, i) */
+    double *P = s->P + a * cp;
+    for (x = 0; x < ns; ++x) {
+      const double *xs = c->Xs + x * mc + (size_t)s->cam[a] * cnp;
+      for (t = 0; t < cnp; ++t)
+        for (u = 0; u < pnp; ++u) P[t * pnp + u] += xs[t] * s->FR[x * pnp + u];
+    }
+  }
+  sbai_cov_project(c, mc + (size_t)i * pnp, pnp, mc + (size_t)i * pnp, pnp, G);
   if (!cov->statistic) return;
 
   for (a = 0; a < q; ++a) { /* each measurement: its leverage and test */
-    const int k = k0 + a, j = s->cam[a];
-    const double *A = JA(c, k), *B = JB(c, k);
+    const int k = k0 + a, j = s->cam[a], h = sbai_cov_group(c, k);
     const double *Cjj = c->cblk + (size_t)j * cnp * cnp;
     double *Cab = s->P + a * cp; /* -P_a projected: C(j, i) */
-    double H[16 * 16], AC[16 * 16], BC[16 * 16], w2, tt = 0.0;
+    double H[16 * 16], Chi[16 * 16], tt = 0.0;
     int dof;
     const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
     double *nr = cov->normalized + (size_t)k * mnp;
     for (t = 0; t < (int)cp; ++t) Cab[t] = -Cab[t];
-    project(c, (size_t)j * cnp, cnp, c->mc + (size_t)i * pnp, pnp, Cab);
-    /* H = A Cjj A^T + A Cab B^T + B Cab^T A^T + B G B^T */
-    for (r = 0; r < mnp; ++r) {
-      for (u = 0; u < cnp; ++u) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cjj[l * cnp + u];
-        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * Cab[u * pnp + l];
-        AC[r * cnp + u] = d; /* row r of [A B] C restricted to cameras */
-      }
-      for (u = 0; u < pnp; ++u) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += A[r * cnp + l] * Cab[l * pnp + u];
-        for (l = 0; l < pnp; ++l) d += B[r * pnp + l] * G[l * pnp + u];
-        BC[r * pnp + u] = d;
-      }
+    sbai_cov_project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, Cab);
+    if (h >= 0) { /* C(h, i) = (F^-1 R)_h */
+      memcpy(Chi, s->FR + (size_t)h * gnp * pnp,
+             (size_t)gnp * pnp * sizeof(double));
+      sbai_cov_project(c, c->goff + (size_t)h * gnp, gnp,
+                       mc + (size_t)i * pnp, pnp, Chi);
     }
-    w2 = sw * sw;
-    for (r = 0; r < mnp; ++r)
-      for (t = 0; t < mnp; ++t) {
-        double d = 0.0;
-        for (l = 0; l < cnp; ++l) d += AC[r * cnp + l] * A[t * cnp + l];
-        for (l = 0; l < pnp; ++l) d += BC[r * pnp + l] * B[t * pnp + l];
-        H[r * mnp + t] = d / w2; /* the unweighted leverage L */
-      }
+    leverage(c, k, Cjj, Cab, G, h,
+             h < 0 ? NULL : c->csblk + (size_t)j * cnp * gnp, Chi,
+             h < 0 ? NULL : c->sblk + (size_t)h * gnp * gnp, H);
     cov->statistic[k] = NAN;
     cov->outlier[k] = 0;
     if ((dof = normalize(H, mnp, c->lin.e + (size_t)k * mnp, sw, sigma2, nr,
@@ -1085,7 +1210,10 @@ static int point_blocks(struct cov *c, struct sba_covariance *cov)
     s[t].P = malloc((size_t)maxq * cp * sizeof(double));
     s[t].Z = malloc(((size_t)pb->cnp * pb->cnp + 1) * sizeof(double));
     s[t].cam = malloc((size_t)maxq * sizeof(int));
-    fail |= !s[t].Y || !s[t].P || !s[t].Z || !s[t].cam;
+    s[t].R = malloc((c->ns * pb->pnp + 1) * sizeof(double));
+    s[t].FR = malloc((c->ns * pb->pnp + 1) * sizeof(double));
+    fail |= !s[t].Y || !s[t].P || !s[t].Z || !s[t].cam || !s[t].R ||
+            !s[t].FR;
   }
   if (!fail) {
     SBAI_PARALLEL_FOR(nt, schedule(dynamic, 64), i, 0, pb->n,
@@ -1097,21 +1225,30 @@ static int point_blocks(struct cov *c, struct sba_covariance *cov)
     free(s[t].P);
     free(s[t].Z);
     free(s[t].cam);
+    free(s[t].R);
+    free(s[t].FR);
   }
   free(s);
   return fail ? SBA_ERROR : 0;
 }
 
 /* the requested cross blocks: for each point, S^-1 (sum_j E_j Y_ij)
-   by pnp solves, then C(j, i) = -(that)_j, projected */
+   by pnp solves, then C(j, i) = -(that)_j, projected; with shared blocks
+   -(that + Xs F^-1 R_i)_j (R_i = Xs^T Y_i - Z_i^T V_i^-1) */
 static int cross_blocks(struct cov *c, struct sba_covariance *cov)
 {
   const struct sbai_problem *pb = &c->pb;
   const int cnp = pb->cnp, pnp = pb->pnp, n = cov->ncross;
-  const size_t mc = c->mc;
+  const size_t mc = c->mc, ns = c->ns;
+  const int maxq = sbai_schur_maxq(pb) + 1;
   double *T = malloc((mc * pnp + 1) * sizeof(double));
-  int x, u, t, ret = SBA_ERROR;
-  if (!T) return SBA_ERROR;
+  double *R = malloc((ns * pnp + 1) * sizeof(double));
+  double *FR = malloc((ns * pnp + 1) * sizeof(double));
+  double *Y = malloc(((size_t)maxq * cnp * pnp + 1) * sizeof(double));
+  int *cam = malloc((size_t)maxq * sizeof(int));
+  int x, u, t, a, ret = SBA_ERROR;
+  size_t s;
+  if (!T || !R || !FR || !Y || !cam) goto done;
   for (x = 0; x < n; ++x) {
     const int j = cov->cross_cam[x], i = cov->cross_pt[x];
     const double *Vi = c->sc.Vinv + (size_t)i * pnp * pnp;
@@ -1123,18 +1260,38 @@ static int cross_blocks(struct cov *c, struct sba_covariance *cov)
         for (t = 0; t < pnp; ++t) y[t] = Vi[t * pnp + u];
         add_w(c, i, y, T + (size_t)u * mc, mc, 1.0);
       }
+      if (ns) { /* Y_a = (W_i V_i^-1)'s rows of camera a, for R */
+        const int k0 = pb->idx.rowptr[i], q = pb->idx.rowptr[i + 1] - k0;
+        for (a = 0; a < q; ++a) {
+          cam[a] = pb->idx.colidx[k0 + a];
+          for (t = 0; t < cnp; ++t)
+            for (u = 0; u < pnp; ++u)
+              Y[((size_t)a * cnp + t) * pnp + u] =
+                  T[(size_t)u * mc + (size_t)cam[a] * cnp + t];
+        }
+        sbai_cov_border_r(c, i, Y, cam, R);
+        sbai_cov_border_fr(c, R, FR);
+      }
       if (sbai_selinv_solve(&c->si, T, pnp) != SBAI_OK) goto done;
     }
     for (t = 0; t < cnp; ++t)
-      for (u = 0; u < pnp; ++u)
-        blk[t * pnp + u] = -T[(size_t)u * mc + (size_t)j * cnp + t];
-    project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
+      for (u = 0; u < pnp; ++u) {
+        double d = T[(size_t)u * mc + (size_t)j * cnp + t];
+        for (s = 0; s < ns; ++s)
+          d += c->Xs[s * mc + (size_t)j * cnp + t] * FR[s * pnp + u];
+        blk[t * pnp + u] = -d;
+      }
+    sbai_cov_project(c, (size_t)j * cnp, cnp, mc + (size_t)i * pnp, pnp, blk);
     for (t = 0; t < cnp * pnp; ++t)
       blk[t] = c->held[i] ? NAN : blk[t] * cov->sigma2; /* not determined */
   }
   ret = 0;
 done:
   free(T);
+  free(R);
+  free(FR);
+  free(Y);
+  free(cam);
   return ret;
 }
 
@@ -1157,6 +1314,13 @@ static int inflation(struct cov *c, struct sba_covariance *cov)
     const size_t j = q / cnp, r = q % cnp;
     if (!c->freep[q]) continue;
     f = c->cblk[j * cnp * cnp + r * cnp + r] * c->hdiag[q];
+    if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
+    if (f > worst) worst = f, at = q;
+  }
+  for (q = c->goff; q < c->np; ++q) { /* the shared parameters */
+    const size_t h = (q - c->goff) / pb->gnp, r = (q - c->goff) % pb->gnp;
+    if (!c->freep[q]) continue;
+    f = c->sblk[(h * pb->gnp + r) * pb->gnp + r] * c->hdiag[q];
     if (!(f > 0.0) || !isfinite(f)) f = HUGE_VAL;
     if (f > worst) worst = f, at = q;
   }
@@ -1244,6 +1408,31 @@ static int copy_out(struct cov *c, struct sba_covariance *cov)
     for (t = 0; t < p2; ++t)
       cov->point_block[x * p2 + t] = cov->sigma2 * c->pblk[i * p2 + t];
   }
+  if (pb->ng) { /* the shared blocks, and each camera's with its own */
+    const size_t g2 = (size_t)pb->gnp * pb->gnp;
+    const size_t cg = (size_t)pb->cnp * pb->gnp;
+    const int ns = co->shared == SBA_COV_ALL ? pb->ng
+                   : co->shared == SBA_COV_LIST ? co->nshared_list : 0;
+    cov->gnp = pb->gnp;
+    cov->shared = malloc(((size_t)ns + 1) * sizeof(int));
+    cov->shared_block = malloc(((size_t)ns * g2 + 1) * sizeof(double));
+    cov->camera_shared = calloc((size_t)nc * cg + 1, sizeof(double));
+    if (!cov->shared || !cov->shared_block || !cov->camera_shared)
+      return SBA_ERROR;
+    cov->nshared = ns;
+    for (x = 0; x < ns; ++x) {
+      const int h = co->shared == SBA_COV_ALL ? x : co->shared_list[x];
+      cov->shared[x] = h;
+      for (t = 0; t < g2; ++t)
+        cov->shared_block[x * g2 + t] = cov->sigma2 * c->sblk[h * g2 + t];
+    }
+    for (x = 0; x < nc; ++x) {
+      const int j = cov->camera[x];
+      if (pb->cam_group[j] < 0) continue;
+      for (t = 0; t < cg; ++t)
+        cov->camera_shared[x * cg + t] = cov->sigma2 * c->csblk[j * cg + t];
+    }
+  }
   return 0;
 }
 
@@ -1268,7 +1457,7 @@ static int blockdiag(struct cov *c)
                  cam ? "camera" : "point", j);
       return SBAI_NOT_PD;
     }
-    project(c, x0, nb, x0, nb, C + j * b2);
+    sbai_cov_project(c, x0, nb, x0, nb, C + j * b2);
   }
   return 0;
 }
@@ -1288,10 +1477,15 @@ static void qc_blockdiag(struct cov *c, struct sba_covariance *cov)
       const double sw = c->lin.sw ? c->lin.sw[k] : 1.0;
       double H[16 * 16], *nr = cov->normalized + (size_t)k * mnp, tt = 0.0;
       int dof;
+      const int h = cam && pb->ng ? pb->cam_group[pb->idx.colidx[k]] : -1;
       for (r = 0; r < mnp; ++r) nr[r] = NAN;
       cov->statistic[k] = NAN;
       cov->outlier[k] = 0;
-      for (r = 0; r < mnp; ++r)
+      if (h >= 0) /* motion only with its shared block: [A C] */
+        leverage(c, k, C, NULL, NULL, h,
+                 c->csblk + (size_t)pb->idx.colidx[k] * nb * pb->gnp, NULL,
+                 c->sblk + (size_t)h * pb->gnp * pb->gnp, H);
+      for (r = 0; r < mnp && h < 0; ++r)
         for (t = 0; t < mnp; ++t) {
           double d = 0.0;
           for (l = 0; l < nb; ++l)
@@ -1483,6 +1677,7 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
     return SBAI_NOT_PD;
   }
   phase(c, "S formed");
+  if (c->ns && (st = sbai_cov_form_border(c)) != 0) return st;
   /* no longer needed: g, V (V^-1 is in sc), and e without quality
      control (memory at city scale) */
   free(c->lin.ne.g);
@@ -1541,10 +1736,13 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   sbai_store_free(&c->st); /* factored: S itself is no longer needed */
   c->have_st = 0;
   phase(c, "S factored");
+  if (c->ns && (st = sbai_cov_factor_border(c)) != 0) return st;
+  if (c->ns) phase(c, "the border factored");
   if (sbai_selinv_invert(&c->si) != SBAI_OK) return SBA_ERROR;
   if (!dense && gather_z(c)) return SBA_ERROR;
   phase(c, "S inverted");
-  cov->bytes = sbai_selinv_bytes(&c->si);
+  cov->bytes = sbai_selinv_bytes(&c->si) + /* and the border's */
+               (3 * c->mc * c->ns + 3 * c->ns * c->ns) * sizeof(double);
   if (c->k) {
     int a, b;
     c->X = malloc((c->np * c->k + 1) * sizeof(double));
@@ -1571,10 +1769,12 @@ static int through_schur(struct cov *c, struct sba_covariance *cov)
   c->cblk = malloc(((size_t)pb->m * c2 + 1) * sizeof(double));
   if (!c->cblk) return SBA_ERROR;
   for (j = 0; j < pb->m; ++j) {
-    zblock(c, j, j, c->cblk + j * c2);
-    project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, c->cblk + j * c2);
+    double *Cj = c->cblk + j * c2;
+    zblock(c, j, j, Cj);
+    sbai_cov_border_camera(c, j, Cj);
+    sbai_cov_project(c, (size_t)j * cnp, cnp, (size_t)j * cnp, cnp, Cj);
   }
-  return 0;
+  return c->ns ? sbai_cov_shared_blocks(c) : 0;
 }
 
 SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
@@ -1611,15 +1811,12 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
     return SBA_ERROR;
   }
   if (check_cov_options(&lg, prob, co)) return SBA_ERROR;
-  if (prob->ng != 0) { /* sba_ext.h's shared blocks (version 5) */
-    sbai_error(&lg, "ng = %d shared blocks: the covariance does not take "
-               "shared parameters yet", prob->ng);
-    return SBA_ERROR;
-  }
-  if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16) {
-    sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d: the covariance "
+  if (prob->cnp > 16 || prob->pnp > 16 || prob->mnp > 16 ||
+      (prob->ng > 0 && prob->gnp > 16)) {
+    sbai_error(&lg, "blocks of cnp %d, pnp %d, mnp %d%s: the covariance "
                "handles at most 16 parameters or numbers a block",
-               prob->cnp, prob->pnp, prob->mnp);
+               prob->cnp, prob->pnp, prob->mnp,
+               prob->ng > 0 && prob->gnp > 16 ? ", gnp > 16" : "");
     return SBA_ERROR;
   }
   memset(&c, 0, sizeof c);
@@ -1645,6 +1842,8 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
                   co->outlier_level > 0.0 ||
                   co->gauge_metric == SBA_GAUGE_METRIC_ALL;
   c.mc = (size_t)c.pb.m * c.pb.cnp;
+  c.goff = c.pb.goff;
+  c.ns = (size_t)c.pb.ng * c.pb.gnp;
   cov->cnp = c.pb.cnp, cov->pnp = c.pb.pnp, cov->mnp = c.pb.mnp;
 
   pc = malloc((c.np + 1) * sizeof(double));
@@ -1665,6 +1864,7 @@ SBA_PUBLIC int sba_covariance(const struct sba_problem *prob, const double *p,
   if (c.pb.cnp == 0 || c.pb.pnp == 0) {
     cov->method = SBA_COV_DENSE; /* each block inverted in full */
     st = blockdiag(&c);
+    if (!st && c.ns) st = sbai_cov_motion_border(&c);
   } else {
     st = through_schur(&c, cov);
   }
