@@ -636,14 +636,6 @@ static int levmar(struct sbai_problem *pb, double *p,
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
         accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
-        /* More damping only lowers the predicted gain: over the eigenpairs
-           (l_k, v_k) of J^T J, dL = sum (v_k^T g)^2 (l_k + 2 mu) /
-           (l_k + mu)^2 decreases with mu.  So once it is below the
-           rounding noise of the cost, no step of this iteration can be
-           accepted: the cost has reached its rounding noise, and the call
-           stops here (sba 1.6 stops such runs with this reason too)
-           instead of raising mu until dp is small.  Only for the exact
-           (direct) solves: an inexact PCG step's dL need not decrease so. */
         if (!accepted && !pb->direct_only && dL > noise * e2) {
           /* backtrack along dp (see the header comment) */
           double gtd = 0.0, cq, ea, sqa, dLa;
@@ -676,6 +668,14 @@ static int levmar(struct sbai_problem *pb, double *p,
             }
           }
         }
+        /* More damping only lowers the predicted gain: over the eigenpairs
+           (l_k, v_k) of J^T J, dL = sum (v_k^T g)^2 (l_k + 2 mu) /
+           (l_k + mu)^2 decreases with mu.  So once it is below the
+           rounding noise of the cost, no step of this iteration can be
+           accepted: the cost has reached its rounding noise, and the call
+           stops here (sba 1.6 stops such runs with this reason too)
+           instead of raising mu until dp is small.  Only for the exact
+           (direct) solves: an inexact PCG step's dL need not decrease so. */
         if (!accepted && dL <= noise * e2 && !w.solver.type->iterative) {
           sbai_say(&pb->log, SAY_STEP(pb),
                    "sba:   try mu %.6g: predicted gain %.3g below the "

@@ -38,7 +38,8 @@
 #                        cost is the best of these
 #   --ceres-itmax M      let the Ceres runs go on to M iterations (default
 #                        N), to see when they reach the threshold
-#   --within F           the threshold, relative to the best (default 0.01)
+#   --within F[,F2..]    the thresholds, relative to the best (default
+#                        0.01,0.001: a table for each)
 #   --only LIST          comma-separated programs (default all four)
 #   --out DIR            keep traces, logs, table and plot in DIR (default:
 #                        a temporary directory, deleted; the table is
@@ -49,7 +50,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-cams=500 points=200000 bal= robust=huber:2 itmax=100 within=0.01
+cams=500 points=200000 bal= robust=huber:2 itmax=100 within=0.01,0.001
 only=ours,ours-pcg,ceres-sj,ceres-cj out= plot= timeout=3600 build=
 citmax=
 while [ $# -gt 0 ]; do

@@ -2,7 +2,7 @@
 """Time to within a fraction of the best cost, from --trace files of
 eucsbademo and ceres_compare (tests/bench/converge.sh, issue 15).
 
-    converge_report.py [--within F] [--best-its N] [--title T]
+    converge_report.py [--within F[,F2...]] [--best-its N] [--title T]
                        [--plot OUT.svg|png] [--cpu-axis]
                        TRACE.csv[=NAME] ...
 
@@ -10,7 +10,8 @@ For each trace, the best cost reached so far (the start and the accepted
 steps only: Ceres' rows of rejected steps carry the rejected candidate's
 cost) against the seconds since the adjustment began.  The best cost over
 all traces (over their first N iterations with --best-its N, so that a
-longer run can show when it gets there) sets the threshold (1 + F) * best; the table gives, per trace,
+longer run can show when it gets there) sets the threshold (1 + F) * best
+(one table per F; the plot shows the first); the table gives, per trace,
 the time, iteration and linear systems to reach it, its final cost, the
 wall/CPU time and peak RSS of its process (NAME.rusage beside the trace,
 from sba_bench_rusage, when there), and the ratio of each trace's time to
@@ -50,7 +51,7 @@ def rusage(path):
 
 
 def main(argv):
-    within, title, plot, args, best_its = 0.01, "", None, [], None
+    withins, title, plot, args, best_its = [0.01], "", None, [], None
     cpu_axis = "--cpu-axis" in argv
     argv = [a for a in argv if a != "--cpu-axis"]
     i = 1
@@ -58,7 +59,7 @@ def main(argv):
         if (argv[i] in ("--within", "--title", "--plot", "--best-its")
                 and i + 1 < len(argv)):
             if argv[i] == "--within":
-                within = float(argv[i + 1])
+                withins = [float(w) for w in argv[i + 1].split(",")]
             elif argv[i] == "--best-its":
                 best_its = int(argv[i + 1])
             elif argv[i] == "--title":
@@ -82,44 +83,47 @@ def main(argv):
         sys.exit("converge_report.py: no traces")
     best = min(min(v for v, k in zip(r[2][1], r[2][2])
                    if best_its is None or k <= best_its) for r in runs)
+    for within in withins:
+        thr = (1.0 + within) * best
+        reach, frac = {}, {}
+        for name, path, (t, b, its, nls) in runs:
+            k = next((k for k, v in enumerate(b) if v <= thr), None)
+            reach[name] = (t[k], its[k], nls[k]) if k is not None else None
+            ru = rusage(os.path.splitext(path)[0] + ".rusage")
+            # on a loaded machine the wall times stretch; the process's CPU
+            # over its wall time scales them back (assuming a steady load)
+            frac[name] = min(1.0, ru[1] / ru[0]) if ru and ru[0] > 0 else 1.0
+        ceres = [(reach[n][0], reach[n][0] * frac[n]) for n, _, _ in runs
+                 if n.startswith("ceres") and reach[n]]
+        cbest = min(ceres, default=None)
+        clast = max(((r[2][0][-1], r[2][0][-1] * frac[r[0]]) for r in runs
+                     if r[0].startswith("ceres")), default=None)
+        print(f"\n{title}: best cost per measurement {best:.6g}"
+              + (f" (in {best_its} iterations)" if best_its else "")
+              + f", threshold {thr:.6g} (+{100 * within:g} %)\n")
+        print("| run | time to threshold | iterations / lin. systems to it | "
+              "final cost (iterations, time) | process wall / CPU, peak RSS | "
+              "ratio to the best Ceres |")
+        print("|---|---|---|---|---|---|")
+        for name, path, (t, b, its, nls) in runs:
+            r = reach[name]
+            ru = rusage(os.path.splitext(path)[0] + ".rusage")
+            rus = (f"{ru[0]:.1f} / {ru[1]:.1f} s, {ru[2]:.0f} MiB"
+                   + ("" if ru[3] == 0 else f" (status {ru[3]})")) if ru else "-"
+            if r and cbest:
+                ratio = (f"{r[0] / cbest[0]:.2f} (CPU-scaled "
+                         f"{r[0] * frac[name] / cbest[1]:.2f})")
+            elif r and clast:
+                ratio = (f"< {r[0] / clast[0]:.2f} (CPU-scaled < "
+                         f"{r[0] * frac[name] / clast[1]:.2f}; no Ceres run "
+                         "reached it)")
+            else:
+                ratio = "-"
+            print(f"| {name} | " + (f"{r[0]:.1f} s" if r else f"> {t[-1]:.1f} s")
+                  + " | " + (f"{r[1]} / {r[2]}" if r else "-")
+                  + f" | {b[-1]:.6g} ({its[-1]}, {t[-1]:.1f} s) | {rus} | {ratio} |")
+    within = withins[0]
     thr = (1.0 + within) * best
-    reach, frac = {}, {}
-    for name, path, (t, b, its, nls) in runs:
-        k = next((k for k, v in enumerate(b) if v <= thr), None)
-        reach[name] = (t[k], its[k], nls[k]) if k is not None else None
-        ru = rusage(os.path.splitext(path)[0] + ".rusage")
-        # on a loaded machine the wall times stretch; the process's CPU
-        # over its wall time scales them back (assuming a steady load)
-        frac[name] = min(1.0, ru[1] / ru[0]) if ru and ru[0] > 0 else 1.0
-    ceres = [(reach[n][0], reach[n][0] * frac[n]) for n, _, _ in runs
-             if n.startswith("ceres") and reach[n]]
-    cbest = min(ceres, default=None)
-    clast = max(((r[2][0][-1], r[2][0][-1] * frac[r[0]]) for r in runs
-                 if r[0].startswith("ceres")), default=None)
-    print(f"\n{title}: best cost per measurement {best:.6g}"
-          + (f" (in {best_its} iterations)" if best_its else "")
-          + f", threshold {thr:.6g} (+{100 * within:g} %)\n")
-    print("| run | time to threshold | iterations / lin. systems to it | "
-          "final cost (iterations, time) | process wall / CPU, peak RSS | "
-          "ratio to the best Ceres |")
-    print("|---|---|---|---|---|---|")
-    for name, path, (t, b, its, nls) in runs:
-        r = reach[name]
-        ru = rusage(os.path.splitext(path)[0] + ".rusage")
-        rus = (f"{ru[0]:.1f} / {ru[1]:.1f} s, {ru[2]:.0f} MiB"
-               + ("" if ru[3] == 0 else f" (status {ru[3]})")) if ru else "-"
-        if r and cbest:
-            ratio = (f"{r[0] / cbest[0]:.2f} (CPU-scaled "
-                     f"{r[0] * frac[name] / cbest[1]:.2f})")
-        elif r and clast:
-            ratio = (f"< {r[0] / clast[0]:.2f} (CPU-scaled < "
-                     f"{r[0] * frac[name] / clast[1]:.2f}; no Ceres run "
-                     "reached it)")
-        else:
-            ratio = "-"
-        print(f"| {name} | " + (f"{r[0]:.1f} s" if r else f"> {t[-1]:.1f} s")
-              + " | " + (f"{r[1]} / {r[2]}" if r else "-")
-              + f" | {b[-1]:.6g} ({its[-1]}, {t[-1]:.1f} s) | {rus} | {ratio} |")
     if plot:
         import matplotlib
 
