@@ -236,6 +236,28 @@ static void whiten_block(const double *R, double *a, int mnp, int ncol)
     }
 }
 
+/* measurement k's Jacobian blocks whitened and robustly weighted */
+static void weigh_block(const struct sbai_problem *pb, const struct lm_work *w,
+                        int k)
+{
+  const int mnp = pb->mnp, cnp = pb->cnp, pnp = pb->pnp, gnp = pb->gnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  const size_t ccnt = (size_t)mnp * gnp;
+  double *A = w->jac + (size_t)k * jstride;
+  double *C = w->jac + pb->coff + (size_t)k * ccnt;
+  size_t q;
+  if (pb->wfac) {
+    const double *R = pb->wfac + (size_t)k * mnp * mnp;
+    whiten_block(R, A, mnp, cnp);
+    whiten_block(R, A + (size_t)mnp * cnp, mnp, pnp);
+    if (pb->ng) whiten_block(R, C, mnp, gnp);
+  }
+  if (w->sw) {
+    for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
+    for (q = 0; pb->ng && q < ccnt; ++q) C[q] *= w->sw[k];
+  }
+}
+
 /* Jacobian at p (analytic or finite differences, whose func calls are
    added to *nfev), whitened, robustly weighted, masked and column-scaled
    as the options ask.  Returns 0 or SBA_ERROR (out of memory). */
@@ -277,30 +299,21 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
       if (h < 0 || (pb->gfix && pb->gfix[h]))
         memset(w->jac + pb->coff + (size_t)k * ccnt, 0, ccnt * sizeof(double));
     }
-  /* the finite check is made on the normal equations (normal_ok) */
-  if (pb->wfac || w->sw)
-    for (k = 0; k < pb->nvis; ++k) {
-      double *A = w->jac + (size_t)k * jstride;
-      if (pb->wfac) {
-        const double *R = pb->wfac + (size_t)k * mnp * mnp;
-        whiten_block(R, A, mnp, cnp);
-        whiten_block(R, A + acnt, mnp, pnp);
-        if (pb->ng) whiten_block(R, w->jac + pb->coff + k * ccnt, mnp, gnp);
-      }
-      if (w->sw) {
-        double *C = w->jac + pb->coff + k * ccnt;
-        for (q = 0; q < jstride; ++q) A[q] *= w->sw[k];
-        for (q = 0; pb->ng && q < ccnt; ++q) C[q] *= w->sw[k];
-      }
-    }
+  /* the finite check is made on the normal equations (normal_ok); the
+     weights are applied in the pass of the column norms with Marquardt
+     damping (one pass over the Jacobian fewer), else here */
+  if ((pb->wfac || w->sw) && !w->dscale)
+    for (k = 0; k < pb->nvis; ++k) weigh_block(pb, w, k);
   if (w->dscale) { /* Marquardt: unit-norm columns, D^-1/2 in dscale */
     double *ds = w->dscale, *dsb = ds + (size_t)pb->m * cnp;
+    const int weigh = pb->wfac || w->sw;
     memset(ds, 0, pb->nparams * sizeof(double));
     for (i = 0; i < pb->n; ++i)
       for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
         const double *A = w->jac + (size_t)k * jstride, *B = A + acnt;
         double *da = ds + (size_t)pb->idx.colidx[k] * cnp;
         double *db = dsb + (size_t)i * pnp;
+        if (weigh) weigh_block(pb, w, k);
         for (r = 0; r < mnp; ++r) {
           for (c = 0; c < cnp; ++c) da[c] += A[r * cnp + c] * A[r * cnp + c];
           for (c = 0; c < pnp; ++c) db[c] += B[r * pnp + c] * B[r * pnp + c];
