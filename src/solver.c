@@ -35,18 +35,18 @@
 /* The work model of direct_pays, in multiply-adds per linear system, with
    rates relative to forming S measured on this project's machine (2-core
    EPYC, AVX2; docs/performance.md, "Converging at city scale"): the
-   envelope factorization runs about SOLVER_FACTOR_RATE times as fast
-   (larger blocks), PCG's products over the Jacobian about
+   envelope factorization of a narrow band runs about as fast
+   (SOLVER_FACTOR_RATE), PCG's products over the Jacobian about
    1/SOLVER_PCG_RATE times as fast (memory bound: each block is read for
    two multiply-adds) */
 #define SOLVER_CG_EXPECTED 20.0 /* CG iterations of a typical solve */
-#define SOLVER_FACTOR_RATE 2.0
+#define SOLVER_FACTOR_RATE 1.0
 #define SOLVER_PCG_RATE 2.7
 /* and the envelope's values at most the Jacobian's plus this (doubles) */
 #define SOLVER_ENV_SLACK 16777216.0
 /* AUTO takes the envelope when its factorization work is at most this
    fraction of the dense one, or when S is not large (nc <= this): on this
-   project's machine (2-core Xeon, AVX2, reference BLAS) the envelope
+   project's machine (2-core EPYC, AVX2, reference BLAS) the envelope
    factorization of a full 864 x 864 S takes 8.2 ms, dpotrf 60 ms; only an
    optimized BLAS on a large, nearly full S can make LAPACK worth it */
 #define SOLVER_ENV_FRACTION 0.7
@@ -82,6 +82,17 @@ static int direct_pays(const struct sbai_problem *pb)
   double form = 0.0, direct, pcg, envd, jacd;
   int *perm = NULL, *first = NULL, i, k;
   struct sbai_env env;
+  int nearly_full;
+  for (i = pb->ncon; i < pb->n; ++i) {
+    double t = 0.0;
+    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
+      if (pb->idx.colidx[k] >= pb->mcon) t += 1.0;
+    form += t * cnp * pnp * pnp + 0.5 * t * (t + 1.0) * cnp * cnp * pnp;
+  }
+  pcg = SOLVER_PCG_RATE * nvis *
+        (cnp * pnp * (mnp + pnp) + 0.5 * cnp * cnp * pnp +
+         SOLVER_CG_EXPECTED * 2.0 * mnp * (cnp + pnp));
+  if (form > pcg) return 0; /* no need to order the cameras to know */
   if (sbai_camera_order(pb, &perm, &first)) return SBA_ERROR;
   free(perm);
   if (sbai_env_alloc(&env, pb->m - pb->mcon, first)) {
@@ -89,20 +100,17 @@ static int direct_pays(const struct sbai_problem *pb)
     return SBA_ERROR;
   }
   free(first);
-  for (i = pb->ncon; i < pb->n; ++i) {
-    double t = 0.0;
-    for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k)
-      if (pb->idx.colidx[k] >= pb->mcon) t += 1.0;
-    form += t * cnp * pnp * pnp + 0.5 * t * (t + 1.0) * cnp * cnp * pnp;
-  }
   direct = form + sbai_env_work(&env) * cnp * cnp * cnp / SOLVER_FACTOR_RATE;
-  envd = (double)env.bstart[env.nb] * cnp * cnp;
+  /* the envelope's values as the store lays them out (schur_store.c) */
+  envd = (double)env.bstart[env.nb] * cnp * (double)sbai_env_width(pb->cnp);
+  nearly_full = sbai_solver_auto_dense(pb, sbai_envelope_fill_of(&env));
   sbai_env_free(&env);
-  pcg = SOLVER_PCG_RATE * nvis *
-        (cnp * pnp * (mnp + pnp) + 0.5 * cnp * cnp * pnp +
-         SOLVER_CG_EXPECTED * 2.0 * mnp * (cnp + pnp));
   jacd = nvis * mnp * (cnp + pnp);
-  return direct <= pcg && envd <= jacd + SOLVER_ENV_SLACK;
+  /* a nearly full S (a photo collection) stays with PCG: the Cholesky
+     solvers would take the dense one there, whose factorization runs at
+     a fraction of the rate the model assumes (measured: 3.8 s a system
+     against PCG's 0.18 s on 350 scattered cameras, 230000 points) */
+  return !nearly_full && direct <= pcg && envd <= jacd + SOLVER_ENV_SLACK;
 }
 
 int sbai_solver_want(const struct sbai_problem *pb,

@@ -365,6 +365,55 @@ static void test_graphs(void)
   }
 }
 
+/* AUTO on a large scattered collection: 334 cameras of 9 (3006
+   parameters), 300000 points of 5 random cameras each (1.5M
+   observations): S is full, where the work model alone would price the
+   exact solve below PCG's; the dense Cholesky that a full envelope leads
+   to is many times slower than PCG there, so AUTO must take PCG */
+static void test_scattered_large(void)
+{
+  const int m = 334, n = 300000, t = 5;
+  int *ptr = malloc(((size_t)n + 1) * sizeof(int));
+  int *cam = malloc((size_t)n * t * sizeof(int));
+  struct sba_problem pr;
+  struct sba_rcs_pattern pat;
+  synth_rng r;
+  int i, k, q, ret;
+  if (!ptr || !cam) {
+    CHECK(0, "out of memory in the test");
+    free(ptr);
+    free(cam);
+    return;
+  }
+  synth_rng_seed(&r, 79ULL);
+  for (i = 0, q = 0; i < n; ++i) { /* t distinct cameras, increasing */
+    int c[5], a, b;
+    ptr[i] = q;
+    for (k = 0; k < t;) {
+      const int j = (int)(synth_rng_next(&r) % (unsigned)m);
+      for (a = 0; a < k && c[a] != j; ++a) continue;
+      if (a == k) c[k++] = j;
+    }
+    for (a = 1; a < t; ++a)
+      for (b = a; b > 0 && c[b - 1] > c[b]; --b) {
+        const int x = c[b];
+        c[b] = c[b - 1], c[b - 1] = x;
+      }
+    for (a = 0; a < t; ++a) cam[q++] = c[a];
+  }
+  ptr[n] = q;
+  memset(&pr, 0, sizeof pr);
+  pr.n = n, pr.m = m, pr.cnp = 9, pr.pnp = 3, pr.mnp = 2;
+  pr.obs_ptr = ptr, pr.obs_cam = cam;
+  ret = sba_rcs_pattern(&pr, NULL, &pat);
+  CHECK(ret == 0 && pat.solver == SBA_SOLVER_PCG,
+        "a scattered collection of 334 cameras of 9 and 1.5M observations: "
+        "AUTO gave %d (returned %d), not PCG", pat.solver, ret);
+  sba_rcs_pattern_free(&pat);
+  free(ptr);
+  free(cam);
+}
+
 /* AUTO above 3000 camera parameters: the envelope for a (shuffled)
    sequence, whose envelope is far from full; PCG, with its order the
    camera order and no factor, for a scattered collection */
@@ -678,6 +727,7 @@ int main(void)
   test_border();
   test_graphs();
   test_large();
+  test_scattered_large();
   test_kinds();
   test_same_solver();
   test_bad_input();
