@@ -9,6 +9,7 @@ option(SBA_WERROR "Treat compiler warnings as errors" OFF)
 option(SBA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SBA_OPENMP "Use OpenMP threads in the reduced camera system (if found)" ON)
 option(SBA_PYTHON "Build the Python package sba (if Python 3 with numpy's headers is found)" ON)
+option(SBA_MPI "Build libsba_mpi and eucsbademo-mpi, the adjustment distributed on MPI with PETSc (if both are found: Debian libopenmpi-dev, petsc-dev)" ON)
 option(SBA_CHOLMOD "Offer CHOLMOD's sparse Cholesky for the reduced camera system (if found: Debian libsuitesparse-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -161,6 +162,7 @@ if(SBA_BUILD_DEMO)
   add_subdirectory(demo)
 endif()
 add_subdirectory(data)   # gen_city: synthetic city-scale BAL problems
+include(cmake/sbaMpi.cmake)   # SBA_MPI: libsba_mpi, eucsbademo-mpi
 
 if(SBA_BUILD_TESTS)
   enable_testing()

@@ -533,24 +533,6 @@ done:
 /* ------------------------------------------------------------------------ */
 /* Writing */
 
-/* v with prec significant digits, or (prec <= 0) the fewest of 15..17 that
- * read back exactly. */
-static void format_num(char *buf, size_t sz, double v, int prec)
-{
-  int d;
-
-  if (prec > 0) {
-    snprintf(buf, sz, "%.*g", prec, v);
-    return;
-  }
-  for (d = 15; d < 17; ++d) {
-    snprintf(buf, sz, "%.*g", d, v);
-    if (strtod(buf, NULL) == v)
-      return;
-  }
-  snprintf(buf, sz, "%.17g", v);
-}
-
 int sba_bal_write(const char *path, const struct sba_bal_problem *bp, const double *p,
               int prec, char *err, size_t errsz)
 {
@@ -598,13 +580,13 @@ int sba_bal_write(const char *path, const struct sba_bal_problem *bp, const doub
     bad = 1;
   for (q = 0; q < bp->nvis && !bad; ++q) {
     int s = bp->fileidx[q];
-    format_num(b1, sizeof b1, bp->x[2 * (size_t)s], prec);
-    format_num(b2, sizeof b2, bp->x[2 * (size_t)s + 1], prec);
+    sbai_textfile_format_num(b1, sizeof b1, bp->x[2 * (size_t)s], prec);
+    sbai_textfile_format_num(b2, sizeof b2, bp->x[2 * (size_t)s + 1], prec);
     if (fprintf(f, "%d %d %s %s\n", bp->colidx[s], ptof[s], b1, b2) < 0)
       bad = 1;
   }
   for (k = 0; k < total && !bad; ++k) {
-    format_num(b1, sizeof b1, p[k], prec);
+    sbai_textfile_format_num(b1, sizeof b1, p[k], prec);
     if (fputs(b1, f) < 0 || fputc('\n', f) == EOF)
       bad = 1;
   }

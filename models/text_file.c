@@ -154,3 +154,21 @@ double sbai_textfile_strtod(const char *s, char **end)
     *end = (char *)p;
   return neg ? -v : v;
 }
+
+/* v with prec significant digits, or (prec <= 0) the fewest of 15..17 that
+ * read back exactly. */
+void sbai_textfile_format_num(char *buf, size_t sz, double v, int prec)
+{
+  int d;
+
+  if (prec > 0) {
+    snprintf(buf, sz, "%.*g", prec, v);
+    return;
+  }
+  for (d = 15; d < 17; ++d) {
+    snprintf(buf, sz, "%.*g", d, v);
+    if (strtod(buf, NULL) == v)
+      return;
+  }
+  snprintf(buf, sz, "%.17g", v);
+}

@@ -36,4 +36,8 @@ int sbai_textfile_read(const char *path, size_t initial, char **buf, size_t *len
  * the value and *end are always strtod's (in the C locale). */
 double sbai_textfile_strtod(const char *s, char **end);
 
+/* v with prec significant digits, or (prec <= 0) the fewest of 15..17
+ * that read back exactly, into buf (the writers' numbers) */
+void sbai_textfile_format_num(char *buf, size_t sz, double v, int prec);
+
 #endif /* TEXT_FILE_H */

@@ -136,6 +136,65 @@ static int all_finite(const double *v, size_t len)
   return 1;
 }
 
+static double sq_norm(const double *v, size_t len)
+{
+  double s = 0.0;
+  size_t q;
+  for (q = 0; q < len; ++q) s += v[q] * v[q];
+  return s;
+}
+
+/* A distributed adjustment (pb->dist, sba_internal.h): every scalar the
+   loop tests is summed (or maximized) over the ranks, so that every rank
+   takes the same branch; serially these are the local values. */
+static void all_reduce(const struct sbai_problem *pb, double *v, int n,
+                       int max)
+{
+  if (pb->dist) pb->dist->reduce(pb->dist->ctx, v, n, max);
+}
+
+static double all_sum(const struct sbai_problem *pb, double v)
+{
+  all_reduce(pb, &v, 1, 0);
+  return v;
+}
+
+/* ok on every rank */
+static int all_true(const struct sbai_problem *pb, int ok)
+{
+  double bad = !ok;
+  all_reduce(pb, &bad, 1, 1);
+  return bad == 0.0;
+}
+
+/* ||v||^2 over the parameters, the ghost cameras' copies left out */
+static double par_norm2(const struct sbai_problem *pb, const double *v,
+                        size_t np)
+{
+  const size_t lo = pb->dist ? pb->dist->ghost_lo : np;
+  const size_t hi = pb->dist ? pb->dist->ghost_hi : np;
+  return all_sum(pb, sq_norm(v, lo) + sq_norm(v + hi, np - hi));
+}
+
+/* the camera sums of the normal equations (U_j, eps_a_j) completed over
+   the ranks, and diagmax with them: 0 or SBA_ERROR */
+static int normal_sums(const struct sbai_problem *pb, struct sbai_normal *ne)
+{
+  const int cnp = pb->cnp;
+  int j, c;
+  if (!pb->dist) return 0;
+  if (pb->dist->cam_sum(pb->dist->ctx, ne->U, cnp * cnp) ||
+      pb->dist->cam_sum(pb->dist->ctx, ne->g, cnp))
+    return SBA_ERROR;
+  for (j = 0; j < pb->m; ++j)
+    for (c = 0; c < cnp; ++c) {
+      const double d = ne->U[((size_t)j * cnp + c) * cnp + c];
+      if (d > ne->diagmax) ne->diagmax = d;
+    }
+  all_reduce(pb, &ne->diagmax, 1, 1);
+  return 0;
+}
+
 /* rho(s) and sqrt(rho'(s)) of the robust cost with scale c */
 static double robust_rho(int kind, double s, double c, double *sqrtw)
 {
@@ -283,6 +342,8 @@ static int jacobian(const struct sbai_problem *pb, const struct sba_options *o,
       for (r = 0; r < mnp; ++r)
         for (c = 0; c < gnp; ++c) dg[c] += C[r * gnp + c] * C[r * gnp + c];
     }
+    if (pb->dist && pb->dist->cam_sum(pb->dist->ctx, ds, cnp))
+      return SBA_ERROR;
     for (q = 0; q < pb->nparams; ++q)
       ds[q] = ds[q] > 0.0 ? 1.0 / sqrt(ds[q]) : 1.0;
     for (k = 0; pb->ng && k < pb->nvis; ++k) {
@@ -354,25 +415,25 @@ static void step_in_j(const struct sbai_problem *pb,
   double d = 0.0, dg = 0.0;
   size_t q;
   int j, i, c;
+  double sums[2];
   for (j = 0; j < pb->m; ++j)
     for (c = 0; c < cnp; ++c)
-      d += ne->U[((size_t)j * cnp + c) * cnp + c] * dp[(size_t)j * cnp + c] *
-           dp[(size_t)j * cnp + c];
+      if (!pb->dist || (size_t)j * cnp < pb->dist->ghost_lo ||
+          (size_t)j * cnp >= pb->dist->ghost_hi)
+        d += ne->U[((size_t)j * cnp + c) * cnp + c] *
+             dp[(size_t)j * cnp + c] * dp[(size_t)j * cnp + c];
   for (i = 0; i < pb->n; ++i)
     for (c = 0; c < pnp; ++c)
       d += ne->V[((size_t)i * pnp + c) * pnp + c] * db[(size_t)i * pnp + c] *
            db[(size_t)i * pnp + c];
-  for (q = 0; q < pb->nparams; ++q) dg += dp[q] * ne->g[q];
+  for (q = 0; q < pb->nparams; ++q)
+    if (!pb->dist || q < pb->dist->ghost_lo || q >= pb->dist->ghost_hi)
+      dg += dp[q] * ne->g[q];
+  sums[0] = d, sums[1] = dg;
+  all_reduce(pb, sums, 2, 0);
+  d = sums[0], dg = sums[1];
   *ddp2 = d;
   *jdp2 = 2.0 * dg - dL > 0.0 ? 2.0 * dg - dL : 0.0;
-}
-
-static double sq_norm(const double *v, size_t len)
-{
-  double s = 0.0;
-  size_t q;
-  for (q = 0; q < len; ++q) s += v[q] * v[q];
-  return s;
 }
 
 static double now(void)
@@ -391,6 +452,14 @@ static double grad_inf(const struct lm_work *w, size_t np)
     v = fabs(w->dscale ? w->ne.g[q] / w->dscale[q] : w->ne.g[q]);
     if (v > s) s = v;
   }
+  return s;
+}
+
+static double grad_inf_all(const struct sbai_problem *pb,
+                           const struct lm_work *w, size_t np)
+{
+  double s = grad_inf(w, np);
+  all_reduce(pb, &s, 1, 1);
   return s;
 }
 
@@ -495,8 +564,9 @@ static int levmar(struct sbai_problem *pb, double *p,
   const double eps4 = o->eps4;
   const size_t np = pb->nparams, nx = (size_t)pb->nvis * pb->mnp;
   /* relative rounding noise of a sum of nx squared residuals */
-  const double noise = 10.0 * DBL_EPSILON * sqrt((double)nx + 1.0);
+  const double noise = 10.0 * DBL_EPSILON * sqrt(all_sum(pb, (double)nx) + 1.0);
   struct lm_work w;
+  double sums[2];
   double e2, e2init, sq, sqinit, enew2 = 0.0, sqnew = 0.0, p2, dp2 = 0.0;
   double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
@@ -511,7 +581,12 @@ static int levmar(struct sbai_problem *pb, double *p,
 
 #define TIMED(acc, stmt) (t0 = now(), (stmt), t0 = now() - t0, (acc) += t0)
 #define TUNED(ph, acc, stmt) (TIMED(acc, stmt), sbai_tune_add(tu, ph, t0, 1))
-  if (work_alloc(pb, o, &w)) {
+  rc = work_alloc(pb, o, &w);
+  if (pb->dist && !all_true(pb, rc == 0)) { /* on any rank */
+    if (rc == 0) work_free(&w);
+    rc = SBA_ERROR;
+  }
+  if (rc) {
     sbai_error(&pb->log, "out of memory");
     return SBA_ERROR;
   }
@@ -521,8 +596,10 @@ static int levmar(struct sbai_problem *pb, double *p,
   TUNED(PH_FUNC, tf,
         pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.e, pb->adata));
   ++nfev;
-  rc = all_finite(w.e, nx);
-  e2init = e2 = residuals(pb, o, w.e, w.e, w.sw, &sq);
+  rc = all_true(pb, all_finite(w.e, nx));
+  sums[0] = residuals(pb, o, w.e, w.e, w.sw, &sums[1]);
+  all_reduce(pb, sums, 2, 0);
+  e2init = e2 = sums[0], sq = sums[1];
   sqinit = sq;
   if (!rc) {
     stop = SBA_STOP_NONFINITE;
@@ -540,16 +617,17 @@ static int levmar(struct sbai_problem *pb, double *p,
   if (rc == SBA_ERROR) goto nomem;
   ++njev;
   TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
-  if (!normal_ok(pb, &w.ne)) {
+  if (normal_sums(pb, &w.ne)) goto fatal;
+  if (!all_true(pb, normal_ok(pb, &w.ne))) {
     w.ne.diagmax = 0.0;
     stop = SBA_STOP_NONFINITE;
     goto done;
   }
-  ginf = grad_inf(&w, np);
-  gnorm0 = gnorm = sqrt(sq_norm(w.ne.g, np));
+  ginf = grad_inf_all(pb, &w, np);
+  gnorm0 = gnorm = sqrt(par_norm2(pb, w.ne.g, np));
   if (!(gnorm0 > 0.0)) gnorm0 = 1.0;
   mu = o->tau * w.ne.diagmax;
-  p2 = sq_norm(p, np);
+  p2 = par_norm2(pb, p, np);
   if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
   else if (e2 <= eps3 * eps3) stop = SBA_STOP_SMALL_ERROR;
   else if (o->itmax <= 0) stop = SBA_STOP_ITMAX;
@@ -581,7 +659,7 @@ static int levmar(struct sbai_problem *pb, double *p,
       if (!fail) {
         if (w.dscale)
           for (q = 0; q < np; ++q) w.dp[q] *= w.dscale[q];
-        dp2 = sq_norm(w.dp, np);
+        dp2 = par_norm2(pb, w.dp, np);
         if (dp2 <= eps2 * eps2 * p2) {
           stop = SBA_STOP_SMALL_DP;
           break;
@@ -591,11 +669,13 @@ static int levmar(struct sbai_problem *pb, double *p,
               pb->func(w.pnew, &pb->idx, pb->rcidxs, pb->rcsubs, w.e,
                        pb->adata));
         ++nfev;
-        if (!all_finite(w.e, nx)) {
+        if (!all_true(pb, all_finite(w.e, nx))) {
           stop = SBA_STOP_NONFINITE;
           break;
         }
-        enew2 = residuals(pb, o, w.e, w.e, w.swnew, &sqnew);
+        sums[0] = residuals(pb, o, w.e, w.e, w.swnew, &sums[1]);
+        all_reduce(pb, sums, 2, 0);
+        enew2 = sums[0], sqnew = sums[1];
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
@@ -641,7 +721,7 @@ static int levmar(struct sbai_problem *pb, double *p,
         tmp = w.sw, w.sw = w.swnew, w.swnew = tmp;
         e2 = enew2;
         sq = sqnew;
-        p2 = sq_norm(p, np);
+        p2 = par_norm2(pb, p, np);
         t = 2.0 * rho - 1.0;
         t = 1.0 - t * t * t;
         mu *= t > 1.0 / 3.0 ? t : 1.0 / 3.0;
@@ -652,13 +732,14 @@ static int levmar(struct sbai_problem *pb, double *p,
           ++njev;
           dmax = w.ne.diagmax;
           TUNED(PH_NORMAL, tn, sbai_normal_build(pb, w.jac, w.e, &w.ne));
-          if (!normal_ok(pb, &w.ne)) {
+          if (normal_sums(pb, &w.ne)) goto fatal;
+          if (!all_true(pb, normal_ok(pb, &w.ne))) {
             w.ne.diagmax = dmax; /* info[4] as before the Jacobian */
             stop = SBA_STOP_NONFINITE;
             break;
           }
-          ginf = grad_inf(&w, np);
-          gnorm = sqrt(sq_norm(w.ne.g, np));
+          ginf = grad_inf_all(pb, &w, np);
+          gnorm = sqrt(par_norm2(pb, w.ne.g, np));
           if (ginf <= eps1) stop = SBA_STOP_SMALL_GRADIENT;
         }
         break;

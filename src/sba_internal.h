@@ -104,8 +104,30 @@ __attribute__((format(printf, 3, 4)))
 #endif
 void sbai_say(const struct sbai_log *lg, int level, const char *fmt, ...);
 
+/* ---- a distributed adjustment (libsba_mpi, src/mpi/; docs/distributed.md)
+   ---- The problem of one rank: its points with all their measurements,
+   the cameras it owns, and ghost copies of cameras owned elsewhere that its
+   points see.  The LM loop (lm.c) runs on every rank; what it needs of the
+   others comes through these hooks.  NULL in every call of libsba itself. */
+struct sbai_solver_type;
+struct sbai_dist {
+  void *ctx;
+  /* the entries [ghost_lo, ghost_hi) of p, g and dp are the ghost cameras'
+     (copies of other ranks' entries, not counted in norms) */
+  size_t ghost_lo, ghost_hi;
+  /* v[0..n-1] := the sums (max != 0: the maxima) of the ranks' v, the
+     same bits on every rank, in an order fixed for a given rank count */
+  void (*reduce)(void *ctx, double *v, int n, int max);
+  /* v: bs doubles per camera of the rank (owned, then ghosts); each
+     camera's entries := the sum of its partials over the ranks (at the
+     owner and at every ghost copy).  0, or SBA_ERROR on every rank */
+  int (*cam_sum)(void *ctx, double *v, int bs);
+  const struct sbai_solver_type *solver; /* of the reduced camera system */
+};
+
 struct sbai_problem {
   struct sbai_log log; /* the call's messages */
+  const struct sbai_dist *dist; /* NULL, or the other ranks' hooks */
   int n, m;          /* points, cameras */
   int ncon, mcon;    /* the first ncon points, mcon cameras are fixed */
   int cnp, pnp, mnp; /* cnp == 0: structure only; pnp == 0: motion only */

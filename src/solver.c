@@ -69,6 +69,7 @@ int sbai_solver_open(struct sbai_solver *s, const struct sbai_problem *pb,
                      const struct sba_options *o)
 {
   memset(s, 0, sizeof *s);
+  if (pb->dist) return open_type(s, pb->dist->solver, pb, o); /* its own */
   if (!pb->cnp || !pb->pnp) return open_type(s, &sbai_solver_blockdiag, pb, o);
   switch (sbai_solver_want(pb, o)) {
   case SBA_SOLVER_DENSE:

@@ -71,6 +71,7 @@ struct sbai_solver_type {
   void (*free)(void *state);
 };
 
+struct sbai_pcg;
 struct sbai_solver {
   const struct sbai_solver_type *type;
   void *state;
@@ -107,6 +108,36 @@ int sbai_solver_auto_dense(const struct sbai_problem *pb, double fill);
 int sbai_cholmod_order(const struct sbai_problem *pb, int bs, int *order);
 /* PCG takes pb (blocks small enough; solver_pcg.c) */
 int sbai_pcg_applies(const struct sbai_problem *pb);
+/* The pieces of the PCG solver (solver_pcg.c) that the distributed one
+   (src/mpi/solver_petsc.c) runs between its halo exchanges, on a state
+   made by sbai_solver_pcg.alloc for the rank's problem pb (no shared
+   blocks).  The cameras nown .. m-1 are ghosts: their products and blocks
+   are this rank's partial sums, without U*_j or eps_a_j. */
+void sbai_pcg_set_owned(void *state, int nown);
+/* V*_i^-1 and the blocks S_jj (lower triangles, unfactored) into
+   sbai_pcg_blocks(state): 0, or 1 if a V*_i is not positive definite */
+int sbai_pcg_points_inverse(const struct sbai_problem *pb,
+                            const struct sbai_normal *ne, double mu,
+                            struct sbai_pcg *w);
+int sbai_pcg_blocks_form(const struct sbai_problem *pb,
+                         const struct sbai_normal *ne, double mu, void *state);
+double *sbai_pcg_blocks(void *state);
+/* the own blocks' Cholesky factors: 0, or 1 if one is not positive definite */
+int sbai_pcg_blocks_factor(const struct sbai_problem *pb, void *state);
+/* y = S x over the cameras (x != NULL), or the right-hand side
+   eps_a - W V*^-1 eps_b (x == NULL) */
+void sbai_pcg_apply(const struct sbai_problem *pb, const struct sbai_normal *ne,
+                    double mu, void *state, const double *x, double *y);
+/* z = M^-1 r over the own cameras */
+void sbai_pcg_precondition(const struct sbai_problem *pb, void *state,
+                           const double *r, double *z);
+/* the points' part of dp from its cameras' part (eq. 23) */
+void sbai_pcg_back_substitute(const struct sbai_problem *pb,
+                              const struct sbai_normal *ne, void *state,
+                              double *dp);
+/* ||J dp||^2 over pb's measurements (dg: the shared blocks' step) */
+double sbai_pcg_jdp2(const struct sbai_problem *pb, const double *jac,
+                     const double *dp, const double *dg);
 /* the envelope solver's factorization work over the dense one's, in (0,
    1] (solver_envelope.c); the same for an envelope env of S */
 double sbai_envelope_fill(const void *state);

@@ -62,6 +62,10 @@ struct sbai_pcg {
   int *rowof;    /* m + cnp: rows of the cameras, positions (identity) */
   double eta_max; /* the forcing sequence's largest relative residual */
   int maxit;    /* most CG iterations per solve */
+  int nown;     /* the cameras 0 .. nown-1 are this rank's (all, but in a
+                   distributed solve: sbai_pcg_set_owned); the others are
+                   ghosts, whose products and blocks are partial sums
+                   without U*, eps_a */
 };
 
 int sbai_pcg_applies(const struct sbai_problem *pb)
@@ -95,6 +99,7 @@ static int pcg_alloc(void **state, const struct sbai_problem *pb,
   w->nt = pb->nthreads > 1 ? pb->nthreads : 1;
   w->eta_max = o->pcg_eta;
   w->maxit = o->pcg_maxit;
+  w->nown = pb->m;
   w->Vinv = malloc(((size_t)pb->n * pnp * pnp + 1) * sizeof(double));
   w->M = malloc(((size_t)pb->m * cnp * cnp + 1) * sizeof(double));
   w->t = malloc(((size_t)pb->n * pnp + 1) * sizeof(double));
@@ -308,7 +313,9 @@ static void apply_S(const struct sbai_problem *pb, const double *jac,
   PCG_FOR(j, pb->mcon, pb->m,
     double *yj = y + (size_t)j * cnp;
     int r, c;
-    if (x) {
+    if (j >= w->nown) {
+      memset(yj, 0, (size_t)cnp * sizeof(double));
+    } else if (x) {
       const double *Uj = ne->U + (size_t)j * cnp * cnp;
       const double *xj = x + (size_t)j * cnp;
       for (r = 0; r < cnp; ++r) {
@@ -325,11 +332,12 @@ static void apply_S(const struct sbai_problem *pb, const double *jac,
     });
 }
 
-/* the camera blocks S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored;
-   0, or 1 if one is not positive definite */
+/* the camera blocks S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T (lower
+   triangles) into w->M, the ghosts' without U*_j; with factor, the own
+   ones factored: 0, or 1 if one is not positive definite */
 static int precond_build(const struct sbai_problem *pb, const double *jac,
                          const struct sbai_normal *ne, double mu,
-                         const struct sbai_pcg *w)
+                         const struct sbai_pcg *w, int factor)
 {
   const int cnp = pb->cnp;
   const size_t bsz = (size_t)cnp * cnp, len = (size_t)pb->m * bsz;
@@ -339,13 +347,17 @@ static int precond_build(const struct sbai_problem *pb, const double *jac,
     double *M = w->M + (size_t)j * bsz;
     size_t q;
     int a, c;
-    memcpy(M, ne->U + (size_t)j * bsz, bsz * sizeof(double));
-    for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
+    if (j < w->nown) {
+      memcpy(M, ne->U + (size_t)j * bsz, bsz * sizeof(double));
+      for (a = 0; a < cnp; ++a) M[a * cnp + a] += mu;
+    } else {
+      memset(M, 0, bsz * sizeof(double));
+    }
     for (c = 0; c < w->nchunk; ++c) {
       const double *pj = w->part + (size_t)c * len + (size_t)j * bsz;
       for (q = 0; q < bsz; ++q) M[q] += pj[q];
     }
-    if (sbai_chol_lower(M, cnp)) fail = 1;);
+    if (factor && j < w->nown && sbai_chol_lower(M, cnp)) fail = 1;);
   return fail;
 }
 
@@ -357,7 +369,7 @@ static void precondition(const struct sbai_problem *pb,
   const int cnp = pb->cnp;
   const size_t nc = (size_t)pb->m * cnp, nb = w->ncols;
   int j;
-  for (j = pb->mcon; j < pb->m; ++j)
+  for (j = pb->mcon; j < w->nown; ++j)
     sbai_chol_solve(w->M + (size_t)j * cnp * cnp, r + (size_t)j * cnp,
                     z + (size_t)j * cnp, cnp);
   if (nb) {
@@ -397,6 +409,35 @@ static void border_apply(const struct sbai_problem *pb,
   }
 }
 
+/* the points' step db_i = -V*_i^-1 (w->t_i + sum_j W_ij^T da_j) (eq. 23,
+   w->t holding minus their right-hand sides), zero at fixed points */
+static void points_back(const struct sbai_problem *pb, const double *jac,
+                        struct sbai_pcg *w, double *dp)
+{
+  const size_t nc = (size_t)pb->m * pb->cnp, pnp = (size_t)pb->pnp;
+  double *db = dp + nc;
+  size_t s;
+  int i;
+  points_apply(pb, jac, w, dp, w->t, w->t);
+  for (s = 0; s < (size_t)pb->n * pnp; ++s) db[s] = -w->t[s];
+  for (i = 0; i < pb->ncon; ++i) memset(db + (size_t)i * pnp, 0, pnp * sizeof(double));
+}
+
+int sbai_pcg_points_inverse(const struct sbai_problem *pb,
+                            const struct sbai_normal *ne, double mu,
+                            struct sbai_pcg *w)
+{
+  const int pnp = pb->pnp;
+  int i, fail = 0;
+  PCG_FOR_OR(i, pb->ncon, pb->n,
+    double *Vi = w->Vinv + (size_t)i * pnp * pnp;
+    int a;
+    memcpy(Vi, ne->V + (size_t)i * pnp * pnp, (size_t)pnp * pnp * sizeof(double));
+    for (a = 0; a < pnp; ++a) Vi[a * pnp + a] += mu;
+    if (sbai_spd_inverse(Vi, pnp)) fail = 1;);
+  return fail;
+}
+
 static double dot(const double *a, const double *b, size_t lo, size_t hi)
 {
   double s = 0.0;
@@ -413,16 +454,15 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
                    int maxit, struct sbai_pcg *w, double *dp, double *jdp2,
                    long *iters)
 {
-  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
-  const size_t jstride = (size_t)mnp * (cnp + pnp);
+  const int cnp = pb->cnp, pnp = pb->pnp;
   const size_t nc = (size_t)pb->m * cnp, lo = (size_t)pb->mcon * cnp;
   const size_t nb = w->ncols, nt = nc + nb; /* cameras, then the border */
   const double *ga = ne->g, *gb = ne->g + nc;
   double *b = w->vec, *r = b + nt, *z = r + nt, *d = z + nt, *q = d + nt;
-  double *da = dp, *db = dp + nc, rz, bnorm, alpha, beta, dq, jj = 0.0;
+  double *da = dp, rz, bnorm, alpha, beta, dq;
   double *F0 = nb ? w->E + nc * nb : NULL, *Fc = F0 ? F0 + nb * nb : NULL;
   double *rg = Fc ? Fc + nb * nb : NULL, *dg = rg ? rg + nb : NULL;
-  int i, it, fail = 0;
+  int it, fail = 0;
   size_t s;
 
   memset(dp, 0, pb->nparams * sizeof(double));
@@ -430,17 +470,10 @@ static int pcg_run(const struct sbai_problem *pb, const double *jac,
   if (nb) memset(dg, 0, nb * sizeof(double));
   *iters = 0;
 
-  /* V*_i^-1 */
-  PCG_FOR_OR(i, pb->ncon, pb->n,
-    double *Vi = w->Vinv + (size_t)i * pnp * pnp;
-    int a;
-    memcpy(Vi, ne->V + (size_t)i * pnp * pnp, (size_t)pnp * pnp * sizeof(double));
-    for (a = 0; a < pnp; ++a) Vi[a * pnp + a] += mu;
-    if (sbai_spd_inverse(Vi, pnp)) fail = 1;);
-  if (fail) return 1;
+  if (sbai_pcg_points_inverse(pb, ne, mu, w)) return 1;
 
   /* block Jacobi: S_jj = U*_j - sum_i W_ij V*_i^-1 W_ij^T, factored */
-  fail = precond_build(pb, jac, ne, mu, w);
+  fail = precond_build(pb, jac, ne, mu, w, 1);
   if (fail) return 1;
   if (nb) { /* the border */
     fail = sbai_border_form(pb, ne, mu, nc, w->rowof, w->rowof + pb->m, w->E,
@@ -517,12 +550,23 @@ backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j - Z_i dg), eq. 23 */
   } else {
     for (s = 0; s < (size_t)pb->n * pnp; ++s) w->t[s] = -gb[s];
   }
-  points_apply(pb, jac, w, da, w->t, w->t);
-  for (s = 0; s < (size_t)pb->n * pnp; ++s) db[s] = -w->t[s];
-  for (i = 0; i < pb->ncon; ++i)
-    memset(db + (size_t)i * pnp, 0, (size_t)pnp * sizeof(double));
+  points_back(pb, jac, w, dp);
+  *jdp2 = sbai_pcg_jdp2(pb, jac, dp, dg);
+  for (s = 0; s < pb->nparams; ++s)
+    if (!isfinite(dp[s])) return 1;
+  return 0;
+}
 
-  /* ||J dp||^2 for the model's reduction */
+/* ||J dp||^2 for the model's reduction, over pb's measurements (dg: the
+   shared blocks' step, read only with them) */
+double sbai_pcg_jdp2(const struct sbai_problem *pb, const double *jac,
+                     const double *dp, const double *dg)
+{
+  const int cnp = pb->cnp, pnp = pb->pnp, mnp = pb->mnp;
+  const size_t jstride = (size_t)mnp * (cnp + pnp), nb = (size_t)pb->ng * pb->gnp;
+  const double *da = dp, *db = dp + (size_t)pb->m * cnp;
+  double jj = 0.0;
+  int i;
   for (i = 0; i < pb->n; ++i) {
     int k, rr, c;
     for (k = pb->idx.rowptr[i]; k < pb->idx.rowptr[i + 1]; ++k) {
@@ -541,10 +585,7 @@ backsub: /* db_i = V*_i^-1 (eps_b_i - sum_j W_ij^T da_j - Z_i dg), eq. 23 */
       }
     }
   }
-  *jdp2 = jj;
-  for (s = 0; s < pb->nparams; ++s)
-    if (!isfinite(dp[s])) return 1;
-  return 0;
+  return jj;
 }
 
 static int pcg_solve(void *state, const struct sbai_problem *pb,
@@ -565,6 +606,64 @@ static int pcg_solve(void *state, const struct sbai_problem *pb,
   for (dL = -jdp2, q = 0; q < pb->nparams; ++q) dL += 2.0 * dp[q] * ne->g[q];
   out->dL = dL;
   return fail ? SBAI_NOT_PD : SBAI_OK;
+}
+
+/* ---- the pieces the distributed solver reuses (solver.h) ---- */
+
+void sbai_pcg_set_owned(void *state, int nown)
+{
+  ((struct sbai_pcg *)state)->nown = nown;
+}
+
+double *sbai_pcg_blocks(void *state)
+{
+  return ((struct sbai_pcg *)state)->M;
+}
+
+int sbai_pcg_blocks_form(const struct sbai_problem *pb,
+                         const struct sbai_normal *ne, double mu, void *state)
+{
+  struct sbai_pcg *w = state;
+  if (sbai_pcg_points_inverse(pb, ne, mu, w)) return 1;
+  precond_build(pb, ne->jac, ne, mu, w, 0);
+  return 0;
+}
+
+int sbai_pcg_blocks_factor(const struct sbai_problem *pb, void *state)
+{
+  struct sbai_pcg *w = state;
+  const size_t bsz = (size_t)pb->cnp * pb->cnp;
+  int j;
+  for (j = pb->mcon; j < w->nown; ++j)
+    if (sbai_chol_lower(w->M + (size_t)j * bsz, pb->cnp)) return 1;
+  return 0;
+}
+
+void sbai_pcg_apply(const struct sbai_problem *pb, const struct sbai_normal *ne,
+                    double mu, void *state, const double *x, double *y)
+{
+  if (x)
+    apply_S(pb, ne->jac, ne, mu, state, x, NULL, NULL, y);
+  else
+    apply_S(pb, ne->jac, ne, mu, state, NULL, ne->g,
+            ne->g + (size_t)pb->m * pb->cnp, y);
+}
+
+void sbai_pcg_precondition(const struct sbai_problem *pb, void *state,
+                           const double *r, double *z)
+{
+  precondition(pb, state, r, z);
+}
+
+void sbai_pcg_back_substitute(const struct sbai_problem *pb,
+                              const struct sbai_normal *ne, void *state,
+                              double *dp)
+{
+  struct sbai_pcg *w = state;
+  const size_t nc = (size_t)pb->m * pb->cnp, len = (size_t)pb->n * pb->pnp;
+  size_t s;
+  for (s = 0; s < len; ++s) w->t[s] = -ne->g[nc + s];
+  points_back(pb, ne->jac, w, dp);
 }
 
 const struct sbai_solver_type sbai_solver_pcg = {
