@@ -22,17 +22,22 @@ if(SBA_MPI_BUILT)
   # the library's objects (their sbai_ internals hidden), the distributed
   # driver and the BAL reader, which shares the demo readers' number
   # parsing and formatting (models/text_file.c)
-  add_library(sba_mpi SHARED
-    $<TARGET_OBJECTS:sba_objects>
+  add_library(sba_mpi_objects OBJECT
     src/mpi/dist.c
     src/mpi/solver_petsc.c
     src/mpi/bal_mpi.c
     models/text_file.c)
-  target_include_directories(sba_mpi
-    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  set_target_properties(sba_mpi_objects PROPERTIES
+    POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+  target_include_directories(sba_mpi_objects
+    PUBLIC ${PROJECT_SOURCE_DIR}/include
     PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/models)
+  target_link_libraries(sba_mpi_objects PUBLIC MPI::MPI_C PkgConfig::PETSC)
+  add_library(sba_mpi SHARED
+    $<TARGET_OBJECTS:sba_objects> $<TARGET_OBJECTS:sba_mpi_objects>)
+  target_include_directories(sba_mpi
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
   set_target_properties(sba_mpi PROPERTIES
-    C_VISIBILITY_PRESET hidden
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
     LINK_DEPENDS ${PROJECT_SOURCE_DIR}/src/mpi/libsba_mpi.map)
   target_link_libraries(sba_mpi PUBLIC MPI::MPI_C

@@ -146,7 +146,7 @@ target_link_libraries(test_threads PRIVATE Threads::Threads)
 # (the references of libsba.a and the test; with the sanitizers the
 # wrapped calls reach their allocator, so leaks and bad frees are caught
 # twice).
-sba_add_test(test_alloc_fail test_alloc_fail.c synth_scene.c)
+sba_add_test(test_alloc_fail test_alloc_fail.c alloc_wrap.c synth_scene.c)
 target_link_options(test_alloc_fail PRIVATE
   "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free")
 
@@ -276,3 +276,4 @@ endif()
 
 # ---- benchmark (tests/bench/: bench_quick, optional ceres_compare) ----
 add_subdirectory(bench)
+include(${PROJECT_SOURCE_DIR}/cmake/sbaMpiTests.cmake)   # libsba_mpi (issue 16)

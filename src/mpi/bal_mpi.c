@@ -101,7 +101,7 @@ static int exchange(struct reader *rd, const void *send, const int *cnt,
   MPI_Datatype t;
   *out = NULL;
   *nout = 0;
-  if (!rcnt) ok = 0;
+  if (!rcnt) ok = nomem(rd);
   if (!agree(rd, ok)) {
     free(rcnt);
     return -1;
@@ -113,8 +113,11 @@ static int exchange(struct reader *rd, const void *send, const int *cnt,
     rdis[r] = (int)tot;
     tot += rcnt[r];
   }
-  if (tot > INT_MAX) ok = 0;
-  else if (!(*out = malloc(((size_t)tot + 1) * rec))) ok = 0;
+  if (tot > INT_MAX)
+    ok = sbai_textfile_fail(rd->err, rd->errsz, rd->path, 0, "a rank "
+                            "receives 2^31 records or more: use more ranks") + 1;
+  else if (!(*out = malloc(((size_t)tot + 1) * rec)))
+    ok = nomem(rd);
   if (!agree(rd, ok)) {
     free(*out);
     *out = NULL;
@@ -712,12 +715,10 @@ SBA_PUBLIC int sba_mpi_bal_read(MPI_Comm comm, const char *path,
                    body, size);
     if (rd.rank == rd.size - 1) b = size;
     ok = a >= 0 && b >= a;
-    if (ok) buf = malloc((size_t)(b - a) + 1);
-    if (!ok || !buf) {
-      sbai_textfile_fail(err, errsz, path, 0, "cannot read bytes %ld..%ld",
-                         a, b);
-      ok = 0;
-    }
+    if (!ok)
+      sbai_textfile_fail(err, errsz, path, 0, "cannot seek to its part");
+    else if (!(buf = malloc((size_t)(b - a) + 1)))
+      ok = nomem(&rd);
     if (ok && (fseek(f, a, SEEK_SET) != 0 ||
                fread(buf, 1, (size_t)(b - a), f) != (size_t)(b - a))) {
       sbai_textfile_fail(err, errsz, path, 0, "read error at byte %ld", a);
