@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #include "sba_bal_camera.h"
 #include "sba_mpi.h"
@@ -272,6 +273,20 @@ static int run(const struct options *o, int rank, int size)
     printf("Elapsed time: %.2f seconds, %.2f msecs\n", t1 - t0,
            (t1 - t0) * 1000.0);
     fflush(stdout);
+  }
+  if (o->verbose) { /* each rank's peak memory and CPU time */
+    struct rusage ru;
+    double me[2], *all = malloc(2 * (size_t)size * sizeof(double));
+    int r;
+    getrusage(RUSAGE_SELF, &ru);
+    me[0] = (double)ru.ru_maxrss / 1024.0;
+    me[1] = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+            (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+    MPI_Gather(me, 2, MPI_DOUBLE, all, 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    for (r = 0; rank == 0 && all && r < size; ++r)
+      printf("rank %d: peak memory %.1f MiB, CPU %.2f s\n", r, all[2 * r],
+             all[2 * r + 1]);
+    free(all);
   }
   ret = 0;
   if (o->outbal &&

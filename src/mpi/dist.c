@@ -167,6 +167,26 @@ static void global_counts(struct sbai_mpi *c, const struct sbai_problem *pb,
   res->measurements = (long)v[2], res->parameters = (long)v[3];
 }
 
+/* verbose: what went between the ranks, for docs/performance.md */
+static void traffic_say(struct sbai_mpi *c, const struct sbai_problem *pb,
+                        const struct sba_result *r)
+{
+  double v[5];
+  const double it = r->iterations > 0 ? r->iterations : 1;
+  v[0] = c->nghost, v[1] = c->traffic.halo_doubles;
+  v[2] = c->traffic.reduce_doubles, v[3] = (double)c->traffic.halos;
+  v[4] = (double)c->traffic.reduces;
+  sbai_mpi_reduce(c, v, 5, 0);
+  sbai_say(&pb->log, SBA_MSG_INFO,
+           "sba_mpi: %d ranks, %.0f ghost cameras; per LM iteration (of %d, "
+           "%ld CG iterations in all), all ranks: %.4g doubles through "
+           "camera halos (%.4g exchanges), %.4g through the LM loop's "
+           "reductions (%.4g), and PETSc CG's 3 allreduces of 1 double per "
+           "CG iteration",
+           c->size, v[0], r->iterations, r->cg_iterations, v[1] / it,
+           v[3] / it / c->size, v[2] / it, v[4] / it / c->size);
+}
+
 SBA_PUBLIC int sba_mpi_levmar(MPI_Comm comm, const struct sba_problem *prob,
                               int nown, const int *ghost, double *p,
                               const struct sba_options *opt,
@@ -269,6 +289,7 @@ SBA_PUBLIC int sba_mpi_levmar(MPI_Comm comm, const struct sba_problem *prob,
   ret = sbai_levmar(&pb, p, &o, &r);
   if (!sbai_mpi_all_ok(&c, ret != SBA_ERROR)) goto fail;
   global_counts(&c, &pb, &r);
+  traffic_say(&c, &pb, &r);
   if (res) *res = r;
   goto done;
 
