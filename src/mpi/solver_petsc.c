@@ -202,8 +202,7 @@ static int petsc_solve(void *state, const struct sbai_problem *pb,
 {
   struct petsc_state *s = state;
   struct sbai_mpi *c = s->c;
-  const size_t nc = (size_t)pb->m * pb->cnp, lo = c->dist.ghost_lo;
-  const size_t hi = c->dist.ghost_hi;
+  const size_t lo = c->dist.ghost_lo, hi = c->dist.ghost_hi;
   double eta = sqrt(in->gnorm / in->gnorm0), red[2];
   KSPConvergedReason why = KSP_CONVERGED_ITERATING;
   PetscInt its = 0;
@@ -230,7 +229,6 @@ static int petsc_solve(void *state, const struct sbai_problem *pb,
   if (why < 0 && why != KSP_DIVERGED_ITS &&
       !(why == KSP_DIVERGED_INDEFINITE_MAT && its > 1))
     return SBAI_NOT_PD;
-  (void)nc;
   sbai_pcg_back_substitute(pb, ne, s->pcg, dp);
   /* dL = 2 g^T dp - ||J dp||^2, the ghosts' entries counted at owners */
   red[0] = -sbai_pcg_jdp2(pb, ne->jac, dp, NULL);

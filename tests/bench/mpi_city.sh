@@ -5,7 +5,8 @@
 #   tests/bench/mpi_city.sh [--itmax N] [--reps R] [--problem FILE] [BUILD_DIR]
 #
 # BUILD_DIR (default: build) must have demo/eucsbademo-mpi, demo/eucsbademo
-# and data/gen_city.  The problem is gen_city 1778 1000000 (Venice-size:
+# and data/gen_city; tests/bench/rusage.c is compiled for the serial run's
+# peak memory.  The problem is gen_city 1778 1000000 (Venice-size:
 # 1778 cameras, 1M points, 4.48M observations, 202 MB), generated into a
 # temporary directory unless --problem gives it.  Every run has one OpenMP
 # thread per rank (OMP_NUM_THREADS=1) and -v.
@@ -34,8 +35,11 @@ while [ $# -gt 0 ]; do
   esac
 done
 mpidemo=$build/demo/eucsbademo-mpi demo=$build/demo/eucsbademo
+rusage=
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+rusage=$tmp/sba_bench_rusage
+${CC:-cc} -std=c99 -O2 -Wall -Wextra -pedantic -o "$rusage" "$here/rusage.c"
 if [ -z "$problem" ]; then
   problem=$tmp/venice.bal
   "$build/data/gen_city" 1778 1000000 --out "$problem" 2> /dev/null
@@ -46,19 +50,21 @@ mpi() { # np, itmax, out
   OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$1" \
     "$mpidemo" --bal "$problem" --itmax "$2" -v > "$3" 2>&1
 }
-# "solves T" of the report over the lin. systems of the summary line
+# "solves T" of the report over the lin. systems of the summary line, and
+# over its CG iterations and observations
 per_system() {
   awk '/^  solves / { t = $2 } /lin. systems/ { for (i = 1; i <= NF; i++) if ($i == "lin.") n = $(i - 1) }
-       /^  total / && NF == 2 { tot = $2 }
-       END { printf "%.3f s (%d systems), adjustment %.2f s", t / n, n, tot }' "$1"
+       /^  total / && NF == 2 { tot = $2 } /^  CG iterations/ { cg = $3 }
+       /^SBA using/ { nv = $8 }
+       END { printf "%.3f s (%d systems, %d CG iterations: %.1f ns per CG iteration and observation) | %.2f s", t / n, n, cg, 1e9 * t / cg / nv, tot }' "$1"
 }
 ranks() { awk '/^rank [0-9]+: peak/ { printf "%s%s %s MiB, %s s CPU", sep, $2, $5, $8; sep = "; " }' "$1"; }
 
 echo
 echo "(a) time per linear system and peak memory, --itmax $itmax"
 echo
-echo "| run | load before | time per linear system | per rank (peak memory, CPU) |"
-echo "|---|---|---|---|"
+echo "| run | load before | time per linear system | adjustment | per rank (peak memory, CPU) |"
+echo "|---|---|---|---|---|"
 for rep in $(seq "$reps"); do
   for np in 1 2; do
     load=$(cut -d' ' -f1-3 /proc/loadavg)
@@ -66,21 +72,29 @@ for rep in $(seq "$reps"); do
     echo "| $np rank(s), #$rep | $load | $(per_system "$tmp/a$np.$rep") | $(ranks "$tmp/a$np.$rep") |"
   done
   load=$(cut -d' ' -f1-3 /proc/loadavg)
-  OMP_NUM_THREADS=1 "$demo" --bal "$problem" --solver pcg --itmax "$itmax" -v \
-    > "$tmp/s.$rep" 2>&1
-  echo "| eucsbademo --solver pcg, #$rep | $load | $(per_system "$tmp/s.$rep") | |"
+  OMP_NUM_THREADS=1 "$rusage" "$tmp/r.$rep" "$demo" --bal "$problem" \
+    --solver pcg --itmax "$itmax" -v > "$tmp/s.$rep" 2>&1
+  echo "| eucsbademo --solver pcg, #$rep | $load | $(per_system "$tmp/s.$rep") | $(awk '{ printf "%.1f MiB, %.2f s CPU", $3 / 1024, $2 }' "$tmp/r.$rep") |"
 done
 
 echo
 echo "(b) communication per LM iteration, --itmax 1"
 echo
-echo "| ranks | ghost cameras | CG iterations | halo doubles per LM iteration (libsba_mpi) | PETSc's MPI bytes per LM iteration (-log_view) |"
-echo "|---|---|---|---|---|"
+# the design's estimate (docs/distributed.md section 3), G ghost copies,
+# s CG iterations, v systems solved, J Jacobians, cnp 9: 2 cnp G per CG
+# iteration, (cnp(cnp+1)/2 + 2 cnp) G per solve, (cnp(cnp+1)/2 + cnp) G
+# per Jacobian
+echo "| ranks | ghost cameras G | CG iterations s, systems v, Jacobians J | design's estimate (doubles) | halo doubles (libsba_mpi's count) | PETSc's MPI message bytes (-log_view) / 8 |"
+echo "|---|---|---|---|---|---|"
 for np in 1 2 4; do
   PETSC_OPTIONS=-log_view mpi "$np" 1 "$tmp/b$np"
   g=$(sed -n 's/.*ranks, \([0-9]*\) ghost cameras.*/\1/p' "$tmp/b$np")
   cg=$(sed -n 's/.*(of [0-9]*, \([0-9]*\) CG iterations.*/\1/p' "$tmp/b$np")
   h=$(sed -n 's/.*all ranks: \([0-9.e+]*\) doubles through camera halos.*/\1/p' "$tmp/b$np")
   b=$(awk '/^MPI Msg Len/ { print $NF }' "$tmp/b$np")
-  echo "| $np | $g | $cg | $h | ${b:-0} |"
+  v=$(sed -n 's/.*func\/fjac evals, \([0-9]*\) lin. systems.*/\1/p' "$tmp/b$np")
+  j=$(sed -n 's/.*, [0-9]*\/\([0-9]*\) func\/fjac evals.*/\1/p' "$tmp/b$np")
+  est=$(awk -v G="$g" -v s="$cg" -v v="$v" -v j="$j" 'BEGIN { c = 9
+    printf "%.4g", G * (2 * c * s + (c * (c + 1) / 2 + 2 * c) * v + (c * (c + 1) / 2 + c) * j) }')
+  echo "| $np | $g | $cg, $v, $j | $est | $h | $(awk -v b="${b:-0}" 'BEGIN { printf "%.4g", b / 8 }') |"
 done
