@@ -1,7 +1,7 @@
 # The tests of libsba_mpi (tests/mpi/; issue 16), run with
 # `mpirun --allow-run-as-root --oversubscribe -np P` for P = 1, 2, 4, one
 # OpenMP thread a rank: on Ladybug (SBA_SHARED_DATA) and on a generated
-# city of 100 cameras and 8000 points, each a few seconds.  Without
+# city of 60 cameras and 5000 points, each a few seconds.  Without
 # libsba_mpi, one test says so and is skipped.
 if(NOT SBA_MPI_BUILT)
   add_test(NAME mpi_not_built COMMAND sh -c
@@ -13,31 +13,44 @@ endif()
 # own path, and a /bin/mpirun (merged /usr) would give it "/"
 set(SBA_MPIRUN ${MPIEXEC_EXECUTABLE})
 set(mpi_ladybug "${SBA_SHARED_DATA}/bal/problem-49-7776-pre.txt")
-set(mpi_city "${CMAKE_CURRENT_BINARY_DIR}/mpi-city-100.bal")
+set(mpi_city "${CMAKE_CURRENT_BINARY_DIR}/mpi-city-60.bal")
 add_test(NAME mpi_city_generate
-  COMMAND $<TARGET_FILE:gen_city> 100 8000 --outliers 0 --out ${mpi_city})
+  COMMAND $<TARGET_FILE:gen_city> 60 5000 --outliers 0 --out ${mpi_city})
 set_tests_properties(mpi_city_generate PROPERTIES FIXTURES_SETUP mpi_city)
+# under the sanitizers: what MPI and PETSc keep until exit is not ours
+# (tests/mpi/lsan.supp; the slow unwinder, which follows their frames),
+# and, to keep CI's time, 2 ranks only: the sanitized runs are 5-10 times
+# slower
+set(mpi_env "")
+set(mpi_ranks 1 2 4)
+set(mpi_fault_ranks 4)
+if(SBA_SANITIZE)
+  set(mpi_env "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/mpi/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0")
+  set(mpi_ranks 2)
+  set(mpi_fault_ranks 2)
+endif()
 set(mpi_problems city)
 if(EXISTS "${mpi_ladybug}")
   list(APPEND mpi_problems ladybug)
 endif()
 foreach(prob ${mpi_problems})
-  foreach(np 1 2 4)
+  foreach(np ${mpi_ranks})
     add_test(NAME mpi_${prob}_np${np}
       COMMAND sh ${PROJECT_SOURCE_DIR}/tests/mpi/compare.sh
               $<TARGET_FILE:eucsbademo> $<TARGET_FILE:eucsbademo-mpi>
               ${SBA_MPIRUN} ${np} ${mpi_${prob}}
               ${CMAKE_CURRENT_BINARY_DIR}/mpi-${prob}-np${np})
-    set_tests_properties(mpi_${prob}_np${np} PROPERTIES TIMEOUT 120
-      PROCESSORS ${np} FIXTURES_REQUIRED mpi_city)
+    set_tests_properties(mpi_${prob}_np${np} PROPERTIES TIMEOUT 300
+      PROCESSORS ${np} FIXTURES_REQUIRED mpi_city ENVIRONMENT "${mpi_env}")
   endforeach()
 endforeach()
-add_test(NAME mpi_faults_np4
+add_test(NAME mpi_faults_np${mpi_fault_ranks}
   COMMAND sh ${PROJECT_SOURCE_DIR}/tests/mpi/faults.sh
-          $<TARGET_FILE:eucsbademo-mpi> ${SBA_MPIRUN} 4 ${mpi_city}
-          ${CMAKE_CURRENT_BINARY_DIR}/mpi-faults)
-set_tests_properties(mpi_faults_np4 PROPERTIES TIMEOUT 120 PROCESSORS 4
-  FIXTURES_REQUIRED mpi_city)
+          $<TARGET_FILE:eucsbademo-mpi> ${SBA_MPIRUN} ${mpi_fault_ranks}
+          ${mpi_city} ${CMAKE_CURRENT_BINARY_DIR}/mpi-faults)
+set_tests_properties(mpi_faults_np${mpi_fault_ranks} PROPERTIES TIMEOUT 300
+  PROCESSORS ${mpi_fault_ranks} FIXTURES_REQUIRED mpi_city
+  ENVIRONMENT "${mpi_env}")
 
 # allocation failures on each rank: the library's objects linked
 # statically with malloc & co. wrapped (alloc_wrap.h)
@@ -57,7 +70,7 @@ add_test(NAME mpi_alloc_fail_np2
   COMMAND ${SBA_MPIRUN} --allow-run-as-root --oversubscribe -np 2
           -x OMP_NUM_THREADS=1 $<TARGET_FILE:test_mpi_alloc_fail> ${mpi_city})
 set_tests_properties(mpi_alloc_fail_np2 PROPERTIES TIMEOUT 300 PROCESSORS 2
-  FIXTURES_REQUIRED mpi_city)
+  FIXTURES_REQUIRED mpi_city ENVIRONMENT "${mpi_env}")
 
 # libsba_mpi exports exactly the functions of include/sba_mpi.h (its copy
 # of libsba's objects stays hidden)

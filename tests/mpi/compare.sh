@@ -5,8 +5,8 @@
 #   eucsbademo --solver pcg's (solver_pcg.c's CG, one process) to 1e-6
 #   relative (on the way the iterates part by rounding: PETSc's vector
 #   kernels are not solver_pcg.c's, and a CG of a few hundred iterations
-#   amplifies the difference; on the city it reaches ~1e-6 at iteration 7
-#   and falls to ~1e-7 by 10);
+#   amplifies the difference; on the 60-camera city it reaches ~1e-5 at
+#   iteration 5 and falls to ~1e-8 by 10; on Ladybug ~1e-12 throughout);
 # - run to its stop, eucsbademo-mpi's final error is eucsbademo --bal's
 #   (its default solver: a Cholesky one on these sizes) within 0.1%;
 # - the 10 iterations again give the same iterates and the same refined
