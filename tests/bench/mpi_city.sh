@@ -55,7 +55,7 @@ mpi() { # np, itmax, out
 per_system() {
   awk '/^  solves / { t = $2 } /lin. systems/ { for (i = 1; i <= NF; i++) if ($i == "lin.") n = $(i - 1) }
        /^  total / && NF == 2 { tot = $2 } /^  CG iterations/ { cg = $3 }
-       /^SBA using/ { nv = $8 }
+       /^SBA using/ { nv = $9 }
        END { printf "%.3f s (%d systems, %d CG iterations: %.1f ns per CG iteration and observation) | %.2f s", t / n, n, cg, 1e9 * t / cg / nv, tot }' "$1"
 }
 ranks() { awk '/^rank [0-9]+: peak/ { printf "%s%s %s MiB, %s s CPU", sep, $2, $5, $8; sep = "; " }' "$1"; }
