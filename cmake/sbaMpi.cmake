@@ -49,7 +49,7 @@ if(SBA_MPI_BUILT)
     "-Wl,--version-script=${PROJECT_SOURCE_DIR}/src/mpi/libsba_mpi.map")
 
   if(SBA_BUILD_DEMO)
-    add_executable(eucsbademo-mpi demo/eucsbademo_mpi.c)
+    add_executable(eucsbademo-mpi demo/eucsbademo_mpi.c demo/trace_csv.c)
     target_link_libraries(eucsbademo-mpi PRIVATE sba_mpi sba_models_static m)
     set_target_properties(eucsbademo-mpi PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/demo)

@@ -2,7 +2,7 @@
 
 # eucsbademo: the command-line program (docs: ../shared/docs/demo-spec.md).
 add_executable(eucsbademo eucsbademo.c sparsity_svg.c covariance_out.c
-               shared_model.c)
+               shared_model.c trace_csv.c)
 target_link_libraries(eucsbademo PRIVATE sba_models_static)
 install(TARGETS eucsbademo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -29,6 +29,7 @@
 #include "shared_model.h"
 #include "sparsity_svg.h"
 #include "covariance_out.h"
+#include "trace_csv.h"
 
 enum mode { MODE_MOTSTR, MODE_MOT, MODE_STR };
 
@@ -488,52 +489,29 @@ static void parse_args(int argc, char **argv, struct options *o)
   if (o->itmax == 0) o->ext = 0;
 }
 
-/* --trace: one CSV row per iteration (0: the start); the columns are
-   those of struct sba_iteration, docs/formats.md */
-struct trace {
-  FILE *f;
-  long nvis;
-  int failed;
-};
-
-static int trace_row(const struct sba_iteration *it, void *data)
+/* --trace FILE (trace_csv.h): opened with its header, the callback set
+   in so (no --trace: nothing).  0, or SBA_ERROR with a message. */
+static int trace_open(const struct options *o, struct trace_csv *tr,
+                      long nvis, struct sba_options *so)
 {
-  struct trace *t = data;
-  if (fprintf(t->f, "%d,%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%ld,%d\n",
-              it->iteration, it->elapsed, it->error, it->sqerror,
-              it->error / (double)t->nvis, it->grad_inf, sqrt(it->dp_norm2),
-              it->mu, it->accepted, it->solves, it->cg_iterations,
-              it->stop_reason) < 0)
-    t->failed = 1;
-  return 0;
-}
-
-/* --trace FILE: opened with its header, the callback set in so (no
-   --trace: nothing).  0, or SBA_ERROR with a message. */
-static int trace_open(const struct options *o, struct trace *tr, long nvis,
-                      struct sba_options *so)
-{
-  tr->f = NULL, tr->nvis = nvis > 0 ? nvis : 1, tr->failed = 0;
+  tr->f = NULL;
   if (!o->trace) return 0;
-  tr->f = fopen(o->trace, "w");
-  if (!tr->f) {
+  if (trace_csv_open(tr, o->trace, nvis)) {
     fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
             strerror(errno));
     return SBA_ERROR;
   }
-  fprintf(tr->f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
-                 "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,stop\n");
-  so->callback = trace_row;
+  so->callback = trace_csv_row;
   so->cbdata = tr;
   return 0;
 }
 
 /* closes the trace; a write error sets *trace_bad (the adjustment
    stands; the exit status says the trace failed) */
-static void trace_close(const struct options *o, struct trace *tr,
+static void trace_close(const struct options *o, struct trace_csv *tr,
                         int *trace_bad)
 {
-  if (tr->f && (fclose(tr->f) != 0 || tr->failed)) {
+  if (tr->f && trace_csv_close(tr)) {
     fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
     *trace_bad = 1;
   }
@@ -649,7 +627,7 @@ static int adjust_ext(const struct options *o, struct sba_model_problem *mp,
 {
   struct sba_options so;
   struct sba_result res;
-  struct trace tr;
+  struct trace_csv tr;
   char *fixed = NULL;
   int ret, nomem;
 
@@ -748,7 +726,7 @@ static int adjust_shared(const struct options *o, struct sba_bal_problem *bp,
   struct sba_problem pr;
   struct sba_options so;
   struct sba_result res;
-  struct trace tr;
+  struct trace_csv tr;
   char err[512], *fixed;
   int *groups = NULL, ng = 1, nomem, ret, h, c, j, cnt;
   size_t goff;
@@ -852,7 +830,7 @@ static int adjust_shared_euc(const struct options *o, int model, int m,
   struct sba_problem pr;
   struct sba_options so;
   struct sba_result res;
-  struct trace tr;
+  struct trace_csv tr;
   char err[512], *fixed = NULL, *gfix = NULL;
   int *groups = NULL, ng = 1, nomem = 0, ret = SBA_ERROR, h, c, j, cnt;
   double *pf = NULL, *cam0 = NULL;

@@ -14,7 +14,6 @@
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
  */
 #include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +21,7 @@
 
 #include "sba_bal_camera.h"
 #include "sba_mpi.h"
+#include "trace_csv.h"
 
 static const char *progname = "eucsbademo-mpi";
 
@@ -169,25 +169,6 @@ static int parse_args(int argc, char **argv, int rank, struct options *o)
   return 0;
 }
 
-/* --trace: eucsbademo's CSV rows (docs/formats.md), from rank 0 */
-struct trace {
-  FILE *f;
-  long nvis;
-  int failed;
-};
-
-static int trace_row(const struct sba_iteration *it, void *data)
-{
-  struct trace *t = data;
-  if (fprintf(t->f, "%d,%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%ld,%d\n",
-              it->iteration, it->elapsed, it->error, it->sqerror,
-              it->error / (double)t->nvis, it->grad_inf, sqrt(it->dp_norm2),
-              it->mu, it->accepted, it->solves, it->cg_iterations,
-              it->stop_reason) < 0)
-    t->failed = 1;
-  return 0;
-}
-
 static int run(const struct options *o, int rank, int size)
 {
   struct sba_mpi_bal bp;
@@ -195,34 +176,32 @@ static int run(const struct options *o, int rank, int size)
   struct sba_problem pr;
   struct sba_result res;
   struct sba_options so = o->so;
-  struct trace tr;
+  struct trace_csv tr;
   char err[512];
   double t0, t1;
-  int ret, ok, all = 0;
+  int ret, ok, all = 0, trace_bad = 0;
 
   if (sba_mpi_bal_read(MPI_COMM_WORLD, o->bal, &bp, err, sizeof err)) {
     if (rank == 0) fprintf(stderr, "%s: %s\n", progname, err);
     return 1;
   }
-  tr.f = NULL, tr.nvis = bp.nvis, tr.failed = 0;
+  tr.f = NULL;
   ok = sba_bal_globs_init(&g, bp.nown + bp.nghost) == 0;
-  if (ok && rank == 0 && o->trace) {
-    tr.f = fopen(o->trace, "w");
-    if (!tr.f) {
+  if (ok && rank == 0 && o->trace) { /* the callback runs on rank 0 */
+    if (trace_csv_open(&tr, o->trace, bp.nvis)) {
       fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
               strerror(errno));
-      ok = 0;
+      ok = 0, trace_bad = 1;
     } else {
-      fprintf(tr.f, "iteration,seconds,cost,sqerror,cost_per_measurement,"
-                    "grad_inf,dp_norm,mu,accepted,solves,cg_iterations,stop\n");
-      so.callback = trace_row;
+      so.callback = trace_csv_row;
       so.cbdata = &tr;
     }
   }
   MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   if (!all) {
-    if (rank == 0 && !o->trace) fprintf(stderr, "%s: out of memory\n", progname);
-    if (tr.f) fclose(tr.f);
+    if (rank == 0 && !trace_bad)
+      fprintf(stderr, "%s: out of memory\n", progname);
+    if (tr.f) trace_csv_close(&tr);
     sba_bal_globs_free(&g);
     sba_mpi_bal_free(&bp);
     return 1;
@@ -247,7 +226,7 @@ static int run(const struct options *o, int rank, int size)
                        &res);
   t1 = MPI_Wtime();
   sba_bal_globs_free(&g);
-  if (tr.f && (fclose(tr.f) != 0 || tr.failed)) {
+  if (tr.f && trace_csv_close(&tr)) {
     fprintf(stderr, "%s: --trace %s: write error\n", progname, o->trace);
     ret = SBA_ERROR;
   }
