@@ -55,3 +55,17 @@ if(SBA_MPI_BUILT)
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/demo)
   endif()
 endif()
+
+if(SBA_MPI_BUILT)
+  # installed beside libsba (include/sba_mpi.h goes with include/); the
+  # run paths keep Debian's Open MPI and PETSc directories, which are not
+  # the linker's defaults
+  set_target_properties(sba_mpi PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
+  install(TARGETS sba_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  if(SBA_BUILD_DEMO)
+    set_target_properties(eucsbademo-mpi PROPERTIES
+      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}"
+      INSTALL_RPATH_USE_LINK_PATH TRUE)
+    install(TARGETS eucsbademo-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()
