@@ -44,6 +44,16 @@ foreach(prob ${mpi_problems})
       PROCESSORS ${np} FIXTURES_REQUIRED mpi_city ENVIRONMENT "${mpi_env}")
   endforeach()
 endforeach()
+# a robust cost on 3 ranks (not a power of two), 10 iterations
+if(EXISTS "${mpi_ladybug}" AND NOT SBA_SANITIZE)
+  add_test(NAME mpi_ladybug_cauchy_np3
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/mpi/compare.sh
+            $<TARGET_FILE:eucsbademo> $<TARGET_FILE:eucsbademo-mpi>
+            ${SBA_MPIRUN} 3 ${mpi_ladybug}
+            ${CMAKE_CURRENT_BINARY_DIR}/mpi-ladybug-cauchy-np3 --robust cauchy:2)
+  set_tests_properties(mpi_ladybug_cauchy_np3 PROPERTIES TIMEOUT 300
+    PROCESSORS 3)
+endif()
 add_test(NAME mpi_faults_np${mpi_fault_ranks}
   COMMAND sh ${PROJECT_SOURCE_DIR}/tests/mpi/faults.sh
           $<TARGET_FILE:eucsbademo-mpi> ${SBA_MPIRUN} ${mpi_fault_ranks}

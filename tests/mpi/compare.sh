@@ -15,18 +15,21 @@
 # - that refined file read back by eucsbademo starts at their error,
 #   and its header and observation lines are those eucsbademo --out-bal
 #   writes (the same problem, written once, in the file's order).
-# Usage: compare.sh EUCSBADEMO EUCSBADEMO_MPI MPIRUN NP FILE WORKDIR
+# Usage: compare.sh EUCSBADEMO EUCSBADEMO_MPI MPIRUN NP FILE WORKDIR [OPTION...]
+# The OPTIONs (e.g. --robust cauchy:2) go to both programs; with them only
+# the 10 iterations are compared and repeated.
 set -eu
 demo=$1 mpidemo=$2 mpirun=$3 np=$4 bal=$5 dir=$6
+shift 6
 mkdir -p "$dir"
 run_mpi() {
   OMP_NUM_THREADS=1 "$mpirun" --allow-run-as-root --oversubscribe -np "$np" \
     "$mpidemo" --bal "$bal" "$@"
 }
-OMP_NUM_THREADS=1 "$demo" --bal "$bal" --solver pcg --itmax 10 \
+OMP_NUM_THREADS=1 "$demo" --bal "$bal" --solver pcg --itmax 10 "$@" \
   --trace "$dir/serial10.csv" > "$dir/serial10.out"
-run_mpi --itmax 10 --trace "$dir/mpi_a.csv" --out-bal "$dir/mpi_a.bal" > "$dir/mpi10.out"
-run_mpi --itmax 10 --trace "$dir/mpi_b.csv" --out-bal "$dir/mpi_b.bal" > /dev/null
+run_mpi --itmax 10 "$@" --trace "$dir/mpi_a.csv" --out-bal "$dir/mpi_a.bal" > "$dir/mpi10.out"
+run_mpi --itmax 10 "$@" --trace "$dir/mpi_b.csv" --out-bal "$dir/mpi_b.bal" > /dev/null
 awk -F, 'NR == FNR { if (FNR > 1) c[$1] = $3; next }
          FNR > 1 { n++; d = ($3 - c[$1]) / c[$1]; if (d < 0) d = -d
                    if (d > dmax) { dmax = d; at = $1 }
@@ -36,6 +39,13 @@ awk -F, 'NR == FNR { if (FNR > 1) c[$1] = $3; next }
                printf "ok: after 10 iterations cost %.17g, serial PCG %.17g (relative %.2g; at most %.2g, iteration %d)\n", cost, c[10], last, dmax, at }' \
   "$dir/serial10.csv" "$dir/mpi_a.csv"
 
+cut -d, -f1,3- "$dir/mpi_a.csv" > "$dir/a.csv"
+cut -d, -f1,3- "$dir/mpi_b.csv" > "$dir/b.csv"
+cmp "$dir/a.csv" "$dir/b.csv" && cmp "$dir/mpi_a.bal" "$dir/mpi_b.bal" ||
+  { echo "FAIL: two runs on $np ranks differ"; exit 1; }
+echo "ok: two runs on $np ranks, the same bits"
+[ $# -eq 0 ] || exit 0
+
 OMP_NUM_THREADS=1 "$demo" --bal "$bal" --out-bal "$dir/serial.bal" > "$dir/serial.out"
 run_mpi > "$dir/mpi.out"
 err() { sed -n 's/.*reason \([0-9]*\), error \([0-9.e+-]*\) .*/\2/p' "$1"; }
@@ -43,11 +53,6 @@ es=$(err "$dir/serial.out") em=$(err "$dir/mpi.out")
 awk -v s="$es" -v m="$em" 'BEGIN { d = (m - s) / s; if (d < 0) d = -d
   if (s == "" || m == "" || d > 1e-3) { printf "FAIL: final error %s, eucsbademo %s\n", m, s; exit 1 }
   printf "ok: final error %s, eucsbademo %s (relative %.2g)\n", m, s, d }'
-cut -d, -f1,3- "$dir/mpi_a.csv" > "$dir/a.csv"
-cut -d, -f1,3- "$dir/mpi_b.csv" > "$dir/b.csv"
-cmp "$dir/a.csv" "$dir/b.csv" && cmp "$dir/mpi_a.bal" "$dir/mpi_b.bal" ||
-  { echo "FAIL: two runs on $np ranks differ"; exit 1; }
-echo "ok: two runs on $np ranks, the same bits"
 nobs=$(head -1 "$bal" | awk '{ print $3 }')
 head -n $((nobs + 1)) "$dir/serial.bal" > "$dir/serial.obs"
 head -n $((nobs + 1)) "$dir/mpi_a.bal" | cmp - "$dir/serial.obs" ||
