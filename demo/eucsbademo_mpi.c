@@ -187,15 +187,14 @@ static int run(const struct options *o, int rank, int size)
   }
   tr.f = NULL;
   ok = sba_bal_globs_init(&g, bp.nown + bp.nghost) == 0;
-  if (ok && rank == 0 && o->trace) { /* the callback runs on rank 0 */
-    if (trace_csv_open(&tr, o->trace, bp.nvis)) {
-      fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
-              strerror(errno));
-      ok = 0, trace_bad = 1;
-    } else {
-      so.callback = trace_csv_row;
-      so.cbdata = &tr;
-    }
+  if (o->trace) { /* the same options on every rank; called on rank 0 */
+    so.callback = trace_csv_row;
+    so.cbdata = &tr;
+  }
+  if (ok && rank == 0 && o->trace && trace_csv_open(&tr, o->trace, bp.nvis)) {
+    fprintf(stderr, "%s: --trace %s: %s\n", progname, o->trace,
+            strerror(errno));
+    ok = 0, trace_bad = 1;
   }
   MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   if (!all) {

@@ -41,8 +41,10 @@ extern "C" {
    rank.  p: the local cameras' and points' parameters (prob->m * cnp, then
    prob->n * pnp), the ghosts' equal to their owners'; refined in place
    (ghosts included).  opt: the same on every rank (NULL: defaults); its
-   messages, the verbose lines included, come from rank 0 only.  res (may
-   be NULL): the counts of the whole problem.  Returns the iteration count
+   messages, the verbose lines included, come from rank 0 only, and so do
+   the calls of its callback (it->p: rank 0's local p), whose request to
+   stop all ranks follow.  res (may be NULL): the counts of the whole
+   problem, rank 0's timings.  Returns the iteration count
    on every rank, or SBA_ERROR on every rank. */
 extern int sba_mpi_levmar(MPI_Comm comm, const struct sba_problem *prob,
                           int nown, const int *ghost, double *p,

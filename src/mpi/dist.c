@@ -109,6 +109,23 @@ static void capture_msg(int level, const char *text, void *data)
     printf("%s\n", text);
 }
 
+/* the user's iteration callback, called on rank 0, its answer given to
+   every rank (the loop calls it at the same points on all) */
+struct callback {
+  const struct sba_options *user;
+  MPI_Comm comm;
+  int rank;
+};
+
+static int callback_all(const struct sba_iteration *it, void *data)
+{
+  struct callback *cb = data;
+  int stop = 0;
+  if (cb->rank == 0) stop = cb->user->callback(it, cb->user->cbdata) != 0;
+  MPI_Bcast(&stop, 1, MPI_INT, 0, cb->comm);
+  return stop;
+}
+
 /* the first failing rank's message, on rank 0 (in its own way) */
 static void report_error(struct sbai_mpi *c, struct capture *cp)
 {
@@ -195,17 +212,18 @@ SBA_PUBLIC int sba_mpi_levmar(MPI_Comm comm, const struct sba_problem *prob,
   struct sbai_mpi c;
   struct sbai_problem pb;
   struct sbai_front how;
-  struct sba_options o;
+  struct sba_options o, def;
   struct sba_result r;
   struct capture cp;
+  struct callback cb;
   int ok, opened = 0, setup = 0, ret = SBA_ERROR, j;
 
   memset(&c, 0, sizeof c);
   memset(&pb, 0, sizeof pb);
   memset(&cp, 0, sizeof cp);
-  if (opt) o = *opt;
-  else sba_options_default(&o);
-  cp.user = opt ? opt : &o;
+  sba_options_default(&def);
+  o = opt ? *opt : def;
+  cp.user = opt ? opt : &def;
   c.comm = comm;
   if (MPI_Comm_rank(comm, &c.rank) != MPI_SUCCESS ||
       MPI_Comm_size(comm, &c.size) != MPI_SUCCESS)
@@ -214,7 +232,8 @@ SBA_PUBLIC int sba_mpi_levmar(MPI_Comm comm, const struct sba_problem *prob,
   if (c.rank != 0) o.verbose = 0;
   o.message = capture_msg;
   o.msgdata = &cp;
-  o.callback = c.rank == 0 ? o.callback : NULL;
+  cb.user = cp.user, cb.comm = comm, cb.rank = c.rank;
+  if (o.callback) o.callback = callback_all, o.cbdata = &cb;
 
   /* this rank's checks */
   ok = 1;

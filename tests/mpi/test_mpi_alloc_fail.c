@@ -8,6 +8,9 @@
  * wrapping of alloc_wrap.h, in the static link of the library's objects),
  * until a run completes without reaching it.
  *
+ * Also: the iteration callback, called on rank 0 only, stops every rank
+ * when it asks to.
+ *
  * Usage: mpirun -np 2 test_mpi_alloc_fail FILE.bal
  *
  * Copyright (c) 2026 The sba developers.  BSD-2-Clause, see LICENSE.
@@ -36,10 +39,18 @@ static void keep_error(int level, const char *text, void *data)
   if (level == SBA_MSG_ERROR) snprintf(data, 512, "%s", text);
 }
 
+/* stops after iteration 1; counts its calls */
+static int stop_after_one(const struct sba_iteration *it, void *data)
+{
+  ++*(int *)data;
+  return it->iteration >= 1;
+}
+
 /* one read and adjustment, the victim's allocation k failing (0: none):
-   *rd, *lm their results; 1 if the victim reached allocation k */
+   *rd, *lm their results; 1 if the victim reached allocation k; with
+   calls, the callback stop_after_one counting into it */
 static int run(const char *path, int victim, long k, int *rd, int *lm,
-               char *msg)
+               char *msg, int *calls)
 {
   struct sba_mpi_bal bp;
   struct sba_bal_globs g;
@@ -66,6 +77,7 @@ static int run(const char *path, int victim, long k, int *rd, int *lm,
     o.damping = SBA_DAMP_MARQUARDT;
     o.message = keep_error;
     o.msgdata = msg;
+    if (calls) o.callback = stop_after_one, o.cbdata = calls;
     g_armed = 1;
     *lm = sba_mpi_levmar(MPI_COMM_WORLD, &pr, bp.nown, bp.ghost, bp.p, &o,
                          NULL);
@@ -93,12 +105,18 @@ int main(int argc, char **argv)
     MPI_Finalize();
     return 2;
   }
-  hit = run(argv[1], -1, 0, &rd, &lm, msg);
+  hit = run(argv[1], -1, 0, &rd, &lm, msg, NULL);
   CHECK(rd == 0 && lm == 2 && !hit, "the reference run: read %d, levmar %d",
         rd, lm);
+  {
+    int calls = 0;
+    run(argv[1], -1, 0, &rd, &lm, msg, &calls);
+    CHECK(lm == 1 && calls == (g_rank == 0 ? 2 : 0),
+          "the callback's stop: levmar %d, %d calls on this rank", lm, calls);
+  }
   for (victim = 0; victim < size && victim < 2; ++victim)
     for (k = 1;; ++k) {
-      hit = run(argv[1], victim, k, &rd, &lm, msg);
+      hit = run(argv[1], victim, k, &rd, &lm, msg, NULL);
       ++runs;
       lo[0] = rd, lo[1] = lm, hi[0] = rd, hi[1] = lm;
       MPI_Allreduce(MPI_IN_PLACE, lo, 2, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
