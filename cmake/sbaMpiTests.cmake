@@ -89,3 +89,13 @@ add_test(NAME mpi_exports COMMAND sh -c
    want='sba_mpi_bal_free sba_mpi_bal_read sba_mpi_bal_write sba_mpi_finalize sba_mpi_levmar '
    [ \"$got\" = \"$want\" ] && echo \"ok: $got\" || { echo \"exports: $got\"; exit 1; }"
   sh $<TARGET_FILE:sba_mpi>)
+
+# sba_mpi.h compiles as C++ (as the other public headers, test_header_cxx)
+if(CMAKE_CXX_COMPILER)
+  add_executable(test_mpi_header_cxx mpi/header_cxx.cpp)
+  target_link_libraries(test_mpi_header_cxx PRIVATE sba_mpi MPI::MPI_C)
+  # mpi.h's C API only, not Open MPI's (deprecated) C++ bindings
+  target_compile_definitions(test_mpi_header_cxx PRIVATE OMPI_SKIP_MPICXX
+                             MPICH_SKIP_MPICXX)
+  add_test(NAME mpi_header_cxx COMMAND test_mpi_header_cxx)
+endif()
