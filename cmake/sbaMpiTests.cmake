@@ -3,9 +3,9 @@
 # OpenMP thread a rank: on Ladybug (SBA_SHARED_DATA) and on a generated
 # city of 60 cameras and 5000 points, each a few seconds.  Without
 # libsba_mpi, one test says so and is skipped.
-if(NOT SBA_MPI_BUILT)
+if(NOT SBA_MPI_BUILT OR NOT MPIEXEC_EXECUTABLE)
   add_test(NAME mpi_not_built COMMAND sh -c
-    "echo 'SKIP: libsba_mpi is not built (SBA_MPI off, or MPI/PETSc not found: Debian libopenmpi-dev openmpi-bin petsc-dev)'; exit 77")
+    "echo 'SKIP: libsba_mpi is not built or mpiexec not found (SBA_MPI off, or MPI/PETSc missing: Debian libopenmpi-dev openmpi-bin petsc-dev)'; exit 77")
   set_tests_properties(mpi_not_built PROPERTIES SKIP_RETURN_CODE 77)
   return()
 endif()
