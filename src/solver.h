@@ -114,6 +114,11 @@ int sbai_pcg_applies(const struct sbai_problem *pb);
    blocks).  The cameras nown .. m-1 are ghosts: their products and blocks
    are this rank's partial sums, without U*_j or eps_a_j. */
 void sbai_pcg_set_owned(void *state, int nown);
+/* the relative residual CG stops at for in, eta_k = min(pcg_eta,
+   sqrt(||g_k|| / ||g_0||)) (the forcing sequence), and in *maxit the most
+   CG iterations */
+double sbai_pcg_forcing(const void *state, const struct sbai_solve_in *in,
+                        int *maxit);
 /* V*_i^-1 and the blocks S_jj (lower triangles, unfactored) into
    sbai_pcg_blocks(state): 0, or 1 if a V*_i is not positive definite */
 int sbai_pcg_points_inverse(const struct sbai_problem *pb,

@@ -588,18 +588,27 @@ double sbai_pcg_jdp2(const struct sbai_problem *pb, const double *jac,
   return jj;
 }
 
+double sbai_pcg_forcing(const void *state, const struct sbai_solve_in *in,
+                        int *maxit)
+{
+  const struct sbai_pcg *w = state;
+  /* forcing sequence: solve more exactly as the gradient vanishes */
+  double eta = sqrt(in->gnorm / in->gnorm0);
+  if (eta > w->eta_max || !isfinite(eta)) eta = w->eta_max;
+  *maxit = w->maxit;
+  return eta;
+}
+
 static int pcg_solve(void *state, const struct sbai_problem *pb,
                      const struct sbai_normal *ne,
                      const struct sbai_solve_in *in, double *dp,
                      struct sbai_solve_out *out)
 {
   struct sbai_pcg *w = state;
-  /* forcing sequence: solve more exactly as the gradient vanishes */
-  double eta = sqrt(in->gnorm / in->gnorm0), jdp2 = 0.0, dL;
+  int maxit, fail;
+  double eta = sbai_pcg_forcing(w, in, &maxit), jdp2 = 0.0, dL;
   size_t q;
-  int fail;
-  if (eta > w->eta_max || !isfinite(eta)) eta = w->eta_max;
-  fail = pcg_run(pb, ne->jac, ne, in->mu, eta, w->maxit, w, dp, &jdp2,
+  fail = pcg_run(pb, ne->jac, ne, in->mu, eta, maxit, w, dp, &jdp2,
                  &out->iters);
   if (fail == SBA_ERROR) return SBAI_FATAL;
   /* the model's actual reduction, the solve being inexact */

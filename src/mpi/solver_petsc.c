@@ -35,8 +35,6 @@
 struct petsc_state {
   struct sbai_mpi *c;
   void *pcg;   /* solver_pcg.c's state */
-  double eta_max;
-  int maxit;
 };
 
 static PetscErrorCode shell_mult(Mat A, Vec x, Vec y)
@@ -151,8 +149,6 @@ static int petsc_alloc(void **state, const struct sbai_problem *pb,
   *state = s;
   if (!s) return SBA_ERROR;
   s->c = pb->dist->ctx;
-  s->eta_max = o->pcg_eta;
-  s->maxit = o->pcg_maxit;
   if (sbai_solver_pcg.alloc(&s->pcg, pb, o)) {
     s->pcg = NULL;
     petsc_free(s);
@@ -203,13 +199,13 @@ static int petsc_solve(void *state, const struct sbai_problem *pb,
   struct petsc_state *s = state;
   struct sbai_mpi *c = s->c;
   const size_t lo = c->dist.ghost_lo, hi = c->dist.ghost_hi;
-  double eta = sqrt(in->gnorm / in->gnorm0), red[2];
+  int maxit, bad;
+  const double eta = sbai_pcg_forcing(s->pcg, in, &maxit);
+  double red[2];
   KSPConvergedReason why = KSP_CONVERGED_ITERATING;
   PetscInt its = 0;
   size_t q;
-  int bad;
 
-  if (eta > s->eta_max || !isfinite(eta)) eta = s->eta_max;
   out->iters = 0;
   c->pb = pb, c->ne = ne, c->mu = in->mu, c->pcg = s->pcg;
   memset(dp, 0, pb->nparams * sizeof(double));
@@ -223,7 +219,7 @@ static int petsc_solve(void *state, const struct sbai_problem *pb,
   if (!sbai_mpi_all_ok(c, !bad)) return SBAI_NOT_PD;
   /* b's partials, then CG (dp's camera part as scratch for them) */
   sbai_pcg_apply(pb, ne, in->mu, s->pcg, NULL, dp);
-  bad = petsc_cg(c, eta, s->maxit, dp, dp, &why, &its) != 0;
+  bad = petsc_cg(c, eta, maxit, dp, dp, &why, &its) != 0;
   if (!sbai_mpi_all_ok(c, !bad)) return SBAI_FATAL;
   out->iters = its;
   if (why < 0 && why != KSP_DIVERGED_ITS &&
