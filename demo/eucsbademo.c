@@ -56,6 +56,7 @@ struct options {
   int damping_given;
   int nthreads;        /* --threads */
   const char *trace;   /* --trace FILE.csv */
+  int backtrack;       /* --backtrack yes|no; -1 not given */
   double stall_tol;    /* --stall TOL[:WINDOW] */
   int stall_window;
   const char *sparsity; /* --sparsity: the SVG of S's pattern */
@@ -104,6 +105,10 @@ static void usage(FILE *f)
       "                       0 never (default: the library's 1e-4 with\n"
       "                       --bal, never on sba's files, whose output\n"
       "                       stays sba 1.6's)\n"
+      "      --backtrack yes|no  backtrack a rejected step along its\n"
+      "                       direction before raising the damping\n"
+      "                       (default: yes with --bal, no on sba's\n"
+      "                       files, whose output stays sba 1.6's)\n"
       "      --trace FILE     write one CSV row per iteration to FILE\n"
       "                       (demo/plot_trace.py draws it)\n"
       "      --covariance FILE  write the covariance of every free camera\n"
@@ -250,6 +255,7 @@ static void parse_args(int argc, char **argv, struct options *o)
   o->nthreads = 0;
   o->trace = NULL;
   o->stall_tol = -1.0; /* not given */
+  o->backtrack = -1;
   o->stall_window = 10;
   o->sparsity = NULL;
   o->shared = 0;
@@ -338,6 +344,7 @@ static void parse_args(int argc, char **argv, struct options *o)
         !strcmp(name, "--covariance") || !strcmp(name, "--outliers") ||
         !strcmp(name, "--threads") || !strcmp(name, "--trace") ||
         !strcmp(name, "--stall") || !strcmp(name, "--intrinsics-groups") ||
+        !strcmp(name, "--backtrack") ||
         !strcmp(name, "--sparsity")) {
       if (!val) {
         if (a + 1 >= argc)
@@ -403,6 +410,11 @@ static void parse_args(int argc, char **argv, struct options *o)
     } else if (!strcmp(name, "--covariance") || !strcmp(name, "--outliers")) {
       if (name[2] == 'c') o->covariance = val;
       else o->outliers = val;
+      o->ext = 1;
+    } else if (!strcmp(name, "--backtrack")) {
+      if (!strcmp(val, "yes")) o->backtrack = 1;
+      else if (!strcmp(val, "no")) o->backtrack = 0;
+      else bad_usage("--backtrack: '%s' is not yes or no", val);
       o->ext = 1;
     } else if (!strcmp(name, "--stall")) {
       const char *c = strchr(val, ':');
@@ -472,7 +484,8 @@ static void parse_args(int argc, char **argv, struct options *o)
               "expert driver: not with %s",
               o->simple ? "--simple" : "--itmax 0");
   if (o->ext && o->simple)
-    bad_usage("--robust, --damping, --solver, --threads, --stall, --trace, "
+    bad_usage("--robust, --damping, --solver, --threads, --stall, "
+              "--backtrack, --trace, "
               "--covariance, --outliers and --variance-factor go with the "
               "expert driver, not %s", "--simple");
   if (o->itmax == 0 && (o->covariance || o->outliers))
@@ -541,6 +554,8 @@ static void ext_options(const struct options *o, struct sba_options *so)
   else if (!o->bal)
     so->stall_tol = 0.0;
   so->stall_window = o->stall_window;
+  /* backtracking: --backtrack; else on for --bal (issue 15) */
+  so->backtrack = o->backtrack >= 0 ? o->backtrack : o->bal != NULL;
 }
 
 /* the first mcon cameras held, for so->cam_fixed: NULL when none (or out

@@ -81,6 +81,7 @@ static int parse_args(int argc, char **argv, int rank, struct options *o)
   memset(o, 0, sizeof *o);
   sba_options_default(&o->so);
   o->so.damping = SBA_DAMP_MARQUARDT;
+  o->so.backtrack = 1; /* eucsbademo --bal's */
   o->so.tau = 1e-4;
   o->so.eps4 = 5e-7;
   o->so.itmax = 150;

@@ -30,7 +30,9 @@ extern "C" {
 
 /* damping of the augmented normal equations */
 #define SBA_DAMP_ADDITIVE 0  /* sba's: J^T J + mu I */
-#define SBA_DAMP_MARQUARDT 1 /* J^T J + mu diag(J^T J): scale invariant */
+#define SBA_DAMP_MARQUARDT 1 /* J^T J + mu D, D = diag(J^T J) floored at
+                                1e-6 of its largest value in the call:
+                                scale invariant */
 
 /* robust cost rho(s) of a measurement's squared (Mahalanobis) error s */
 #define SBA_ROBUST_NONE 0   /* rho(s) = s */
@@ -160,6 +162,13 @@ struct sba_options {
   /* added in version 5: NULL (default), or ng flags: nonzero holds that
      shared block (sba_problem.ng) fixed */
   const char *shared_fixed;
+  /* added in version 6: nonzero backtracks a rejected step along its
+     direction (one func call at p + alpha dp, alpha in [0.1, 0.5]) before
+     mu grows (docs/algorithm.md, section 6): fewer linear systems where
+     the nonlinearity holds mu near a critical value (a city with outliers
+     and a robust cost: eucsbademo --bal turns it on).  Default 0: the
+     steps of the compatible drivers. */
+  int backtrack;
 };
 
 struct sba_result {

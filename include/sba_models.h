@@ -97,7 +97,8 @@ extern void sba_model_problem_bal(struct sba_model_problem *mp,
 extern int sba_model_cam_params(int model);
 
 /* sba_options_default, then for BAL cameras what eucsbademo --bal uses
-   (Marquardt's damping, tau 1e-4, eps4 5e-7: Ceres' defaults), and 150
+   (Marquardt's damping, tau 1e-4, eps4 5e-7: Ceres' defaults; rejected
+   steps backtracked, sba_options.backtrack), and 150
    iterations at most for every model. */
 extern void sba_model_options_default(int model, struct sba_options *o);
 

@@ -67,11 +67,13 @@ void sba_model_options_default(int model, struct sba_options *o)
   /* BAL problems are badly scaled across parameters (f ~ 1e3 against k2
      ~ 1e-2): Marquardt's damping from mu = 1e-4 (Ceres' initial trust
      region of 1e4), stopping when ||e|| falls by less than 5e-7 of
-     itself, the cost by 1e-6 (Ceres' function tolerance) */
+     itself, the cost by 1e-6 (Ceres' function tolerance); rejected steps
+     backtracked (issue 15: a city with outliers) */
   if (model == SBA_MODEL_BAL) {
     o->damping = SBA_DAMP_MARQUARDT;
     o->tau = 1e-4;
     o->eps4 = 5e-7;
+    o->backtrack = 1;
   }
 }
 

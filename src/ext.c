@@ -27,6 +27,7 @@ SBA_PUBLIC void sba_options_default(struct sba_options *o)
   o->pcg_maxit = 500;
   o->stall_tol = 1e-4; /* measured: docs/api.md, "stall_tol" */
   o->stall_window = 10;
+  o->backtrack = 0;
 }
 
 int sbai_options_check(const struct sbai_log *lg,

@@ -38,12 +38,13 @@
  *   times farther than it was.
  * - Fixed cameras and points by mask: their Jacobian blocks are zeroed,
  *   which decouples them exactly (their dp is 0).
- * - A rejected step is first backtracked (not by the compatible drivers,
- *   whose steps stay sba 1.6's): the cost along dp is modelled by the
- *   quadratic through F(p), its slope -2 g^T dp and F(p + dp), and
- *   p + alpha dp tried at its minimum, alpha clamped to [0.1, 0.5]; it is
- *   accepted when it lowers the cost by more than its rounding noise, with
- *   the gain ratio of the model's prediction for alpha dp,
+ * - With sba_options.backtrack (never for the compatible drivers, whose
+ *   steps stay sba 1.6's), a rejected step is first backtracked: the cost
+ *   along dp is modelled by the quadratic through F(p), its slope
+ *   -2 g^T dp and F(p + dp), and p + alpha dp tried at its minimum, alpha
+ *   clamped to [0.1, 0.5]; it is accepted when it lowers the cost by more
+ *   than its rounding noise with a gain ratio of at least BT_MIN_RHO
+ *   against the model's prediction for alpha dp,
  *   2 alpha g^T dp - alpha^2 ||J dp||^2.  mu then stays, unless the
  *   previous step was backtracked too: then mu /= alpha (keeping mu after
  *   every backtrack took 2.3 times the iterations to the minimum of
@@ -75,6 +76,11 @@
 /* Marquardt damping: D_qq never below MARQ_FLOOR times the largest
    diag(J^T J)_qq of the run (see the header comment) */
 #define MARQ_FLOOR 1e-6
+
+/* sba_options.backtrack: the gain ratio a backtracked step needs (with 0,
+   a far start of test_backtrack's kind crawled on at 3.6e6 after 100
+   iterations where the plain schedule reached 1122 in 68) */
+#define BT_MIN_RHO 0.5
 
 /* The verbose levels of the progress lines.  The extended interface: 1 a
    line at the start and per iteration, 2 also each step tried and the
@@ -729,7 +735,7 @@ static int levmar(struct sbai_problem *pb, double *p,
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
         accepted = rho > 0.0 && enew2 < e2 && dL > noise * e2;
-        if (!accepted && !pb->direct_only && dL > noise * e2) {
+        if (!accepted && o->backtrack && !pb->direct_only && dL > noise * e2) {
           /* backtrack along dp (see the header comment) */
           double gtd = 0.0, cq, ea, sqa, dLa;
           for (q = 0; q < np; ++q) /* g^T dp', the ghost copies left out */
@@ -755,7 +761,7 @@ static int levmar(struct sbai_problem *pb, double *p,
               sbai_say(&pb->log, SAY_STEP(pb),
                        "sba:   backtrack %.3g: actual gain %.3g, predicted %.3g",
                        alpha, e2 - ea, dLa);
-              if (dLa > noise * e2 && ea < e2) {
+              if (dLa > noise * e2 && ea < e2 && e2 - ea >= BT_MIN_RHO * dLa) {
                 rho = (e2 - ea) / dLa;
                 accepted = 1, backtracked = 1;
                 enew2 = ea, sqnew = sqa, dL = dLa;

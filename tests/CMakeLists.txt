@@ -108,6 +108,7 @@ sba_add_test(test_drivers_converge test_drivers_converge.c synth_scene.c)
 sba_add_test(test_ext test_ext.c synth_scene.c)
 # The default stagnation stop: degenerate, slow but steady, well posed.
 sba_add_test(test_stagnation test_stagnation.c synth_scene.c)
+sba_add_test(test_backtrack test_backtrack.c synth_scene.c)
 sba_add_test(test_solvers test_solvers.c synth_scene.c)
 sba_add_test(test_shared test_shared.c shared_scene.c synth_scene.c)
 # Results independent of the camera numbering, and CHOLMOD out of memory

@@ -173,10 +173,8 @@ static void degenerate(void)
                             SYNTH_PNP, sc.x, NULL, SYNTH_MNP,
                             synth_func_motstr, synth_fjac_motstr, &ad, 150, 0,
                             opts, info);
-  /* (not the extended driver's cost to the bit: it backtracks rejected
-     steps, lm.c, and the compatible one does not) */
   CHECK(ret == 150 && info[6] == SBA_STOP_ITMAX &&
-            fabs(info[1] - r0.final_error) <= 1e-3 * r0.final_error,
+            info[1] == r0.final_error,
         "compatible driver on the degenerate scene: %d iterations, reason "
         "%g, cost %.10g (the extended one without the stop: %.10g)", ret,
         info[6], info[1], r0.final_error);

@@ -367,6 +367,7 @@ static int get_options(PyObject *d, struct sba_options *o)
     DBL(robust_scale); DBL(pcg_eta); DBL(stall_tol);
     INT(itmax); INT(verbose); INT(damping); INT(robust);
     INT(linear_solver); INT(pcg_maxit); INT(nthreads); INT(stall_window);
+    INT(backtrack);
     else {
       PyErr_Format(PyExc_TypeError, "unknown option '%s'", s);
       return -1;

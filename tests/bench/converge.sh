@@ -14,10 +14,12 @@
 #             at this size), for reference
 #   ceres-sj  ceres_compare --iterative --preconditioner schur_jacobi
 #             --analytic --robust R --threads 1 --itmax N: Ceres Solver's
-#             ITERATIVE_SCHUR with the project's Jacobians
+#             ITERATIVE_SCHUR with the project's Jacobians (Ceres' default
+#             function_tolerance 1e-6 may stop it before N iterations)
 #   ceres-cj  the same with cluster_jacobi
 #
-# in that order, each timed by sba_bench_rusage (wall, CPU, peak RSS) with
+# run in the order ours, ceres-sj, ours-pcg, ceres-cj (ours and Ceres
+# alternated), each timed by sba_bench_rusage (wall, CPU, peak RSS) with
 # the load average before and after, then converge_report.py: the best cost
 # any run reached, the time each took to within --within of it, the ratios
 # to the best Ceres preconditioner, a markdown table and a plot.  A run
