@@ -164,7 +164,7 @@ def adjust(cameras, points, cam_index, point_index, observations,
       "mot" (cameras only) or "str" (points only); numeric: finite-
       difference Jacobians.  Further keywords set fields of struct
       sba_options by name (tau, eps1 .. eps4, itmax, verbose, pcg_eta,
-      pcg_maxit, stall_tol, stall_window).
+      pcg_maxit, stall_tol, stall_window, backtrack).
     The defaults are sba_model_options_default's: for "bal" those of
     eucsbademo --bal.  Returns (cameras, points, Result), new arrays; the
     inputs are not changed.  Ctrl-C stops at the next iteration and raises
