@@ -66,8 +66,9 @@ static int open_type(struct sbai_solver *s, const struct sbai_solver_type *t,
 }
 
 /* 1 when an exact solve by the envelope Cholesky is predicted to take at
-   most the time of SOLVER_CG_EXPECTED CG iterations and PCG's set-up and its
-   envelope fits next to the Jacobian; 0 when not; SBA_ERROR when out of
+   most the time of SOLVER_CG_EXPECTED CG iterations and PCG's set-up, its
+   envelope fits next to the Jacobian and S is not nearly full (below); 0
+   when not; SBA_ERROR when out of
    memory.  Per linear system, t_i the free cameras of point i:
      envelope: sum_i (t_i cnp pnp^2 + t_i (t_i + 1) / 2 cnp^2 pnp)   (form)
                + W_env cnp^3 / SOLVER_FACTOR_RATE                   (factor)
