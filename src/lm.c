@@ -289,6 +289,19 @@ static double residuals(const struct sbai_problem *pb,
   return sw ? cost : plain;
 }
 
+/* residuals() of e in place, then the cost F and the plain sum of squares
+   (*sq), summed over the ranks */
+static double cost_all(const struct sbai_problem *pb,
+                       const struct sba_options *o, double *e, double *sw,
+                       double *sq)
+{
+  double sums[2];
+  sums[0] = residuals(pb, o, e, e, sw, &sums[1]);
+  all_reduce(pb, sums, 2, 0);
+  *sq = sums[1];
+  return sums[0];
+}
+
 /* a (mnp x ncol) := R a, column by column */
 static void whiten_block(const double *R, double *a, int mnp, int ncol)
 {
@@ -620,7 +633,6 @@ static int levmar(struct sbai_problem *pb, double *p,
   /* relative rounding noise of a sum of nx squared residuals */
   const double noise = 10.0 * DBL_EPSILON * sqrt(all_sum(pb, (double)nx) + 1.0);
   struct lm_work w;
-  double sums[2];
   double e2, e2init, sq, sqinit, enew2 = 0.0, sqnew = 0.0, p2, dp2 = 0.0;
   double ginf = 0.0, mu = 0.0, nu = 2.0, dL = 0.0, rho = 0.0, t, t0;
   double tf = 0.0, tj = 0.0, tn = 0.0, ts = 0.0, tstart = now();
@@ -651,9 +663,7 @@ static int levmar(struct sbai_problem *pb, double *p,
         pb->func(p, &pb->idx, pb->rcidxs, pb->rcsubs, w.e, pb->adata));
   ++nfev;
   rc = all_true(pb, all_finite(w.e, nx));
-  sums[0] = residuals(pb, o, w.e, w.e, w.sw, &sums[1]);
-  all_reduce(pb, sums, 2, 0);
-  e2init = e2 = sums[0], sq = sums[1];
+  e2init = e2 = cost_all(pb, o, w.e, w.sw, &sq);
   sqinit = sq;
   if (!rc) {
     stop = SBA_STOP_NONFINITE;
@@ -728,9 +738,7 @@ static int levmar(struct sbai_problem *pb, double *p,
           stop = SBA_STOP_NONFINITE;
           break;
         }
-        sums[0] = residuals(pb, o, w.e, w.e, w.swnew, &sums[1]);
-        all_reduce(pb, sums, 2, 0);
-        enew2 = sums[0], sqnew = sums[1];
+        enew2 = cost_all(pb, o, w.e, w.swnew, &sqnew);
         rho = dL > 0.0 ? (e2 - enew2) / dL : -1.0;
         /* a gain predicted below the rounding noise of the cost itself
            cannot be verified: such a step counts as rejected */
@@ -754,9 +762,7 @@ static int levmar(struct sbai_problem *pb, double *p,
                            pb->adata));
             ++nfev;
             if (all_true(pb, all_finite(w.e, nx))) {
-              sums[0] = residuals(pb, o, w.e, w.e, w.swnew, &sums[1]);
-              all_reduce(pb, sums, 2, 0);
-              ea = sums[0], sqa = sums[1];
+              ea = cost_all(pb, o, w.e, w.swnew, &sqa);
               dLa = 2.0 * alpha * gtd - alpha * alpha * jdp2;
               sbai_say(&pb->log, SAY_STEP(pb),
                        "sba:   backtrack %.3g: actual gain %.3g, predicted %.3g",
