@@ -273,6 +273,26 @@ void sba_bal_projac(int j, int i, double *aj, double *bi, double *Aij,
 /* ------------------------------------------------------------------------ */
 /* Expert driver callbacks */
 
+/* hx of every measurement of idxij: cameras a (SBA_BAL_CNP numbers each),
+ * their rotation records recs (NULL: each made on the fly), points X */
+static void project_all(const struct sba_crsm *idxij, const double *a,
+                        const double *recs, const double *X, double *hx)
+{
+  double rec[SBA_BAL_CAMREC];
+  int i, k;
+
+  for (i = 0; i < idxij->nr; ++i, X += SBA_BAL_PNP) {
+    for (k = idxij->rowptr[i]; k < idxij->rowptr[i + 1]; ++k) {
+      const int j = idxij->colidx[k];
+      const double *aj = a + (size_t)j * SBA_BAL_CNP;
+      const double *R = recs ? recs + (size_t)j * SBA_BAL_CAMREC : rec;
+      if (!recs)
+        rot_record(aj, rec);
+      proj_rec(aj, X, R, hx + (size_t)idxij->val[k] * SBA_BAL_MNP);
+    }
+  }
+}
+
 /* The rotation records of all m cameras in g's scratch, or NULL when there
  * is no (large enough) scratch. */
 static const double *camera_records(const double *p, int m, void *adata)
@@ -290,26 +310,12 @@ static const double *camera_records(const double *p, int m, void *adata)
 void sba_bal_func(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
               double *hx, void *adata)
 {
-  const int n = idxij->nr, m = idxij->nc;
-  const int *rowptr = idxij->rowptr, *colidx = idxij->colidx;
-  const int *val = idxij->val;
-  const double *recs = camera_records(p, m, adata);
-  const double *X = p + (size_t)m * SBA_BAL_CNP;
-  double rec[SBA_BAL_CAMREC];
-  int i, k;
+  const int m = idxij->nc;
 
   (void)rcidxs;
   (void)rcsubs;
-  for (i = 0; i < n; ++i, X += SBA_BAL_PNP) {
-    for (k = rowptr[i]; k < rowptr[i + 1]; ++k) {
-      const int j = colidx[k];
-      const double *a = p + (size_t)j * SBA_BAL_CNP;
-      const double *R = recs ? recs + (size_t)j * SBA_BAL_CAMREC : rec;
-      if (!recs)
-        rot_record(a, rec);
-      proj_rec(a, X, R, hx + (size_t)val[k] * SBA_BAL_MNP);
-    }
-  }
+  project_all(idxij, p, camera_records(p, m, adata),
+              p + (size_t)m * SBA_BAL_CNP, hx);
 }
 
 void sba_bal_fjac(double *p, struct sba_crsm *idxij, int *rcidxs, int *rcsubs,
@@ -399,19 +405,11 @@ void sba_bal_shared_func(double *p, struct sba_crsm *idxij, int *rcidxs,
   const struct sba_bal_shared *s = adata;
   const int n = idxij->nr, m = idxij->nc;
   const double *a = shared_cameras(p, m, n, s);
-  const double *X = p + (size_t)m * 6;
-  int i, k;
   (void)rcidxs;
   (void)rcsubs;
   if (a == NULL)
     return;
-  for (i = 0; i < n; ++i, X += SBA_BAL_PNP)
-    for (k = idxij->rowptr[i]; k < idxij->rowptr[i + 1]; ++k) {
-      const int j = idxij->colidx[k];
-      proj_rec(a + (size_t)j * SBA_BAL_CNP, X,
-               s->work + (size_t)j * SBA_BAL_CAMREC,
-               hx + (size_t)idxij->val[k] * SBA_BAL_MNP);
-    }
+  project_all(idxij, a, s->work, p + (size_t)m * 6, hx);
 }
 
 void sba_bal_shared_fjac(double *p, struct sba_crsm *idxij, int *rcidxs,
