@@ -13,7 +13,8 @@
 #  - --stall 0 (off, the default for sba's text files) prints the
 #    compatible driver's summary line;
 #  - --trace with --itmax 0 (no iterations) is refused, so are bad
-#    --stall values, an unwritable --trace file and --version=VALUE, each
+#    --stall values, --backtrack other than yes or no, an unwritable
+#    --trace file and --version=VALUE, each
 #    with a message naming the option;
 #  - a BAL file given without --bal fails with a hint naming --bal.
 #   demo_flags.sh EUCSBADEMO GEN_CITY DATA_DIR WORK_DIR
@@ -73,7 +74,7 @@ fi
 
 # bad values refused with a message naming the option
 for bad in "--stall -1" "--stall 2" "--stall 1e-4:0" "--stall x" \
-           "--trace $work/no/such/dir/t.csv" "--version=1"; do
+           "--backtrack maybe" "--trace $work/no/such/dir/t.csv" "--version=1"; do
   # shellcheck disable=SC2086
   if "$demo" $bad $scene > /dev/null 2> "$work/bad"; then
     fail "'$bad' accepted"
@@ -90,6 +91,10 @@ done
 # shellcheck disable=SC2086
 "$demo" --stall 0 $scene | grep "^SBA returned" > "$work/s2"
 cmp -s "$work/s1" "$work/s2" || fail "--stall 0: $(cat "$work/s2"), not $(cat "$work/s1")"
+# and --backtrack no is what sba's text files get anyway
+# shellcheck disable=SC2086
+"$demo" --stall 0 --backtrack no $scene | grep "^SBA returned" > "$work/s3"
+cmp -s "$work/s1" "$work/s3" || fail "--backtrack no: $(cat "$work/s3"), not $(cat "$work/s1")"
 
 if "$demo" "$work/city.txt" > /dev/null 2> "$work/hint"; then
   fail "a BAL file without --bal succeeded"
